@@ -1,0 +1,105 @@
+cmake_minimum_required(VERSION 3.25)
+project(maskctl VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(MASKCTL_WITH_TORCH "Build the model, control and the CLI (needs libtorch)" ON)
+option(MASKCTL_WITH_GEOMETRY "Build scene and goal layer (Embree, CGAL, OpenMesh)" ON)
+option(MASKCTL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(MASKCTL_BUILD_BENCH "Build Google Benchmark targets" ON)
+option(MASKCTL_FUZZ "Build libFuzzer targets (clang only)" OFF)
+
+set(MASKCTL_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
+if(MASKCTL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(MASKCTL_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(Threads REQUIRED)
+
+# The built-in Bandai Namco retarget map is generated from the shipped data file, so the two
+# can never disagree.
+file(READ ${CMAKE_SOURCE_DIR}/models/retarget/bandai_namco.yaml MASKCTL_BANDAI_MAP)
+configure_file(cmake/bandai_map.cpp.in ${CMAKE_BINARY_DIR}/generated/bandai_map.cpp @ONLY)
+
+# --- maskctl_base: skeleton, formats, features (joints side), data; no torch, no geometry.
+add_library(maskctl_base STATIC
+  src/core/error.cpp src/core/atomic_file.cpp src/core/npy.cpp src/core/yaml_util.cpp
+  src/core/progress.cpp src/core/stable_hash.cpp
+  src/skeleton/smpl22.cpp src/skeleton/motion.cpp src/skeleton/bvh.cpp
+  src/skeleton/forward_kinematics.cpp src/skeleton/retarget.cpp src/skeleton/smpl_bvh.cpp
+  src/skeleton/bvh_to_smpl.cpp src/skeleton/motion_export.cpp src/features/recover_cpu.cpp
+  src/features/humanml3d.cpp
+  src/data/captions.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
+  src/data/humanml3d_source.cpp
+  ${CMAKE_BINARY_DIR}/generated/bandai_map.cpp)
+target_include_directories(maskctl_base PUBLIC include)
+target_compile_options(maskctl_base PRIVATE ${MASKCTL_WARNINGS})
+target_link_libraries(maskctl_base PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+
+set(MASKCTL_LIBS maskctl_base)
+
+if(MASKCTL_WITH_GEOMETRY)
+  find_package(embree 3 REQUIRED)
+  find_package(OpenMesh CONFIG REQUIRED)
+  find_package(CGAL REQUIRED)
+  # CGAL forces -frounding-math on whatever links it: it lives in its own internal target.
+  add_library(maskctl_cgal STATIC src/scene/cgal/mesh_checks.cpp src/scene/cgal/aabb_distance.cpp
+                                  src/goals/cgal/polygon_distance.cpp)
+  target_include_directories(maskctl_cgal PUBLIC include PRIVATE src)
+  target_link_libraries(maskctl_cgal PRIVATE CGAL::CGAL PUBLIC Eigen3::Eigen)
+  add_library(maskctl_geometry STATIC
+    src/scene/mesh.cpp src/scene/mesh_io.cpp src/scene/primitives.cpp src/scene/scene_file.cpp
+    src/scene/embree_scene.cpp src/scene/signed_distance_grid.cpp src/scene/bake.cpp
+    src/goals/objective.cpp src/goals/objectives.cpp src/goals/goal_spec.cpp src/goals/evaluate.cpp)
+  target_include_directories(maskctl_geometry PUBLIC include PRIVATE src)
+  target_compile_options(maskctl_geometry PRIVATE ${MASKCTL_WARNINGS})
+  target_link_libraries(maskctl_geometry PUBLIC maskctl_base PRIVATE maskctl_cgal embree OpenMeshCore)
+  list(APPEND MASKCTL_LIBS maskctl_geometry)
+endif()
+
+if(MASKCTL_WITH_TORCH)
+  find_package(Torch REQUIRED)
+  add_library(maskctl_torch STATIC
+    src/features/recover.cpp src/model/blas_info.cpp)
+  target_include_directories(maskctl_torch PUBLIC include)
+  target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
+  target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})
+  list(APPEND MASKCTL_LIBS maskctl_torch)
+endif()
+
+# The one library users link: everything that was built.
+add_library(maskctl INTERFACE)
+target_link_libraries(maskctl INTERFACE ${MASKCTL_LIBS})
+
+if(MASKCTL_WITH_TORCH)
+  find_package(CLI11 REQUIRED)
+  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp)
+  set_target_properties(maskctl_cli PROPERTIES OUTPUT_NAME maskctl)
+  target_compile_options(maskctl_cli PRIVATE ${MASKCTL_WARNINGS})
+  target_link_libraries(maskctl_cli PRIVATE maskctl CLI11::CLI11)
+  if(MASKCTL_WITH_GEOMETRY)
+    target_compile_definitions(maskctl_cli PRIVATE MASKCTL_HAVE_GEOMETRY=1)
+  endif()
+endif()
+
+enable_testing()
+add_subdirectory(tests)
+if(MASKCTL_BUILD_BENCH AND NOT MASKCTL_SANITIZE AND NOT MASKCTL_FUZZ)
+  add_subdirectory(bench)
+endif()
+if(MASKCTL_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -1,0 +1,13 @@
+#pragma once
+// Threads and BLAS for libtorch: libtorch defaults to one thread on a 2-core machine, so the
+// CLI sets all cores unless --threads says otherwise, and logs which BLAS it runs with.
+#include <string>
+
+namespace maskctl::model {
+
+// Sets intra-op threads (0 = all cores) and returns a line such as
+// "libtorch 1.13.1, BLAS: OpenBLAS (openmp), 2 threads".
+std::string configure_runtime(int threads);
+std::string blas_name();
+
+}  // namespace maskctl::model

@@ -1,0 +1,15 @@
+#pragma once
+// The whole conversion a user runs on a mocap clip: BVH -> forward kinematics -> retarget to
+// SMPL-22 (metres, Y up) -> resample to the target frame rate.
+#include <filesystem>
+
+#include "maskctl/skeleton/bvh.hpp"
+#include "maskctl/skeleton/motion.hpp"
+#include "maskctl/skeleton/retarget.hpp"
+
+namespace maskctl {
+
+JointPositions bvh_to_smpl22(const BvhClip& clip, const RetargetMap& map, float fps = 20.f);
+JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, const RetargetMap& map, float fps = 20.f);
+
+}  // namespace maskctl

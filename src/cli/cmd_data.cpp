@@ -1,0 +1,41 @@
+#include <filesystem>
+#include <iostream>
+
+#include "commands.hpp"
+#include "maskctl/data/build_dataset.hpp"
+#include "maskctl/core/atomic_file.hpp"
+
+namespace maskctl::cli {
+
+std::string default_phrases_path() {
+  // Installed next to the binary's source tree (build/..) or in the working folder.
+  for (const char* p : {"data/captions/bandai_namco.yaml", "../data/captions/bandai_namco.yaml"})
+    if (std::filesystem::exists(p)) return p;
+  return "data/captions/bandai_namco.yaml";
+}
+
+void add_data(CLI::App& app, Globals& g) {
+  auto* d = app.add_subcommand("data", "dataset tools");
+  d->require_subcommand(1);
+  auto o = std::make_shared<data::BuildOptions>();
+  auto* b = d->add_subcommand("build", "a BVH tree or a HumanML3D tree -> 20 fps features, captions, split, mean/std");
+  b->add_option("--source", o->source, "bvh:DIR or humanml3d:DIR")->required();
+  b->add_option("--out", o->out, "output folder")->required();
+  b->add_option("--phrases", o->phrases, "caption phrasing table (YAML)")->default_str(default_phrases_path());
+  b->add_option("--map", o->retarget_map, "retarget map YAML (default: built-in Bandai Namco map)");
+  b->add_option("--captions-per-clip", o->captions_per_clip, "captions generated per clip")->capture_default_str();
+  b->add_option("--min-frames", o->min_frames, "skip clips shorter than this (20 fps)")->capture_default_str();
+  b->add_flag("!--no-mirror", o->mirror, "do not add mirrored copies");
+  auto json = std::make_shared<bool>(false);
+  b->add_flag("--json", *json, "print the report as JSON");
+  b->callback([o, json, &g] {
+    if (o->phrases.empty()) o->phrases = default_phrases_path();
+    o->threads = g.threads;
+    o->progress = !g.quiet;
+    auto rep = data::build_dataset(*o);
+    if (*json) std::cout << read_text_file(o->out / "meta.json");
+    else std::cout << rep.to_text();
+  });
+}
+
+}  // namespace maskctl::cli

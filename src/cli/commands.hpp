@@ -1,0 +1,21 @@
+#pragma once
+// Each CLI subcommand registers itself on the app; the library does the work.
+#include <CLI/CLI.hpp>
+
+namespace maskctl::cli {
+
+struct Globals {
+  int threads = 0;
+  bool quiet = false;
+  bool json = false;
+};
+
+void add_convert(CLI::App& app, Globals& g);
+void add_data(CLI::App& app, Globals& g);
+void add_export(CLI::App& app, Globals& g);
+#ifdef MASKCTL_HAVE_GEOMETRY
+void add_scene(CLI::App& app, Globals& g);
+void add_goals(CLI::App& app, Globals& g);
+#endif
+
+}  // namespace maskctl::cli

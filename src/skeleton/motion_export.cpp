@@ -1,0 +1,67 @@
+#include "maskctl/skeleton/motion_export.hpp"
+
+#include <cmath>
+
+#include "maskctl/core/atomic_file.hpp"
+#include "maskctl/core/error.hpp"
+#include "maskctl/core/npy.hpp"
+#include "maskctl/skeleton/bvh.hpp"
+#include "maskctl/skeleton/smpl_bvh.hpp"
+
+namespace maskctl {
+
+void write_joints_npy(const std::filesystem::path& path, const JointPositions& j) {
+  write_npy(path, {j.frames, j.joints, 3}, j.xyz.data());
+}
+
+JointPositions read_joints_npy(const std::filesystem::path& path, float fps) {
+  NpyArray a = read_npy(path);
+  if (a.shape.size() != 3 || a.shape[2] != 3 || a.shape[1] != 22 || a.shape[0] < 1)
+    throw Error({path.string()}, "joints array [T,22,3] expected, found shape of rank " + std::to_string(a.shape.size()) +
+                                     (a.shape.size() == 3 ? " [" + std::to_string(a.shape[0]) + "," + std::to_string(a.shape[1]) + "," + std::to_string(a.shape[2]) + "]" : ""));
+  for (float v : a.data)
+    if (!std::isfinite(v)) throw Error({path.string()}, "joints array holds a non-finite value");
+  JointPositions p;
+  p.frames = int(a.shape[0]);
+  p.joints = 22;
+  p.fps = fps;
+  p.xyz = std::move(a.data);
+  return p;
+}
+
+nlohmann::json motion_summary(const JointPositions& j) {
+  nlohmann::json s;
+  s["frames"] = j.frames;
+  s["fps"] = j.fps;
+  s["seconds"] = j.frames > 0 ? (j.frames - 1) / j.fps : 0.0;
+  double path = 0, ymin = 1e30, ymax = -1e30, head_max = -1e30;
+  for (int t = 0; t < j.frames; ++t) {
+    if (t > 0) path += std::hypot(j.at(t, 0)[0] - j.at(t - 1, 0)[0], j.at(t, 0)[2] - j.at(t - 1, 0)[2]);
+    for (int k = 0; k < j.joints; ++k) ymin = std::min(ymin, double(j.at(t, k)[1])), ymax = std::max(ymax, double(j.at(t, k)[1]));
+    if (j.joints > 15) head_max = std::max(head_max, double(j.at(t, 15)[1]));
+  }
+  s["root_path_m"] = path;
+  s["height_range_m"] = {ymin, ymax};
+  s["head_max_height_m"] = head_max;
+  if (j.frames > 0) {
+    s["root_start"] = {j.at(0, 0)[0], j.at(0, 0)[1], j.at(0, 0)[2]};
+    s["root_end"] = {j.at(j.frames - 1, 0)[0], j.at(j.frames - 1, 0)[1], j.at(j.frames - 1, 0)[2]};
+  }
+  return s;
+}
+
+ExportPaths export_motion(const std::filesystem::path& stem, const JointPositions& joints, const nlohmann::json& extra) {
+  ExportPaths p{stem, stem, stem};
+  p.npy += ".npy";
+  p.bvh += ".bvh";
+  p.json += ".json";
+  write_joints_npy(p.npy, joints);
+  write_bvh(p.bvh, smpl_positions_to_bvh(joints));
+  nlohmann::json s = motion_summary(joints);
+  for (auto it = extra.begin(); it != extra.end(); ++it) s[it.key()] = it.value();
+  s["files"] = {{"npy", p.npy.filename().string()}, {"bvh", p.bvh.filename().string()}};
+  write_text_atomically(p.json, s.dump(2) + "\n");
+  return p;
+}
+
+}  // namespace maskctl

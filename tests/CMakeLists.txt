@@ -1,0 +1,29 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests read real clips from MASKCTL_DATA (default ../shared/data) when present.
+set(MASKCTL_TEST_ENV "MASKCTL_SOURCE_DIR=${CMAKE_SOURCE_DIR}")
+
+function(maskctl_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE maskctl GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${name} PRIVATE MASKCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                                             MASKCTL_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "${MASKCTL_TEST_ENV}")
+endfunction()
+
+maskctl_test(test_base
+  test_npy.cpp test_bvh.cpp test_retarget.cpp test_features.cpp test_captions.cpp
+  test_dataset.cpp test_smpl_bvh.cpp test_atomic.cpp test_util.cpp)
+
+if(MASKCTL_WITH_TORCH)
+  maskctl_test(test_torch test_recover.cpp test_util.cpp)
+endif()
+if(MASKCTL_WITH_GEOMETRY)
+  maskctl_test(test_geometry test_scene.cpp test_sdf.cpp test_goals.cpp)
+endif()
+if(MASKCTL_WITH_TORCH)
+  add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DMASKCTL=$<TARGET_FILE:maskctl_cli>
+           -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/cli_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.cmake)
+endif()

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The main job on bundled defaults: the most complete real pipeline available.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash tools/build.sh
+OUT=${MASKCTL_OUT:-out}
+mkdir -p "$OUT"
+if [ -f models/default/manifest.json ]; then
+  ./build/maskctl generate --prompt "a person walks forward" --seconds 6 --out "$OUT/walk"
+else
+  # No shipped weights yet: convert a real mocap clip and export it (npy, BVH, JSON).
+  DATA=${MASKCTL_DATA:-../shared/data}
+  ./build/maskctl convert "$DATA/bandai-namco-research-motion/sample/dataset-2_walk_normal_001.bvh" --out "$OUT/walk.npy"
+  ./build/maskctl export --motion "$OUT/walk.npy" --out "$OUT/walk"
+fi
+echo "main job done: outputs in $OUT/"
