@@ -73,7 +73,10 @@ endif()
 if(MASKCTL_WITH_TORCH)
   find_package(Torch REQUIRED)
   add_library(maskctl_torch STATIC
-    src/features/recover.cpp src/model/blas_info.cpp)
+    src/features/recover.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
+    src/model/motion_data.cpp src/model/training.cpp src/model/train_tokenizer.cpp src/model/vocabulary.cpp
+    src/model/transformer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
+    src/model/generator.cpp)
   target_include_directories(maskctl_torch PUBLIC include)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})
@@ -86,7 +89,7 @@ target_link_libraries(maskctl INTERFACE ${MASKCTL_LIBS})
 
 if(MASKCTL_WITH_TORCH)
   find_package(CLI11 REQUIRED)
-  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp)
+  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp src/cli/cmd_train.cpp src/cli/cmd_generate.cpp)
   set_target_properties(maskctl_cli PROPERTIES OUTPUT_NAME maskctl)
   target_compile_options(maskctl_cli PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_cli PRIVATE maskctl CLI11::CLI11)

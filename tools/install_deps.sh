@@ -24,7 +24,7 @@ if [ ${#missing[@]} -gt 0 ]; then
 fi
 # libceres-dev pulls in ATLAS; libtorch's GEMMs run ~3x slower on it. Make OpenBLAS (OpenMP) the
 # provider of libblas.so.3 and liblapack.so.3.
-for lib in libblas.so.3 liblapack.so.3; do
+for lib in libblas.so.3 liblapack.so.3 libopenblas.so.0; do
   alt=$(update-alternatives --list "${lib}-x86_64-linux-gnu" 2>/dev/null | grep openblas-openmp | head -1 || true)
   if [ -n "$alt" ]; then
     $SUDO update-alternatives --set "${lib}-x86_64-linux-gnu" "$alt" >/dev/null

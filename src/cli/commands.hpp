@@ -13,6 +13,8 @@ struct Globals {
 void add_convert(CLI::App& app, Globals& g);
 void add_data(CLI::App& app, Globals& g);
 void add_export(CLI::App& app, Globals& g);
+void add_train(CLI::App& app, Globals& g);
+void add_generate(CLI::App& app, Globals& g);
 #ifdef MASKCTL_HAVE_GEOMETRY
 void add_scene(CLI::App& app, Globals& g);
 void add_goals(CLI::App& app, Globals& g);

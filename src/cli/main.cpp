@@ -15,6 +15,8 @@ int main(int argc, char** argv) {
   maskctl::cli::add_convert(app, g);
   maskctl::cli::add_data(app, g);
   maskctl::cli::add_export(app, g);
+  maskctl::cli::add_train(app, g);
+  maskctl::cli::add_generate(app, g);
 #ifdef MASKCTL_HAVE_GEOMETRY
   maskctl::cli::add_scene(app, g);
   maskctl::cli::add_goals(app, g);

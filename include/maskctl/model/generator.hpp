@@ -1,0 +1,52 @@
+#pragma once
+// Text -> motion with the trained core: MaskGIT unmasking of layer-0 codes with CFG,
+// temperature and top-k (METHOD.md 3.2), one pass per residual layer, decoding, R.
+// Batched over prompts; the same seed gives bit-identical joints on the same machine.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "maskctl/model/model_files.hpp"
+#include "maskctl/skeleton/motion.hpp"
+
+namespace maskctl::model {
+
+struct GenerateOptions {
+  int steps = 10;
+  double cfg = 4.0;
+  double cfg_residual = 5.0;
+  double temperature = 1.0;
+  double topk_ratio = 0.9;  // keep ceil((1 - ratio) * K) logits
+  uint64_t seed = 0;
+};
+
+struct GenerateRequest {
+  std::string prompt;
+  int frames = -1;  // -1: the length head chooses
+};
+
+struct GeneratedMotion {
+  std::string prompt;
+  int tokens = 0;
+  JointPositions joints;
+  torch::Tensor codes;       // [tokens, Q]
+  std::vector<std::string> unknown_words;
+};
+
+class Generator {
+ public:
+  // Reads DIR/tokenizer.ckpt, DIR/t2m.ckpt, DIR/residual.ckpt.
+  static Generator load(const std::filesystem::path& dir);
+  std::vector<GeneratedMotion> generate(const std::vector<GenerateRequest>& reqs, const GenerateOptions& opt);
+
+  LoadedTokenizer tokenizer;
+  LoadedMaskTransformer masked;
+  LoadedResidualTransformer residual;
+};
+
+// Keeps the k largest logits per row, the rest -inf.
+torch::Tensor top_k_filter(const torch::Tensor& logits, int k);
+// The MaskGIT schedule: tokens left masked after step s of T for a sequence of n tokens.
+int64_t masked_after(int s, int T, int64_t n);
+
+}  // namespace maskctl::model

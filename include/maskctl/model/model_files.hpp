@@ -1,0 +1,35 @@
+#pragma once
+// Loading trained models back from checkpoints: the configuration comes from the checkpoint's
+// metadata, the module is built from it, then the parameters are loaded (and checked).
+#include <filesystem>
+
+#include "maskctl/model/motion_data.hpp"
+#include "maskctl/model/tokenizer.hpp"
+#include "maskctl/model/transformer.hpp"
+#include "maskctl/model/vocabulary.hpp"
+
+namespace maskctl::model {
+
+struct LoadedTokenizer {
+  Tokenizer model{nullptr};
+  Normaliser norm;
+  nlohmann::json meta;
+};
+LoadedTokenizer load_tokenizer(const std::filesystem::path& ckpt);
+
+struct LoadedMaskTransformer {
+  MaskTransformer model{nullptr};
+  Vocabulary vocab;
+  nlohmann::json meta;
+};
+LoadedMaskTransformer load_mask_transformer(const std::filesystem::path& ckpt);
+
+struct LoadedResidualTransformer {
+  ResidualTransformer model{nullptr};
+  nlohmann::json meta;
+};
+LoadedResidualTransformer load_residual_transformer(const std::filesystem::path& ckpt);
+
+Vocabulary read_vocabulary(const std::filesystem::path& vocab_txt);
+
+}  // namespace maskctl::model

@@ -1,0 +1,31 @@
+#pragma once
+// `maskctl train tokenizer`: a job struct (Validate, Run) that trains the RVQ tokenizer on
+// random windows of the train split, evaluates reconstruction MPJPE on the val split, writes
+// RUN/tokenizer.ckpt (latest, resumable), RUN/tokenizer_best.ckpt and RUN/tokenizer_log.csv.
+#include <string>
+
+#include "maskctl/model/tokenizer.hpp"
+#include "maskctl/model/training.hpp"
+
+namespace maskctl::model {
+
+struct TrainTokenizerJob {
+  TrainOptions opt;
+  TokenizerConfig cfg;
+  int window = 64;
+  std::string Validate() const;
+  struct Result {
+    int64_t steps = 0;
+    double final_loss = 0, best_val_mpjpe_mm = 0, seconds = 0;
+    bool interrupted = false;
+  };
+  Result Run();
+};
+
+// Mean per-joint position error (mm) of reconstructions of up to `max_clips` clips of `split`.
+struct MotionData;
+struct Normaliser;
+double tokenizer_mpjpe_mm(Tokenizer& tok, const MotionData& data, int split, int max_clips, int max_rows = 196,
+                          std::vector<double>* per_joint = nullptr);
+
+}  // namespace maskctl::model

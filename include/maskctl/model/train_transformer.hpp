@@ -1,0 +1,35 @@
+#pragma once
+// `maskctl train t2m` (masked transformer over layer-0 codes, METHOD.md 3.1) and
+// `maskctl train residual` (layers 1..Q-1, METHOD.md 2.3). Both read the frozen tokenizer,
+// encode the dataset once, and write RUN/NAME.ckpt, RUN/NAME_best.ckpt, RUN/NAME_log.csv.
+#include <filesystem>
+#include <string>
+
+#include "maskctl/model/training.hpp"
+#include "maskctl/model/transformer.hpp"
+
+namespace maskctl::model {
+
+struct TrainTransformerJob {
+  enum class Kind { kMasked, kResidual };
+  Kind kind = Kind::kMasked;
+  TrainOptions opt;
+  TransformerConfig cfg;
+  std::filesystem::path tokenizer;  // tokenizer checkpoint
+  double cond_drop = -1;            // default: 0.1 masked, 0.2 residual
+  double ce_all_weight = 0.0;       // MaskControl's base: CE on unmasked positions too
+  std::string Validate() const;
+  struct Result {
+    int64_t steps = 0;
+    double final_loss = 0, best_val_loss = 0, val_accuracy = 0, seconds = 0;
+    bool interrupted = false;
+  };
+  Result Run();
+  std::string name() const { return kind == Kind::kMasked ? "t2m" : "residual"; }
+};
+
+// METHOD.md 3.1 masking of a batch: returns (input ids, target mask) for ids [B, M] with pad.
+std::pair<torch::Tensor, torch::Tensor> mask_tokens(const torch::Tensor& ids, const torch::Tensor& pad,
+                                                    const torch::Tensor& lengths, int codes, int mask_id);
+
+}  // namespace maskctl::model

@@ -1,0 +1,69 @@
+#include <iostream>
+
+#include "commands.hpp"
+#include "maskctl/core/error.hpp"
+#include "maskctl/model/runtime.hpp"
+#include "maskctl/model/train_tokenizer.hpp"
+#include "maskctl/model/train_transformer.hpp"
+
+namespace maskctl::cli {
+
+static void add_common(CLI::App* c, model::TrainOptions& o) {
+  c->add_option("--data", o.data, "built dataset folder (maskctl data build)")->required();
+  c->add_option("--out", o.out, "run folder for checkpoints and logs")->required();
+  c->add_option("--iterations", o.iterations, "training steps")->capture_default_str();
+  c->add_option("--batch", o.batch, "batch size")->capture_default_str();
+  c->add_option("--lr", o.lr, "peak learning rate (warm-up, then cosine to 10%)")->capture_default_str();
+  c->add_option("--warmup", o.warmup, "warm-up steps")->capture_default_str();
+  c->add_option("--seed", o.seed, "random seed")->capture_default_str();
+  c->add_option("--save-every", o.save_every, "checkpoint every N steps")->capture_default_str();
+  c->add_option("--eval-every", o.eval_every, "validate every N steps")->capture_default_str();
+  c->add_option("--max-minutes", o.max_minutes, "stop with a checkpoint after this many minutes (0 = no limit)");
+  c->add_flag("!--no-resume", o.resume, "start afresh even if RUN/NAME.ckpt exists");
+}
+
+void add_train(CLI::App& app, Globals& g) {
+  auto* t = app.add_subcommand("train", "train the tokenizer, the masked (t2m) or residual transformer, or the evaluator");
+  t->require_subcommand(1);
+  auto job = std::make_shared<model::TrainTokenizerJob>();
+  auto* tk = t->add_subcommand("tokenizer", "train the residual-VQ tokenizer");
+  add_common(tk, job->opt);
+  tk->add_option("--width", job->cfg.width, "conv width")->capture_default_str();
+  tk->add_option("--code-dim", job->cfg.code_dim, "code dimension")->capture_default_str();
+  tk->add_option("--codes", job->cfg.codes, "codes per quantizer layer")->capture_default_str();
+  tk->add_option("--quantizers", job->cfg.quantizers, "quantizer layers")->capture_default_str();
+  tk->add_option("--window", job->window, "training window (rows, multiple of 4)")->capture_default_str();
+  tk->callback([job, &g] {
+    std::cerr << model::configure_runtime(g.threads) << "\n";
+    job->opt.progress = !g.quiet;
+    auto r = job->Run();
+    std::cout << "tokenizer: " << r.steps << " steps, last loss " << r.final_loss << ", best val MPJPE "
+              << r.best_val_mpjpe_mm << " mm, " << r.seconds << " s" << (r.interrupted ? " (interrupted, checkpoint saved)" : "") << "\n";
+  });
+  for (auto kind : {model::TrainTransformerJob::Kind::kMasked, model::TrainTransformerJob::Kind::kResidual}) {
+    auto tj = std::make_shared<model::TrainTransformerJob>();
+    tj->kind = kind;
+    bool masked = kind == model::TrainTransformerJob::Kind::kMasked;
+    auto* c = t->add_subcommand(masked ? "t2m" : "residual",
+                                masked ? "train the masked transformer over layer-0 codes (text to motion)"
+                                       : "train the residual transformer for quantizer layers 1..Q-1");
+    add_common(c, tj->opt);
+    c->add_option("--tokenizer", tj->tokenizer, "trained tokenizer checkpoint")->required();
+    c->add_option("--layers", tj->cfg.layers, "encoder layers")->capture_default_str();
+    c->add_option("--d-model", tj->cfg.d_model, "model width")->capture_default_str();
+    c->add_option("--heads", tj->cfg.heads, "attention heads")->capture_default_str();
+    c->add_option("--ff", tj->cfg.ff, "feed-forward width")->capture_default_str();
+    c->add_option("--dropout", tj->cfg.dropout, "dropout")->capture_default_str();
+    c->add_option("--cond-drop", tj->cond_drop, "condition dropout for CFG (default 0.1 masked, 0.2 residual)");
+    if (masked) c->add_option("--ce-all", tj->ce_all_weight, "weight of cross-entropy on unmasked positions too (MaskControl base)");
+    c->callback([tj, &g] {
+      std::cerr << model::configure_runtime(g.threads) << "\n";
+      tj->opt.progress = !g.quiet;
+      auto r = tj->Run();
+      std::cout << tj->name() << ": " << r.steps << " steps, last loss " << r.final_loss << ", best val loss " << r.best_val_loss
+                << ", val accuracy " << r.val_accuracy << ", " << r.seconds << " s" << (r.interrupted ? " (interrupted, checkpoint saved)" : "") << "\n";
+    });
+  }
+}
+
+}  // namespace maskctl::cli

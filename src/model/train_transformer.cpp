@@ -1,0 +1,211 @@
+#include "maskctl/model/train_transformer.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/core/progress.hpp"
+#include "maskctl/model/checkpoint.hpp"
+#include "maskctl/model/model_files.hpp"
+#include "maskctl/model/token_data.hpp"
+
+namespace maskctl::model {
+using torch::indexing::Slice;
+
+std::string TrainTransformerJob::Validate() const {
+  std::string e = opt.Validate();
+  if (!e.empty()) return e;
+  if (tokenizer.empty()) return "--tokenizer checkpoint is required";
+  if (cfg.d_model % cfg.heads) return "--d-model must be a multiple of --heads";
+  if (cfg.layers < 1 || cfg.layers > 64) return "--layers must be in 1..64";
+  return "";
+}
+
+std::pair<torch::Tensor, torch::Tensor> mask_tokens(const torch::Tensor& ids, const torch::Tensor& pad,
+                                                    const torch::Tensor& lengths, int codes, int mask_id) {
+  const int64_t B = ids.size(0), M = ids.size(1);
+  torch::Tensor t = torch::rand({B});
+  torch::Tensor ratio = torch::cos(t * (M_PI / 2));
+  torch::Tensor n_mask = torch::round(lengths.to(torch::kFloat) * ratio).clamp_min(1).to(torch::kLong);
+  // Random permutation per row over real positions: rank of a uniform score, pads last.
+  torch::Tensor score = torch::rand({B, M}).masked_fill(pad, 2.0);
+  torch::Tensor rank = score.argsort(int64_t(1)).argsort(int64_t(1));
+  torch::Tensor target = (rank < n_mask.unsqueeze(1)) & ~pad;
+  torch::Tensor u = torch::rand({B, M});
+  torch::Tensor random_ids = torch::randint(codes, {B, M}, torch::kLong);
+  torch::Tensor input = ids.clone();
+  torch::Tensor use_random = target & (u < 0.1);
+  torch::Tensor use_mask = target & (u >= 0.1) & (u < 0.1 + 0.9 * 0.88);
+  input = torch::where(use_random, random_ids, input);
+  input = torch::where(use_mask, torch::full_like(input, mask_id), input);
+  return {input, target};
+}
+
+namespace {
+
+struct StepOut {
+  torch::Tensor loss;
+  double accuracy;
+};
+
+StepOut masked_step(MaskTransformer& m, const TokenBatch& b, double cond_drop, double ce_all) {
+  const auto& c = m->config();
+  torch::Tensor ids = b.codes.index({Slice(), Slice(), 0}).masked_fill(b.pad, c.pad_id());
+  auto [input, target] = mask_tokens(ids, b.pad, b.lengths, c.codes, c.mask_id());
+  torch::Tensor drop = torch::rand({ids.size(0)}) < cond_drop;
+  torch::Tensor text = m->text_feature(b.words, drop);
+  torch::Tensor logits = m->forward(input, text, b.pad);
+  torch::Tensor flat = logits.reshape({-1, c.codes});
+  torch::Tensor tgt = ids.reshape({-1}).clamp_max(c.codes - 1);
+  torch::Tensor ce = torch::nn::functional::cross_entropy(flat, tgt, torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kNone));
+  torch::Tensor tm = target.reshape({-1}).to(torch::kFloat);
+  torch::Tensor loss = (ce * tm).sum() / tm.sum().clamp_min(1);
+  if (ce_all > 0) {
+    torch::Tensor real = (~b.pad).reshape({-1}).to(torch::kFloat);
+    loss = loss + ce_all * (ce * real).sum() / real.sum().clamp_min(1);
+  }
+  // Length head on the text feature (not dropped, detached: it does not shape the encoder).
+  torch::Tensor len_logits = m->length_logits(m->text_feature(b.words, torch::Tensor()).detach());
+  loss = loss + 0.1 * torch::nn::functional::cross_entropy(len_logits, b.lengths.clamp_max(c.max_tokens));
+  double acc = ((flat.argmax(1) == tgt).to(torch::kFloat) * tm).sum().item<double>() / std::max(1.0, tm.sum().item<double>());
+  return {loss, acc};
+}
+
+StepOut residual_step(ResidualTransformer& m, const TokenBatch& b, double cond_drop) {
+  const auto& c = m->config();
+  const int64_t B = b.codes.size(0);
+  // q in 1..Q-1 with probability proportional to Q - q (small layers matter most).
+  std::vector<double> w;
+  for (int q = 1; q < c.quantizers; ++q) w.push_back(double(c.quantizers - q));
+  torch::Tensor probs = torch::tensor(w);
+  torch::Tensor q = torch::multinomial(probs, B, true) + 1;
+  torch::Tensor drop = torch::rand({B}) < cond_drop;
+  torch::Tensor text = m->text_feature(b.words, drop);
+  torch::Tensor logits = m->forward(b.codes, q, text, b.pad);
+  torch::Tensor tgt = b.codes.gather(2, q.view({B, 1, 1}).expand({B, b.codes.size(1), 1})).squeeze(2);
+  torch::Tensor ce = torch::nn::functional::cross_entropy(logits.reshape({-1, c.codes}), tgt.reshape({-1}).clamp(0, c.codes - 1),
+                                                          torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kNone));
+  torch::Tensor real = (~b.pad).reshape({-1}).to(torch::kFloat);
+  torch::Tensor loss = (ce * real).sum() / real.sum();
+  double acc = ((logits.reshape({-1, c.codes}).argmax(1) == tgt.reshape({-1})).to(torch::kFloat) * real).sum().item<double>() / real.sum().item<double>();
+  return {loss, acc};
+}
+
+}  // namespace
+
+TrainTransformerJob::Result TrainTransformerJob::Run() {
+  std::string err = Validate();
+  if (!err.empty()) throw Error("train " + name() + ": " + err);
+  auto t0 = std::chrono::steady_clock::now();
+  std::filesystem::create_directories(opt.out);
+  MotionData d = MotionData::load(opt.data);
+  Vocabulary vocab = read_vocabulary(opt.data / "vocab.txt");
+  LoadedTokenizer tok = load_tokenizer(tokenizer);
+  cfg.vocab = vocab.size();
+  cfg.codes = tok.model->config().codes;
+  cfg.quantizers = tok.model->config().quantizers;
+  auto clips = encode_clips(tok.model, d, vocab);
+  std::vector<int> train, val;
+  for (size_t i = 0; i < clips.size(); ++i) (clips[i].split == data::Split::kTrain ? train : val).push_back(int(i));
+  val.erase(std::remove_if(val.begin(), val.end(), [&](int i) { return clips[size_t(i)].split != data::Split::kVal; }), val.end());
+  std::cerr << name() << ": " << train.size() << " train / " << val.size() << " val clips encoded, vocabulary " << vocab.size() << "\n";
+  double drop = cond_drop >= 0 ? cond_drop : (kind == Kind::kMasked ? 0.1 : 0.2);
+  torch::manual_seed(opt.seed);
+  MaskTransformer masked{nullptr};
+  ResidualTransformer residual{nullptr};
+  torch::nn::Module* module;
+  if (kind == Kind::kMasked) masked = MaskTransformer(cfg), module = masked.get();
+  else residual = ResidualTransformer(cfg), module = residual.get();
+  torch::optim::AdamW adam(module->parameters(), torch::optim::AdamWOptions(opt.lr).betas({0.9, 0.99}).weight_decay(1e-5));
+  const auto ckpt = opt.out / (name() + ".ckpt"), best = opt.out / (name() + "_best.ckpt"), log = opt.out / (name() + "_log.csv");
+  int64_t step = 0;
+  double best_val = 1e30;
+  if (opt.resume && std::filesystem::exists(ckpt)) {
+    auto l = load_checkpoint(ckpt, name(), cfg.to_json(), *module, &adam);
+    step = l.meta.value("step", int64_t(0));
+    best_val = l.meta.value("best_val_loss", 1e30);
+    std::cerr << name() << ": resumed at step " << step << "\n";
+  }
+  auto meta = [&](int64_t s) {
+    return nlohmann::json{{"config", cfg.to_json()}, {"step", s}, {"best_val_loss", best_val}, {"vocabulary", vocab.words()},
+                          {"batch", opt.batch}, {"lr", opt.lr}, {"seed", opt.seed}, {"cond_drop", drop},
+                          {"tokenizer", tokenizer.filename().string()}};
+  };
+  auto run_step = [&](const TokenBatch& b) {
+    return kind == Kind::kMasked ? masked_step(masked, b, drop, ce_all_weight) : residual_step(residual, b, drop);
+  };
+  auto validate = [&](double& acc) {
+    torch::NoGradGuard ng;
+    module->eval();
+    torch::manual_seed(12345);
+    std::mt19937_64 rng(12345);
+    double loss = 0, a = 0;
+    const int reps = 8;
+    for (int r = 0; r < reps; ++r) {
+      auto o = run_step(sample_token_batch(clips, val, opt.batch, cfg.max_tokens, rng));
+      loss += o.loss.item<double>() / reps;
+      a += o.accuracy / reps;
+    }
+    module->train();
+    acc = a;
+    return loss;
+  };
+  module->train();
+  Progress bar("train " + name(), opt.iterations, opt.progress);
+  bar.advance(step);
+  Result r;
+  double ema = 0;
+  install_stop_handler();
+  const std::string header = "step,loss,accuracy,lr,val_loss,val_accuracy";
+  while (step < opt.iterations) {
+    if (stop_requested()) {
+      r.interrupted = true;
+      break;
+    }
+    if (opt.max_minutes > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > opt.max_minutes * 60) break;
+    std::mt19937_64 rng(opt.seed * 0x9E3779B97F4A7C15ull + uint64_t(step));
+    torch::manual_seed(opt.seed + uint64_t(step) * 7919);
+    auto o = run_step(sample_token_batch(clips, train, opt.batch, cfg.max_tokens, rng));
+    double lr = learning_rate(opt, step);
+    for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
+    adam.zero_grad();
+    o.loss.backward();
+    adam.step();
+    ++step;
+    double lv = o.loss.item<double>();
+    ema = step == 1 ? lv : 0.98 * ema + 0.02 * lv;
+    r.final_loss = lv;
+    std::ostringstream note;
+    note.precision(4);
+    note << "loss " << ema << " acc " << o.accuracy;
+    bar.advance(1, note.str());
+    if (step % 10 == 0 || step == 1) {
+      std::ostringstream row;
+      row << step << "," << lv << "," << o.accuracy << "," << lr << ",,";
+      append_csv(log, header, row.str());
+    }
+    if (step % opt.eval_every == 0 || step == opt.iterations) {
+      double acc;
+      double v = validate(acc);
+      append_csv(log, header, std::to_string(step) + ",,,," + std::to_string(v) + "," + std::to_string(acc));
+      r.val_accuracy = acc;
+      if (v < best_val) {
+        best_val = v;
+        save_checkpoint(best, name(), meta(step), *module);
+      }
+      std::cerr << "\n" << name() << " step " << step << ": val loss " << v << " acc " << acc << " (best " << best_val << ")\n";
+    }
+    if (step % opt.save_every == 0) save_checkpoint(ckpt, name(), meta(step), *module, &adam);
+  }
+  save_checkpoint(ckpt, name(), meta(step), *module, &adam);
+  bar.finish();
+  r.steps = step;
+  r.best_val_loss = best_val;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace maskctl::model
