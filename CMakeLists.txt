@@ -43,7 +43,7 @@ add_library(maskctl_base STATIC
   src/skeleton/bvh_to_smpl.cpp src/skeleton/motion_export.cpp src/features/recover_cpu.cpp
   src/features/humanml3d.cpp
   src/data/captions.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
-  src/data/humanml3d_source.cpp
+  src/data/humanml3d_source.cpp src/eval/motion_metrics.cpp
   ${CMAKE_BINARY_DIR}/generated/bandai_map.cpp)
 target_include_directories(maskctl_base PUBLIC include)
 target_compile_options(maskctl_base PRIVATE ${MASKCTL_WARNINGS})
@@ -58,16 +58,17 @@ if(MASKCTL_WITH_GEOMETRY)
   # CGAL forces -frounding-math on whatever links it: it lives in its own internal target.
   add_library(maskctl_cgal STATIC src/scene/cgal/mesh_checks.cpp src/scene/cgal/aabb_distance.cpp
                                   src/goals/cgal/polygon_distance.cpp)
-  target_include_directories(maskctl_cgal PUBLIC include PRIVATE src)
-  target_link_libraries(maskctl_cgal PRIVATE CGAL::CGAL PUBLIC Eigen3::Eigen)
+  target_include_directories(maskctl_cgal PUBLIC include)
+  target_link_libraries(maskctl_cgal PRIVATE CGAL::CGAL)
+  # Scene and goal specs: no libtorch, so the sanitizer build covers them.
   add_library(maskctl_geometry STATIC
     src/scene/mesh.cpp src/scene/mesh_io.cpp src/scene/primitives.cpp src/scene/scene_file.cpp
-    src/scene/embree_scene.cpp src/scene/signed_distance_grid.cpp src/scene/bake.cpp
-    src/goals/objective.cpp src/goals/objectives.cpp src/goals/goal_spec.cpp src/goals/evaluate.cpp)
-  target_include_directories(maskctl_geometry PUBLIC include PRIVATE src)
+    src/scene/embree_scene.cpp src/scene/signed_distance_grid.cpp src/scene/bake.cpp src/scene/baked_scene.cpp
+    src/goals/goal_spec.cpp)
+  target_include_directories(maskctl_geometry PUBLIC include)
   target_compile_options(maskctl_geometry PRIVATE ${MASKCTL_WARNINGS})
-  target_link_libraries(maskctl_geometry PUBLIC maskctl_base PRIVATE maskctl_cgal embree OpenMeshCore)
-  list(APPEND MASKCTL_LIBS maskctl_geometry)
+  target_link_libraries(maskctl_geometry PUBLIC maskctl_base maskctl_cgal PRIVATE embree OpenMeshCore)
+  list(APPEND MASKCTL_LIBS maskctl_geometry maskctl_cgal)
 endif()
 
 if(MASKCTL_WITH_TORCH)
@@ -76,10 +77,14 @@ if(MASKCTL_WITH_TORCH)
     src/features/recover.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
     src/model/motion_data.cpp src/model/training.cpp src/model/train_tokenizer.cpp src/model/vocabulary.cpp
     src/model/transformer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
-    src/model/generator.cpp)
+    src/model/generator.cpp src/model/evaluate_tokenizer.cpp)
   target_include_directories(maskctl_torch PUBLIC include)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})
+  if(MASKCTL_WITH_GEOMETRY)
+    target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/objectives.cpp)
+    target_link_libraries(maskctl_torch PUBLIC maskctl_geometry)
+  endif()
   list(APPEND MASKCTL_LIBS maskctl_torch)
 endif()
 
@@ -89,12 +94,13 @@ target_link_libraries(maskctl INTERFACE ${MASKCTL_LIBS})
 
 if(MASKCTL_WITH_TORCH)
   find_package(CLI11 REQUIRED)
-  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp src/cli/cmd_train.cpp src/cli/cmd_generate.cpp)
+  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp src/cli/cmd_train.cpp src/cli/cmd_generate.cpp src/cli/cmd_eval.cpp)
   set_target_properties(maskctl_cli PROPERTIES OUTPUT_NAME maskctl)
   target_compile_options(maskctl_cli PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_cli PRIVATE maskctl CLI11::CLI11)
   if(MASKCTL_WITH_GEOMETRY)
     target_compile_definitions(maskctl_cli PRIVATE MASKCTL_HAVE_GEOMETRY=1)
+    target_sources(maskctl_cli PRIVATE src/cli/cmd_scene.cpp src/cli/cmd_goals.cpp)
   endif()
 endif()
 

@@ -15,15 +15,36 @@ endfunction()
 
 maskctl_test(test_base
   test_npy.cpp test_bvh.cpp test_retarget.cpp test_features.cpp test_captions.cpp
-  test_dataset.cpp test_smpl_bvh.cpp test_atomic.cpp test_util.cpp)
+  test_dataset.cpp test_smpl_bvh.cpp test_atomic.cpp test_metrics.cpp test_util.cpp)
 
 if(MASKCTL_WITH_TORCH)
-  maskctl_test(test_torch test_recover.cpp test_util.cpp)
+  maskctl_test(test_torch test_recover.cpp test_model.cpp test_util.cpp)
 endif()
 if(MASKCTL_WITH_GEOMETRY)
-  maskctl_test(test_geometry test_scene.cpp test_sdf.cpp test_goals.cpp)
+  maskctl_test(test_geometry test_scene.cpp test_sdf.cpp)
+  if(MASKCTL_WITH_TORCH)
+    target_compile_definitions(test_geometry PRIVATE MASKCTL_TEST_TORCH=1)
+    maskctl_test(test_goal_layer test_goals.cpp)
+  endif()
 endif()
 if(MASKCTL_WITH_TORCH)
   add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DMASKCTL=$<TARGET_FILE:maskctl_cli>
            -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/cli_smoke -P ${CMAKE_CURRENT_SOURCE_DIR}/cli_smoke.cmake)
+endif()
+
+# The bad-input catalogue behind docs/errors.md (tools/make_errors_doc.sh regenerates the doc).
+maskctl_test(test_errors test_errors.cpp)
+if(MASKCTL_WITH_GEOMETRY)
+  target_compile_definitions(test_errors PRIVATE MASKCTL_TEST_GEOMETRY=1)
+endif()
+
+# SIGKILL at random moments: outputs whole or absent, training resumes with the same losses.
+if(MASKCTL_WITH_TORCH)
+  set(MASKCTL_SAMPLE_DIR ${CMAKE_SOURCE_DIR}/../shared/data/bandai-namco-research-motion/sample)
+  if(DEFINED ENV{MASKCTL_DATA})
+    set(MASKCTL_SAMPLE_DIR $ENV{MASKCTL_DATA}/bandai-namco-research-motion/sample)
+  endif()
+  add_test(NAME kill_test COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/kill_test.sh $<TARGET_FILE:maskctl_cli>
+           ${MASKCTL_SAMPLE_DIR} ${CMAKE_BINARY_DIR}/kill_test 20)
+  set_tests_properties(kill_test PROPERTIES TIMEOUT 600)
 endif()

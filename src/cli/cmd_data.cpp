@@ -4,6 +4,9 @@
 #include "commands.hpp"
 #include "maskctl/data/build_dataset.hpp"
 #include "maskctl/core/atomic_file.hpp"
+#include "maskctl/core/error.hpp"
+#include "maskctl/core/npy.hpp"
+#include "maskctl/data/dataset_file.hpp"
 
 namespace maskctl::cli {
 
@@ -35,6 +38,20 @@ void add_data(CLI::App& app, Globals& g) {
     auto rep = data::build_dataset(*o);
     if (*json) std::cout << read_text_file(o->out / "meta.json");
     else std::cout << rep.to_text();
+  });
+  auto dir = std::make_shared<std::filesystem::path>();
+  auto* c = d->add_subcommand("check", "verify a built dataset loads whole (checksum, statistics) and print its counts");
+  c->add_option("--data", *dir, "built dataset folder")->required();
+  c->callback([dir] {
+    auto clips = data::read_dataset(*dir / "dataset.bin");
+    for (const char* f : {"mean.npy", "std.npy"}) {
+      auto a = read_npy(*dir / f);
+      if (a.data.size() != 263) throw Error({(*dir / f).string()}, "263 values expected");
+    }
+    (void)read_text_file(*dir / "meta.json");
+    int64_t frames = 0;
+    for (const auto& k : clips) frames += k.frames;
+    std::cout << "dataset " << dir->string() << ": " << clips.size() << " clips, " << frames << " frames: complete\n";
   });
 }
 

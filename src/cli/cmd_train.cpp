@@ -33,6 +33,7 @@ void add_train(CLI::App& app, Globals& g) {
   tk->add_option("--codes", job->cfg.codes, "codes per quantizer layer")->capture_default_str();
   tk->add_option("--quantizers", job->cfg.quantizers, "quantizer layers")->capture_default_str();
   tk->add_option("--window", job->window, "training window (rows, multiple of 4)")->capture_default_str();
+  tk->add_option("--joint-weight", job->joint_weight, "weight of the loss on recovered global joints")->capture_default_str();
   tk->callback([job, &g] {
     std::cerr << model::configure_runtime(g.threads) << "\n";
     job->opt.progress = !g.quiet;

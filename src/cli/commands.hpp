@@ -15,6 +15,7 @@ void add_data(CLI::App& app, Globals& g);
 void add_export(CLI::App& app, Globals& g);
 void add_train(CLI::App& app, Globals& g);
 void add_generate(CLI::App& app, Globals& g);
+void add_eval(CLI::App& app, Globals& g, int argc, char** argv);
 #ifdef MASKCTL_HAVE_GEOMETRY
 void add_scene(CLI::App& app, Globals& g);
 void add_goals(CLI::App& app, Globals& g);

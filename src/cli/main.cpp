@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   maskctl::cli::add_export(app, g);
   maskctl::cli::add_train(app, g);
   maskctl::cli::add_generate(app, g);
+  maskctl::cli::add_eval(app, g, argc, argv);
 #ifdef MASKCTL_HAVE_GEOMETRY
   maskctl::cli::add_scene(app, g);
   maskctl::cli::add_goals(app, g);

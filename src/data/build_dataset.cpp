@@ -205,6 +205,9 @@ BuildReport build_dataset(const BuildOptions& opt) {
   rep.vocabulary = int(vocab.size());
   rep.hours = double(rep.frames) / 20.0 / 3600.0;
   fs::create_directories(opt.out);
+  // meta.json is written last and marks a complete dataset: remove the old one first, so a build
+  // killed halfway through a rebuild never looks complete.
+  std::filesystem::remove(opt.out / "meta.json");
   write_dataset(opt.out / "dataset.bin", clips);
   write_npy(opt.out / "mean.npy", {features::kDim}, mean.data());
   write_npy(opt.out / "std.npy", {features::kDim}, sd.data());

@@ -30,6 +30,16 @@ torch::Tensor top_k_filter(const torch::Tensor& logits, int k) {
   return logits.masked_fill(logits < kth, -std::numeric_limits<float>::infinity());
 }
 
+torch::Tensor guided_logits(MaskTransformer& m, const torch::Tensor& ids, const torch::Tensor& text_c, const torch::Tensor& text_u,
+                            const torch::Tensor& pad, double scale) {
+  // Scale 1 is the conditional pass alone: skip the unconditional half of the work.
+  if (scale == 1.0) return m->forward(ids, text_c, pad);
+  const int64_t B = ids.size(0);
+  torch::Tensor both = m->forward(torch::cat({ids, ids}), torch::cat({text_c, text_u}), torch::cat({pad, pad}));
+  torch::Tensor cond = both.narrow(0, 0, B), unc = both.narrow(0, B, B);
+  return unc + scale * (cond - unc);
+}
+
 int64_t masked_after(int s, int T, int64_t n) {
   double t = T > 1 ? double(s) / double(T - 1) : 1.0;
   return std::max<int64_t>(1, std::llround(std::cos(M_PI * t / 2) * double(n)));
@@ -75,7 +85,7 @@ std::vector<GeneratedMotion> Generator::generate(const std::vector<GenerateReque
   torch::Tensor scores = torch::zeros({B, Mx});
   torch::Tensor lens = torch::tensor(n);
   const int k = std::max(1, int(std::ceil((1.0 - opt.topk_ratio) * double(K))));
-  torch::Tensor pad2 = torch::cat({pad, pad}), text2 = torch::cat({text_c, text_u});
+  torch::Tensor pad2 = torch::cat({pad, pad});
   for (int s = 0; s < opt.steps; ++s) {
     // Re-mask the lowest-scoring positions (kept tokens score +inf and stay).
     torch::Tensor n_mask = torch::zeros({B}, torch::kLong);
@@ -83,9 +93,7 @@ std::vector<GeneratedMotion> Generator::generate(const std::vector<GenerateReque
     torch::Tensor rank = scores.masked_fill(pad, 1e9).argsort(int64_t(1)).argsort(int64_t(1));
     torch::Tensor is_mask = (rank < n_mask.unsqueeze(1)) & ~pad;
     ids = torch::where(is_mask, torch::full_like(ids, c.mask_id()), ids);
-    torch::Tensor both = M->forward(torch::cat({ids, ids}), text2, pad2);
-    torch::Tensor cond = both.narrow(0, 0, B), unc = both.narrow(0, B, B);
-    torch::Tensor logits = unc + opt.cfg * (cond - unc);
+    torch::Tensor logits = guided_logits(M, ids, text_c, text_u, pad, opt.cfg);
     torch::Tensor pred = sample(top_k_filter(logits, k), opt.temperature, gen);
     ids = torch::where(is_mask, pred, ids);
     torch::Tensor prob = torch::softmax(logits, -1).gather(2, pred.unsqueeze(2)).squeeze(2);

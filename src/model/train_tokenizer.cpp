@@ -17,16 +17,17 @@ std::string TrainTokenizerJob::Validate() const {
   std::string e = opt.Validate();
   if (!e.empty()) return e;
   if (window < 8 || window % 4) return "--window must be a multiple of 4, >= 8";
+  if (!(joint_weight >= 0)) return "--joint-weight must be >= 0";
   if (cfg.quantizers < 1 || cfg.codes < 2 || cfg.width < 4 || cfg.code_dim < 2) return "tokenizer configuration out of range";
   return "";
 }
 
 double tokenizer_mpjpe_mm(Tokenizer& tok, const MotionData& d, int split, int max_clips, int max_rows,
-                          std::vector<double>* per_joint) {
+                          std::vector<double>* per_joint, double* root_aligned_mm) {
   torch::NoGradGuard ng;
   bool was = tok->is_training();
   tok->eval();
-  double sum = 0;
+  double sum = 0, sum_local = 0;
   int64_t n = 0;
   std::vector<double> pj(22, 0.0);
   int used = 0;
@@ -41,13 +42,17 @@ double tokenizer_mpjpe_mm(Tokenizer& tok, const MotionData& d, int split, int ma
     torch::Tensor jr = features::recover_joints(d.norm.denormalise(rec));
     torch::Tensor e = (jg - jr).norm(2, -1).squeeze(0);  // [T, 22]
     sum += e.sum().item<double>();
+    using torch::indexing::Slice;
+    torch::Tensor el = ((jg - jg.index({Slice(), Slice(), Slice(0, 1)})) - (jr - jr.index({Slice(), Slice(), Slice(0, 1)})))
+                           .norm(2, -1);
+    sum_local += el.sum().item<double>();
     n += e.numel();
     torch::Tensor m = e.sum(0);
     for (int j = 0; j < 22; ++j) pj[size_t(j)] += m[j].item<double>();
-    for (int j = 0; j < 22; ++j) (void)j;
   }
   if (was) tok->train();
   if (n == 0) return std::nan("");
+  if (root_aligned_mm) *root_aligned_mm = 1000.0 * sum_local / double(n);
   if (per_joint) {
     per_joint->assign(22, 0.0);
     for (int j = 0; j < 22; ++j) (*per_joint)[size_t(j)] = 1000.0 * pj[size_t(j)] / double(n / 22);
@@ -80,7 +85,7 @@ TrainTokenizerJob::Result TrainTokenizerJob::Run() {
   }
   auto meta = [&](int64_t s) {
     return nlohmann::json{{"config", cfg.to_json()}, {"step", s}, {"best_val_mpjpe_mm", best_val},
-                          {"window", window}, {"batch", opt.batch}, {"lr", opt.lr}, {"seed", opt.seed},
+                          {"window", window}, {"joint_weight", joint_weight}, {"batch", opt.batch}, {"lr", opt.lr}, {"seed", opt.seed},
                           {"mean", d.norm.mean_vector()}, {"std", d.norm.std_vector()}};
   };
   tok->train();
@@ -106,6 +111,13 @@ TrainTokenizerJob::Result TrainTokenizerJob::Run() {
     torch::Tensor rec = torch::smooth_l1_loss(out.recon, x);
     torch::Tensor pos = torch::smooth_l1_loss(out.recon.index({"...", Slice(4, 67)}), x.index({"...", Slice(4, 67)}));
     torch::Tensor loss = rec + 0.5 * pos + 0.02 * out.commit;
+    // Feature losses alone let root-velocity errors integrate into metres of drift over a clip;
+    // a loss on the recovered global joints (metres) ties the root channels to what MPJPE sees.
+    if (joint_weight > 0) {
+      torch::Tensor jr = features::recover_joints(d.norm.denormalise(out.recon));
+      torch::Tensor jg = features::recover_joints(d.norm.denormalise(x));
+      loss = loss + joint_weight * (jr - jg).abs().mean();
+    }
     double lr = learning_rate(opt, step);
     for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
     adam.zero_grad();
@@ -125,13 +137,14 @@ TrainTokenizerJob::Result TrainTokenizerJob::Run() {
       append_csv(log, "step,loss,recon,commit,lr,perplexity0,val_mpjpe_mm", row.str());
     }
     if (step % opt.eval_every == 0 || step == opt.iterations) {
-      double v = tokenizer_mpjpe_mm(tok, d, int(data::Split::kVal), 64);
+      double local = 0;
+      double v = tokenizer_mpjpe_mm(tok, d, int(data::Split::kVal), 64, 196, nullptr, &local);
       append_csv(log, "step,loss,recon,commit,lr,perplexity0,val_mpjpe_mm", std::to_string(step) + ",,,,,," + std::to_string(v));
       if (v < best_val) {
         best_val = v;
         save_checkpoint(best, "tokenizer", meta(step), *tok);
       }
-      std::cerr << "\ntokenizer step " << step << ": val MPJPE " << v << " mm (best " << best_val << ")\n";
+      std::cerr << "\ntokenizer step " << step << ": val MPJPE " << v << " mm (best " << best_val << "), root-aligned " << local << " mm\n";
     }
     if (step % opt.save_every == 0) save_checkpoint(ckpt, "tokenizer", meta(step), *tok, &adam);
   }

@@ -46,7 +46,12 @@ class Generator {
 
 // Keeps the k largest logits per row, the rest -inf.
 torch::Tensor top_k_filter(const torch::Tensor& logits, int k);
-// The MaskGIT schedule: tokens left masked after step s of T for a sequence of n tokens.
+// Classifier-free guidance: unc + scale * (cond - unc), the two passes batched together.
+torch::Tensor guided_logits(MaskTransformer& m, const torch::Tensor& ids, const torch::Tensor& text_c,
+                            const torch::Tensor& text_u, const torch::Tensor& pad, double scale);
+// The MaskGIT cosine schedule: tokens (re-)masked in the input of step s of T, for a sequence of
+// n tokens: n at s = 0, falling as cos(pi/2 * s/(T-1)), at least 1 (the last step re-predicts the
+// least confident token).
 int64_t masked_after(int s, int T, int64_t n);
 
 }  // namespace maskctl::model

@@ -13,6 +13,7 @@ struct TrainTokenizerJob {
   TrainOptions opt;
   TokenizerConfig cfg;
   int window = 64;
+  double joint_weight = 1.0;  // weight of the L1 loss on recovered global joints (metres)
   std::string Validate() const;
   struct Result {
     int64_t steps = 0;
@@ -26,6 +27,6 @@ struct TrainTokenizerJob {
 struct MotionData;
 struct Normaliser;
 double tokenizer_mpjpe_mm(Tokenizer& tok, const MotionData& data, int split, int max_clips, int max_rows = 196,
-                          std::vector<double>* per_joint = nullptr);
+                          std::vector<double>* per_joint = nullptr, double* root_aligned_mm = nullptr);
 
 }  // namespace maskctl::model

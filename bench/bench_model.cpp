@@ -1,0 +1,87 @@
+// Issue 4's latency targets: unconstrained 196-frame generation on 2 cores (<= 150 ms), and the
+// tokenizer decoder forward and forward+backward at batch 1 and 32 (the control optimiser runs
+// it hundreds of times per motion). Uses models/default when present (MASKCTL_MODEL overrides),
+// otherwise untrained models of the same default configuration: latency does not depend on the
+// weights, only on the shapes.
+#include <benchmark/benchmark.h>
+
+#include <cstdlib>
+#include <filesystem>
+
+#include "maskctl/features/recover.hpp"
+#include "maskctl/model/generator.hpp"
+#include "maskctl/model/runtime.hpp"
+
+using namespace maskctl::model;
+
+namespace {
+
+std::filesystem::path model_dir() {
+  const char* e = std::getenv("MASKCTL_MODEL");
+  return e ? std::filesystem::path(e) : std::filesystem::path(MASKCTL_SOURCE_DIR) / "models/default";
+}
+
+Generator& generator() {
+  static Generator g = [] {
+    if (std::filesystem::exists(model_dir() / "t2m.ckpt")) return Generator::load(model_dir());
+    Generator u;
+    TokenizerConfig tc;
+    u.tokenizer.model = Tokenizer(tc);
+    u.tokenizer.norm = Normaliser::from_vectors(std::vector<float>(263, 0.f), std::vector<float>(263, 1.f));
+    TransformerConfig mc;
+    mc.codes = tc.codes;
+    mc.quantizers = tc.quantizers;
+    u.masked.vocab = Vocabulary({"a", "person", "walks", "forward"});
+    mc.vocab = u.masked.vocab.size();
+    u.masked.model = MaskTransformer(mc);
+    u.residual.model = ResidualTransformer(mc);
+    u.tokenizer.model->eval();
+    u.masked.model->eval();
+    u.residual.model->eval();
+    return u;
+  }();
+  return g;
+}
+
+void set_threads(benchmark::State& st) { configure_runtime(int(st.range(0))); }
+
+void BM_Generate196(benchmark::State& st) {
+  set_threads(st);
+  auto& g = generator();
+  GenerateOptions opt;
+  std::vector<GenerateRequest> req{{"a person walks forward", 196}};
+  for (auto _ : st) {
+    opt.seed++;
+    auto out = g.generate(req, opt);
+    benchmark::DoNotOptimize(out[0].joints.xyz.data());
+  }
+  st.SetLabel(std::filesystem::exists(model_dir() / "t2m.ckpt") ? "trained weights" : "untrained weights, same shapes");
+}
+BENCHMARK(BM_Generate196)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Decoder: codes' embeddings [B, D, 49] -> features [B, 196, 263] -> joints (the control path).
+void BM_Decoder(benchmark::State& st) {
+  configure_runtime(2);
+  const int64_t b = st.range(0);
+  const bool backward = st.range(1) != 0;
+  auto& tok = generator().tokenizer;
+  torch::Tensor z0 = torch::randn({b, tok.model->config().code_dim, 49});
+  for (auto _ : st) {
+    if (backward) {
+      torch::Tensor z = z0.clone().requires_grad_(true);
+      torch::Tensor j = maskctl::features::recover_joints(tok.norm.denormalise(tok.model->decode_latent(z)));
+      j.square().mean().backward();
+      benchmark::DoNotOptimize(z.grad().data_ptr<float>());
+    } else {
+      torch::NoGradGuard ng;
+      torch::Tensor j = maskctl::features::recover_joints(tok.norm.denormalise(tok.model->decode_latent(z0)));
+      benchmark::DoNotOptimize(j.data_ptr<float>());
+    }
+  }
+}
+BENCHMARK(BM_Decoder)->ArgNames({"batch", "backward"})->Args({1, 0})->Args({1, 1})->Args({32, 0})->Args({32, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

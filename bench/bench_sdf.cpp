@@ -1,0 +1,136 @@
+// Issue 3's geometry targets: bake of a 100k-triangle scene at 2 cm over 4 x 3 x 4 m (<= 2 s on
+// 2 cores), and lookup throughput with gradient: baked grid vs exact Embree closest point vs
+// CGAL AABB tree, all in one run so they compare as ratios.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "maskctl/goals/scene_fields.hpp"
+#include "maskctl/scene/bake.hpp"
+#include "maskctl/scene/embree_scene.hpp"
+#include "maskctl/scene/mesh_check.hpp"
+#include "maskctl/scene/primitives.hpp"
+
+using namespace maskctl::scene;
+
+namespace {
+
+// ~100k closed triangles spread over a 4 x 3 x 4 m room: 24 spheres of 4,232 triangles each.
+const TriangleMesh& scene_mesh() {
+  static TriangleMesh m = [] {
+    TriangleMesh all;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> ux(-1.6f, 1.6f), uy(0.4f, 2.4f), ur(0.15f, 0.4f);
+    for (int i = 0; i < 24; ++i) {
+      Affine a = identity_affine();
+      a[3] = ux(rng);
+      a[7] = uy(rng);
+      a[11] = ux(rng);
+      append(all, transformed(make_sphere(ur(rng), 46), a));
+    }
+    return all;
+  }();
+  return m;
+}
+
+Box3 room() { return Box3{{-2, 0, -2}, {2, 3, 2}}; }
+
+std::vector<float> random_points(size_t n) {
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> ux(-2, 2), uy(0, 3);
+  std::vector<float> p(3 * n);
+  for (size_t i = 0; i < n; ++i) {
+    p[3 * i] = ux(rng);
+    p[3 * i + 1] = uy(rng);
+    p[3 * i + 2] = ux(rng);
+  }
+  return p;
+}
+
+const SignedDistanceGrid& grid() {
+  static SignedDistanceGrid g = [] {
+    BakeOptions o;
+    o.voxel = 0.02f;
+    o.box = room();
+    return bake_sdf({{&scene_mesh(), true}}, o);
+  }();
+  return g;
+}
+
+void BM_BakeSdf_100k_2cm(benchmark::State& st) {
+  BakeOptions o;
+  o.voxel = 0.02f;
+  o.box = room();
+  o.threads = int(st.range(0));
+  for (auto _ : st) {
+    auto g = bake_sdf({{&scene_mesh(), true}}, o);
+    benchmark::DoNotOptimize(g.values.data());
+  }
+  st.counters["triangles"] = double(scene_mesh().triangles());
+  st.counters["voxels"] = double(grid().values.size());
+}
+BENCHMARK(BM_BakeSdf_100k_2cm)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+
+// Grid lookup with gradient through libtorch autograd (what the control optimiser calls).
+void BM_GridLookupWithGradient(benchmark::State& st) {
+  const size_t n = size_t(st.range(0));
+  auto pts = random_points(n);
+  torch::Tensor p = torch::from_blob(pts.data(), {int64_t(n), 3}, torch::kFloat32).clone();
+  const auto& g = grid();
+  for (auto _ : st) {
+    torch::Tensor q = p.clone().requires_grad_(true);
+    torch::Tensor d = maskctl::goals::sdf_lookup(g, q);
+    d.sum().backward();
+    benchmark::DoNotOptimize(q.grad().data_ptr<float>());
+  }
+  st.SetItemsProcessed(int64_t(st.iterations()) * int64_t(n));
+}
+BENCHMARK(BM_GridLookupWithGradient)->Arg(1 << 20)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The raw grid kernel without autograd bookkeeping, single thread.
+void BM_GridLookupRaw(benchmark::State& st) {
+  const size_t n = size_t(st.range(0));
+  auto pts = random_points(n);
+  const auto& g = grid();
+  for (auto _ : st) {
+    float acc = 0;
+    for (size_t i = 0; i < n; ++i) {
+      float v, gr[3];
+      g.lookup(&pts[3 * i], &v, gr);
+      acc += v + gr[0];
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  st.SetItemsProcessed(int64_t(st.iterations()) * int64_t(n));
+}
+BENCHMARK(BM_GridLookupRaw)->Arg(1 << 20)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_EmbreeExactClosest(benchmark::State& st) {
+  const size_t n = size_t(st.range(0));
+  auto pts = random_points(n);
+  static EmbreeScene es(scene_mesh());
+  for (auto _ : st) {
+    float acc = 0;
+    for (size_t i = 0; i < n; ++i) acc += es.closest({pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]}).distance;
+    benchmark::DoNotOptimize(acc);
+  }
+  st.SetItemsProcessed(int64_t(st.iterations()) * int64_t(n));
+}
+BENCHMARK(BM_EmbreeExactClosest)->Arg(1 << 14)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_CgalAabbSquaredDistance(benchmark::State& st) {
+  const size_t n = size_t(st.range(0));
+  auto pts = random_points(n);
+  static CgalReference ref(scene_mesh());
+  for (auto _ : st) {
+    double acc = 0;
+    for (size_t i = 0; i < n; ++i) acc += ref.squared_distance({pts[3 * i], pts[3 * i + 1], pts[3 * i + 2]});
+    benchmark::DoNotOptimize(acc);
+  }
+  st.SetItemsProcessed(int64_t(st.iterations()) * int64_t(n));
+}
+BENCHMARK(BM_CgalAabbSquaredDistance)->Arg(1 << 14)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,36 @@
+#pragma once
+// Motion quality without a learned evaluator (METHOD.md 6.3), over global joints [T, 22, 3] at
+// 20 fps: foot skating ratio, max acceleration, and the hand-crafted kinetic and geometric
+// features whose Frechet distances are FID_k and FID_g (AIST++ / Bailando style).
+#include <vector>
+
+#include "maskctl/skeleton/motion.hpp"
+
+namespace maskctl::eval {
+
+// Feet 10 and 11; a transition skates when the foot is below 0.05 m in both frames and both its
+// horizontal speed and the 5-frame box-smoothed speed exceed 0.5 m/s. Skating transitions /
+// (T - 1); either foot counts once.
+double foot_skating_ratio(const JointPositions& j);
+
+// Largest ||x[t+1] - 2 x[t] + x[t-1]|| over joints and frames (metres per frame^2).
+double max_acceleration(const JointPositions& j);
+
+// Kinetic features, 3 per joint (66): mean horizontal and vertical kinetic energy per unit mass
+// (0.5 v^2, m^2/s^2) and mean acceleration magnitude (m/s^2).
+std::vector<double> kinetic_features(const JointPositions& j);
+
+// Geometric features: the fraction of frames in which each of a fixed set of boolean relations
+// between body parts holds (Mueller et al. style: hand above head, foot in front of the other
+// in the body frame, knee or elbow bent, hands together, feet apart, ...). See the .cpp for the
+// list; kGeometricFeatures of them.
+inline constexpr int kGeometricFeatures = 18;
+std::vector<double> geometric_features(const JointPositions& j);
+
+// Frechet distance between Gaussian fits of two sets of feature rows (each row one sample):
+// |mu_a - mu_b|^2 + tr(S_a + S_b - 2 (S_a S_b)^{1/2}). Both sets are first standardised with
+// the mean and std of `a` (the ground truth), as AIST++ does, so features of different units
+// weigh alike.
+double frechet_distance(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b);
+
+}  // namespace maskctl::eval

@@ -1,0 +1,49 @@
+#pragma once
+// Goal specs compiled into differentiable objectives of global joints [B, T, 22, 3]: each goal
+// gives a loss per sample (what the control optimiser minimises) and a report per sample
+// (constraint error in metres and pass/fail against the goal's tolerance). docs/goals.md
+// defines every error.
+#include <torch/torch.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "maskctl/goals/goal_spec.hpp"
+#include "maskctl/scene/baked_scene.hpp"
+
+namespace maskctl::goals {
+
+struct GoalEval {
+  std::string name, type;
+  torch::Tensor loss;   // [B], differentiable
+  torch::Tensor error;  // [B], metres, detached
+  torch::Tensor pass;   // [B], bool
+  double tolerance = 0;
+  int64_t outside_grid = 0;  // SDF queries that fell outside the baked grid
+};
+
+class CompiledGoals {
+ public:
+  CompiledGoals(GoalSpec spec, std::shared_ptr<const scene::BakedScene> scene);
+  std::vector<GoalEval> evaluate(const torch::Tensor& joints) const;
+  torch::Tensor total_loss(const torch::Tensor& joints) const;  // weighted sum, [B]
+  const GoalSpec& spec() const { return spec_; }
+  const scene::BakedScene* scene() const { return scene_.get(); }
+
+ private:
+  GoalEval evaluate_one(const Goal& g, const torch::Tensor& joints) const;
+  GoalSpec spec_;
+  std::shared_ptr<const scene::BakedScene> scene_;
+};
+
+// Reads the spec, bakes its scene (if any) and compiles. `length` > 0 overrides the spec's.
+CompiledGoals compile_goals(const std::filesystem::path& spec, int length = 0, int threads = 0);
+
+// Capsule sample points along the body's bones [B, F, S, 3] and their radii [S].
+std::pair<torch::Tensor, torch::Tensor> capsule_points(const torch::Tensor& joints);
+
+// Distance from points [..., 3] (xz) to the outside of a polygon; 0 inside.
+torch::Tensor polygon_outside_distance(const std::vector<std::array<double, 2>>& polygon, const torch::Tensor& points);
+
+}  // namespace maskctl::goals

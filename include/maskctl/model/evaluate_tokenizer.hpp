@@ -1,0 +1,32 @@
+#pragma once
+// `maskctl eval tokenizer`: reconstruction quality of a trained tokenizer on a split of the built
+// dataset (METHOD.md 6.3): MPJPE in mm (global, and root-aligned: the pelvis subtracted per
+// frame, which separates pose error from the drift of the integrated root trajectory),
+// per-joint MPJPE, FID_k and FID_g of reconstructions against ground truth, foot skating of both.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace maskctl::model {
+
+struct EvalTokenizerJob {
+  std::filesystem::path tokenizer;  // checkpoint
+  std::filesystem::path data;       // built dataset folder
+  std::string split = "test";
+  int max_rows = 196;               // each clip's first max_rows feature rows (multiple of 4)
+  std::string Validate() const;
+  struct Result {
+    int clips = 0;
+    int64_t frames = 0;
+    double mpjpe_mm = 0, root_aligned_mm = 0, fid_k = 0, fid_g = 0;
+    double foot_skate_gt = 0, foot_skate_recon = 0;
+    std::vector<double> per_joint_mm, per_joint_root_aligned_mm;
+    double seconds = 0;
+    nlohmann::json to_json() const;
+  };
+  Result Run() const;
+};
+
+}  // namespace maskctl::model

@@ -1,0 +1,27 @@
+#pragma once
+// The immutable runtime scene the goal layer queries: built once from a Scene (offline
+// builder, as ozz-animation does for its runtime objects): SDF grid, floor and ceiling height
+// maps, and the Embree scene for exact queries.
+#include <memory>
+
+#include "maskctl/scene/bake.hpp"
+#include "maskctl/scene/embree_scene.hpp"
+#include "maskctl/scene/scene_file.hpp"
+#include "maskctl/scene/signed_distance_grid.hpp"
+
+namespace maskctl::scene {
+
+struct BakedScene {
+  Scene scene;
+  SignedDistanceGrid sdf;
+  HeightMap floor, ceiling;
+  std::shared_ptr<const EmbreeScene> embree;
+  double bake_seconds = 0;
+  // Exact signed distance (Embree closest point; sign by ray parity over closed objects).
+  float exact_signed_distance(const std::array<float, 3>& p) const;
+  std::vector<std::shared_ptr<const EmbreeScene>> closed_objects;
+};
+
+std::shared_ptr<const BakedScene> bake_scene(const Scene& scene, int threads = 0);
+
+}  // namespace maskctl::scene

@@ -1,0 +1,18 @@
+#pragma once
+// Mesh files through OpenMesh: OBJ, PLY, OFF, STL (ASCII and binary). Polygons are
+// triangulated; counts are checked against documented limits before use.
+#include <filesystem>
+
+#include "maskctl/scene/mesh.hpp"
+
+namespace maskctl::scene {
+
+struct MeshLimits {
+  size_t max_vertices = 20'000'000;
+  size_t max_faces = 20'000'000;
+};
+
+TriangleMesh read_mesh(const std::filesystem::path& path, const MeshLimits& limits = {});
+void write_mesh(const std::filesystem::path& path, const TriangleMesh& mesh);  // by extension
+
+}  // namespace maskctl::scene

@@ -1,0 +1,37 @@
+#pragma once
+// Scene description (YAML): meshes and primitives with transforms, units and up axis, bake
+// settings. Meshes are validated on load (mesh_check.hpp); what cannot be used is refused
+// with the file and the reason. docs/goals.md documents the schema.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "maskctl/scene/bake.hpp"
+#include "maskctl/scene/mesh.hpp"
+#include "maskctl/scene/mesh_check.hpp"
+
+namespace maskctl::scene {
+
+struct SceneObject {
+  std::string name;
+  std::string source;  // mesh path or primitive kind
+  TriangleMesh mesh;   // world space, metres, Y up, validated and repaired
+  MeshReport report;
+};
+
+struct Scene {
+  std::filesystem::path file;
+  std::vector<SceneObject> objects;
+  BakeOptions bake;
+  float floor_height = 0.f;  // where no surface lies below
+  float floor_probe = 0.5f;  // floor = first surface below this height
+  float ceiling_probe = 1.0f;  // ceiling = first surface above this height
+  float height_cell = 0.05f;
+  TriangleMesh combined() const;
+  std::vector<SdfObject> sdf_objects() const;
+};
+
+Scene read_scene(const std::filesystem::path& path);
+Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& path);
+
+}  // namespace maskctl::scene

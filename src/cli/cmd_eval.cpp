@@ -1,0 +1,75 @@
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "maskctl/core/atomic_file.hpp"
+#include "maskctl/model/evaluate_tokenizer.hpp"
+#include "maskctl/model/runtime.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
+
+namespace maskctl::cli {
+
+namespace {
+
+std::string tokenizer_markdown(const model::EvalTokenizerJob& job, const model::EvalTokenizerJob::Result& r, const std::string& cmd,
+                               const std::string& runtime) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(2);
+  o << "# Tokenizer reconstruction quality (" << job.split << " split)\n\n"
+    << "Command: `" << cmd << "`\n\nMachine: " << runtime << "\n\n"
+    << "This project's tokenizer on this project's data (Bandai Namco Research Motion, built with\n"
+    << "`maskctl data build`), first " << job.max_rows << " rows (" << job.max_rows / 20.0 << " s) of each clip; not HumanML3D numbers.\n\n"
+    << "| metric | value |\n| --- | --- |\n"
+    << "| clips | " << r.clips << " |\n| frames | " << r.frames << " |\n"
+    << "| MPJPE, global (mm) | " << r.mpjpe_mm << " |\n"
+    << "| MPJPE, root-aligned (mm) | " << r.root_aligned_mm << " |\n"
+    << "| FID_k (kinetic) | " << r.fid_k << " |\n| FID_g (geometric) | " << r.fid_g << " |\n"
+    << "| foot skating, ground truth | " << std::setprecision(4) << r.foot_skate_gt << " |\n"
+    << "| foot skating, reconstruction | " << r.foot_skate_recon << " |\n\n" << std::setprecision(1)
+    << "| joint | MPJPE global (mm) | root-aligned (mm) |\n| --- | --- | --- |\n";
+  for (int k = 0; k < 22; ++k)
+    o << "| " << smpl22::kNames[size_t(k)] << " | " << r.per_joint_mm[size_t(k)] << " | " << r.per_joint_root_aligned_mm[size_t(k)] << " |\n";
+  return o.str();
+}
+
+std::string command_line(int argc, char** argv) {
+  std::string s = "maskctl";
+  for (int i = 1; i < argc; ++i) s += std::string(" ") + argv[i];
+  return s;
+}
+
+}  // namespace
+
+void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
+  auto* e = app.add_subcommand("eval", "measure trained models on the held-out split");
+  e->require_subcommand(1);
+  auto job = std::make_shared<model::EvalTokenizerJob>();
+  auto out = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  auto* t = e->add_subcommand("tokenizer", "reconstruction MPJPE (global, root-aligned, per joint), FID_k, FID_g, foot skating");
+  t->add_option("--tokenizer", job->tokenizer, "tokenizer checkpoint")->required();
+  t->add_option("--data", job->data, "built dataset folder")->required();
+  t->add_option("--split", job->split, "train, val or test")->capture_default_str();
+  t->add_option("--max-rows", job->max_rows, "rows per clip (multiple of 4)")->capture_default_str();
+  t->add_option("--out", *out, "write OUT.json and OUT.md (e.g. bench/results/tokenizer_quality)");
+  t->add_flag("--json", *json, "print JSON instead of the table");
+  std::string cmd = command_line(argc, argv);
+  t->callback([job, out, json, &g, cmd] {
+    std::string runtime = model::configure_runtime(g.threads);
+    std::cerr << runtime << "\n";
+    auto r = job->Run();
+    nlohmann::json j = r.to_json();
+    j["command"] = cmd;
+    j["machine"] = runtime;
+    j["note"] = "this project's tokenizer and data, not HumanML3D numbers";
+    std::string md = tokenizer_markdown(*job, r, cmd, runtime);
+    if (!out->empty()) {
+      write_text_atomically(*out + ".json", j.dump(2) + "\n");
+      write_text_atomically(*out + ".md", md);
+    }
+    std::cout << (*json ? j.dump(2) + "\n" : md);
+  });
+}
+
+}  // namespace maskctl::cli

@@ -1,0 +1,76 @@
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "maskctl/core/error.hpp"
+#include "maskctl/core/npy.hpp"
+#include "maskctl/goals/scene_fields.hpp"
+#include "maskctl/scene/baked_scene.hpp"
+
+namespace maskctl::cli {
+
+void add_scene(CLI::App& app, Globals& g) {
+  auto* s = app.add_subcommand("scene", "scene tools: check meshes, bake, query signed distances");
+  s->require_subcommand(1);
+  auto scene_path = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  auto* c = s->add_subcommand("check", "load a scene, validate and repair its meshes, bake it, print the report");
+  c->add_option("--scene", *scene_path, "scene YAML")->required();
+  c->add_flag("--json", *json, "JSON output");
+  c->callback([scene_path, json, &g] {
+    auto sc = scene::read_scene(*scene_path);
+    auto baked = scene::bake_scene(sc, g.threads);
+    nlohmann::json j = {{"scene", *scene_path}, {"bake_seconds", baked->bake_seconds},
+                        {"grid", {{"dims", baked->sdf.dims}, {"voxel", baked->sdf.voxel}, {"origin", baked->sdf.origin}}}};
+    size_t tris = 0;
+    for (const auto& o : baked->scene.objects) {
+      tris += o.mesh.triangles();
+      j["objects"].push_back({{"name", o.name}, {"source", o.source}, {"triangles", o.mesh.triangles()}, {"closed", o.report.closed},
+                              {"self_intersects", o.report.self_intersects}, {"repairs", o.report.repairs}});
+    }
+    j["triangles"] = tris;
+    if (*json) {
+      std::cout << j.dump(2) << "\n";
+      return;
+    }
+    std::cout << *scene_path << ": " << baked->scene.objects.size() << " objects, " << tris << " triangles\n";
+    for (const auto& o : baked->scene.objects) {
+      std::cout << "  " << o.name << " (" << o.source << "): " << o.mesh.triangles() << " triangles, " << (o.report.closed ? "closed" : "open")
+                << (o.report.self_intersects ? ", self-intersecting" : "");
+      for (const auto& r : o.report.repairs) std::cout << "; repaired: " << r;
+      std::cout << "\n";
+    }
+    std::cout << "  SDF grid " << baked->sdf.dims[0] << "x" << baked->sdf.dims[1] << "x" << baked->sdf.dims[2] << " at " << baked->sdf.voxel
+              << " m, baked in " << baked->bake_seconds << " s\n";
+  });
+  struct SdfOpts {
+    std::string scene, points, out;
+    bool exact = false;
+  };
+  auto o = std::make_shared<SdfOpts>();
+  auto* d = s->add_subcommand("sdf", "signed distances at points [N,3] (.npy) from the baked grid, or exact with --exact");
+  d->add_option("--scene", o->scene, "scene YAML")->required();
+  d->add_option("--points", o->points, "points .npy [N,3]")->required();
+  d->add_option("--out", o->out, "distances .npy [N]")->required();
+  d->add_flag("--exact", o->exact, "exact Embree closest-point queries instead of the grid");
+  d->callback([o, &g] {
+    NpyArray p = read_npy(o->points);
+    if (p.shape.size() != 2 || p.shape[1] != 3) throw Error({o->points}, "points [N,3] expected");
+    auto baked = scene::bake_scene(scene::read_scene(o->scene), g.threads);
+    std::vector<float> out(size_t(p.shape[0]));
+    int64_t outside = 0;
+    if (o->exact) {
+      for (size_t i = 0; i < out.size(); ++i) out[i] = baked->exact_signed_distance({p.data[3 * i], p.data[3 * i + 1], p.data[3 * i + 2]});
+    } else {
+      torch::Tensor t = torch::from_blob(p.data.data(), {p.shape[0], 3}, torch::kFloat32);
+      torch::Tensor v = goals::sdf_lookup(baked->sdf, t, &outside).contiguous();
+      std::memcpy(out.data(), v.data_ptr<float>(), out.size() * 4);
+    }
+    write_npy(o->out, {int64_t(out.size())}, out.data());
+    if (!g.quiet)
+      std::cout << "wrote " << out.size() << " distances to " << o->out << (o->exact ? " (exact)" : "")
+                << (outside ? ", " + std::to_string(outside) + " points outside the grid (continuous extension)" : "") << "\n";
+  });
+}
+
+}  // namespace maskctl::cli

@@ -1,0 +1,151 @@
+#include "maskctl/eval/motion_metrics.hpp"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
+
+namespace maskctl::eval {
+namespace {
+
+constexpr double kFps = 20.0;
+
+Eigen::Vector3d at(const JointPositions& j, int t, int k) {
+  const float* p = j.at(t, k);
+  return {p[0], p[1], p[2]};
+}
+
+void require_22(const JointPositions& j, const char* what) {
+  if (j.joints != smpl22::kJoints) throw Error(std::string(what) + ": 22-joint motion expected");
+}
+
+}  // namespace
+
+double foot_skating_ratio(const JointPositions& j) {
+  require_22(j, "foot skating");
+  if (j.frames < 2) return 0;
+  const int n = j.frames - 1;
+  std::vector<bool> skate(static_cast<size_t>(n), false);
+  for (int foot : {smpl22::kLeftFoot, smpl22::kRightFoot}) {
+    std::vector<double> v(static_cast<size_t>(n));
+    for (int t = 0; t < n; ++t) {
+      Eigen::Vector3d d = at(j, t + 1, foot) - at(j, t, foot);
+      v[size_t(t)] = std::hypot(d.x(), d.z()) * kFps;
+    }
+    for (int t = 0; t < n; ++t) {
+      double s = 0;
+      int c = 0;
+      for (int u = std::max(0, t - 2); u <= std::min(n - 1, t + 2); ++u) s += v[size_t(u)], ++c;
+      const double smooth = s / c;
+      const bool low = at(j, t, foot).y() < 0.05 && at(j, t + 1, foot).y() < 0.05;
+      if (low && v[size_t(t)] > 0.5 && smooth > 0.5) skate[size_t(t)] = true;
+    }
+  }
+  return double(std::count(skate.begin(), skate.end(), true)) / double(n);
+}
+
+double max_acceleration(const JointPositions& j) {
+  double m = 0;
+  for (int t = 1; t + 1 < j.frames; ++t)
+    for (int k = 0; k < j.joints; ++k) m = std::max(m, (at(j, t + 1, k) - 2 * at(j, t, k) + at(j, t - 1, k)).norm());
+  return m;
+}
+
+std::vector<double> kinetic_features(const JointPositions& j) {
+  require_22(j, "kinetic features");
+  std::vector<double> f(size_t(3 * j.joints), 0.0);
+  if (j.frames < 3) return f;
+  for (int k = 0; k < j.joints; ++k) {
+    double kh = 0, kv = 0, acc = 0;
+    for (int t = 0; t + 1 < j.frames; ++t) {
+      Eigen::Vector3d v = (at(j, t + 1, k) - at(j, t, k)) * kFps;
+      kh += 0.5 * (v.x() * v.x() + v.z() * v.z());
+      kv += 0.5 * v.y() * v.y();
+    }
+    for (int t = 1; t + 1 < j.frames; ++t) acc += ((at(j, t + 1, k) - 2 * at(j, t, k) + at(j, t - 1, k)) * kFps * kFps).norm();
+    f[size_t(3 * k)] = kh / (j.frames - 1);
+    f[size_t(3 * k + 1)] = kv / (j.frames - 1);
+    f[size_t(3 * k + 2)] = acc / (j.frames - 2);
+  }
+  return f;
+}
+
+std::vector<double> geometric_features(const JointPositions& j) {
+  require_22(j, "geometric features");
+  using namespace smpl22;
+  std::vector<double> f(size_t(kGeometricFeatures), 0.0);
+  if (j.frames < 1) return f;
+  auto angle = [&](int t, int a, int b, int c) {  // angle at b, degrees
+    Eigen::Vector3d u = at(j, t, a) - at(j, t, b), w = at(j, t, c) - at(j, t, b);
+    return std::acos(std::clamp(u.dot(w) / std::max(1e-9, u.norm() * w.norm()), -1.0, 1.0)) * 180.0 / M_PI;
+  };
+  for (int t = 0; t < j.frames; ++t) {
+    // Body frame: right = left hip -> right hip, up = +y, forward = up x right.
+    Eigen::Vector3d right = at(j, t, kRightHip) - at(j, t, kLeftHip);
+    right.y() = 0;
+    right = right.normalized();
+    Eigen::Vector3d forward = Eigen::Vector3d::UnitY().cross(right);
+    auto fwd = [&](int k) { return (at(j, t, k) - at(j, t, kPelvis)).dot(forward); };
+    auto y = [&](int k) { return at(j, t, k).y(); };
+    const double shoulder_w = (at(j, t, kLeftShoulder) - at(j, t, kRightShoulder)).norm();
+    const bool rel[kGeometricFeatures] = {
+        y(kLeftWrist) > y(kHead),                                               // 0 left hand above head
+        y(kRightWrist) > y(kHead),                                              // 1 right hand above head
+        y(kLeftWrist) > y(kLeftShoulder),                                       // 2 left hand above shoulder
+        y(kRightWrist) > y(kRightShoulder),                                     // 3 right hand above shoulder
+        fwd(kLeftFoot) > fwd(kRightFoot) + 0.1,                                 // 4 left foot in front
+        fwd(kRightFoot) > fwd(kLeftFoot) + 0.1,                                 // 5 right foot in front
+        fwd(kLeftWrist) > 0.3,                                                  // 6 left hand reaching forward
+        fwd(kRightWrist) > 0.3,                                                 // 7 right hand reaching forward
+        angle(t, kLeftHip, kLeftKnee, kLeftAnkle) < 120,                        // 8 left knee bent
+        angle(t, kRightHip, kRightKnee, kRightAnkle) < 120,                     // 9 right knee bent
+        angle(t, kLeftShoulder, kLeftElbow, kLeftWrist) < 110,                  // 10 left elbow bent
+        angle(t, kRightShoulder, kRightElbow, kRightWrist) < 110,               // 11 right elbow bent
+        (at(j, t, kLeftWrist) - at(j, t, kRightWrist)).norm() < 0.25,           // 12 hands together
+        (at(j, t, kLeftAnkle) - at(j, t, kRightAnkle)).norm() > 1.2 * shoulder_w,  // 13 feet apart
+        y(kLeftFoot) > 0.15,                                                    // 14 left foot raised
+        y(kRightFoot) > 0.15,                                                   // 15 right foot raised
+        y(kHead) < 1.2,                                                         // 16 head low (crouch, bend, lie)
+        fwd(kHead) > 0.2,                                                       // 17 leaning forward
+    };
+    for (int i = 0; i < kGeometricFeatures; ++i) f[size_t(i)] += rel[i] ? 1.0 : 0.0;
+  }
+  for (auto& v : f) v /= j.frames;
+  return f;
+}
+
+double frechet_distance(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
+  if (a.size() < 2 || b.size() < 2) throw Error("frechet distance: at least 2 samples per set expected");
+  const size_t d = a[0].size();
+  auto to_matrix = [&](const std::vector<std::vector<double>>& s) {
+    Eigen::MatrixXd m(Eigen::Index(s.size()), Eigen::Index(d));
+    for (size_t i = 0; i < s.size(); ++i) {
+      if (s[i].size() != d) throw Error("frechet distance: feature rows of different lengths");
+      for (size_t k = 0; k < d; ++k) m(Eigen::Index(i), Eigen::Index(k)) = s[i][k];
+    }
+    return m;
+  };
+  Eigen::MatrixXd A = to_matrix(a), B = to_matrix(b);
+  Eigen::RowVectorXd mu = A.colwise().mean();
+  Eigen::RowVectorXd sd = ((A.rowwise() - mu).array().square().colwise().sum() / double(A.rows() - 1)).sqrt();
+  sd = sd.unaryExpr([](double v) { return v > 1e-12 ? v : 1.0; });
+  A = (A.rowwise() - mu).array().rowwise() / sd.array();
+  B = (B.rowwise() - mu).array().rowwise() / sd.array();
+  auto cov = [](const Eigen::MatrixXd& m, Eigen::RowVectorXd& mean) {
+    mean = m.colwise().mean();
+    Eigen::MatrixXd c = m.rowwise() - mean;
+    return Eigen::MatrixXd((c.transpose() * c) / double(m.rows() - 1));
+  };
+  Eigen::RowVectorXd ma, mb;
+  Eigen::MatrixXd Sa = cov(A, ma), Sb = cov(B, mb);
+  // tr((Sa Sb)^{1/2}) = sum sqrt(eig(Sa^{1/2} Sb Sa^{1/2})), a symmetric PSD product.
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> ea(Sa);
+  Eigen::MatrixXd ra = ea.eigenvectors() * ea.eigenvalues().cwiseMax(0).cwiseSqrt().asDiagonal() * ea.eigenvectors().transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> em(ra * Sb * ra);
+  const double tr_sqrt = em.eigenvalues().cwiseMax(0).cwiseSqrt().sum();
+  return (ma - mb).squaredNorm() + Sa.trace() + Sb.trace() - 2 * tr_sqrt;
+}
+
+}  // namespace maskctl::eval

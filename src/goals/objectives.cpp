@@ -1,0 +1,149 @@
+#include "maskctl/goals/objectives.hpp"
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/goals/scene_fields.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
+
+namespace maskctl::goals {
+using torch::indexing::Slice;
+
+CompiledGoals::CompiledGoals(GoalSpec spec, std::shared_ptr<const scene::BakedScene> scene)
+    : spec_(std::move(spec)), scene_(std::move(scene)) {
+  if (spec_.needs_scene() && !scene_) throw Error({spec_.file.string()}, "goals need a baked scene");
+}
+
+CompiledGoals compile_goals(const std::filesystem::path& path, int length, int threads) {
+  GoalSpec s = read_goal_spec(path, length);
+  std::shared_ptr<const scene::BakedScene> baked;
+  if (!s.scene.empty()) baked = scene::bake_scene(scene::read_scene(s.scene), threads);
+  return CompiledGoals(std::move(s), baked);
+}
+
+std::pair<torch::Tensor, torch::Tensor> capsule_points(const torch::Tensor& joints) {
+  // Bones with radii (m): legs, torso, arms, head. Five samples per bone.
+  static const std::vector<std::tuple<int, int, float>> bones = {
+      {0, 1, 0.09f}, {0, 2, 0.09f}, {1, 4, 0.08f}, {2, 5, 0.08f}, {4, 7, 0.06f}, {5, 8, 0.06f}, {7, 10, 0.04f},
+      {8, 11, 0.04f}, {0, 3, 0.13f}, {3, 6, 0.13f}, {6, 9, 0.13f}, {9, 12, 0.06f}, {12, 15, 0.09f}, {9, 13, 0.06f},
+      {9, 14, 0.06f}, {13, 16, 0.05f}, {14, 17, 0.05f}, {16, 18, 0.045f}, {17, 19, 0.045f}, {18, 20, 0.04f}, {19, 21, 0.04f}};
+  std::vector<int64_t> a, b;
+  std::vector<float> t, r;
+  for (const auto& [i, j, rad] : bones)
+    for (float s : {0.f, 0.25f, 0.5f, 0.75f, 1.f}) a.push_back(i), b.push_back(j), t.push_back(s), r.push_back(rad);
+  torch::Tensor ia = torch::tensor(a), ib = torch::tensor(b), tt = torch::tensor(t).view({1, 1, -1, 1});
+  torch::Tensor pa = joints.index_select(2, ia), pb = joints.index_select(2, ib);
+  return {pa + (pb - pa) * tt, torch::tensor(r)};
+}
+
+torch::Tensor polygon_outside_distance(const std::vector<std::array<double, 2>>& poly, const torch::Tensor& pts) {
+  torch::Tensor x = pts.index({"...", 0}), z = pts.index({"...", 2});
+  torch::Tensor best;
+  torch::Tensor inside = torch::zeros_like(x, torch::kBool);
+  const size_t n = poly.size();
+  for (size_t i = 0; i < n; ++i) {
+    const auto& p = poly[i];
+    const auto& q = poly[(i + 1) % n];
+    double ex = q[0] - p[0], ez = q[1] - p[1], len2 = std::max(1e-18, ex * ex + ez * ez);
+    torch::Tensor t = (((x - p[0]) * ex + (z - p[1]) * ez) / len2).clamp(0, 1);
+    torch::Tensor dx = x - (p[0] + t * ex), dz = z - (p[1] + t * ez);
+    torch::Tensor d = torch::sqrt(dx * dx + dz * dz + 1e-12);
+    best = best.defined() ? torch::minimum(best, d) : d;
+    // Even-odd crossing test (not differentiated).
+    torch::NoGradGuard ng;
+    torch::Tensor cond = ((z > p[1]) != (z > q[1]));
+    torch::Tensor xc = (q[0] - p[0]) * (z - p[1]) / (q[1] - p[1] + ((q[1] - p[1]) == 0 ? 1e-18 : 0.0)) + p[0];
+    inside = inside ^ (cond & (x < xc));
+  }
+  return best * (~inside).to(best.scalar_type());
+}
+
+GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints) const {
+  GoalEval r;
+  r.name = g.name;
+  r.type = type_name(g.type);
+  r.tolerance = g.tolerance;
+  const int64_t B = joints.size(0), T = joints.size(1);
+  for (int f : g.frames)
+    if (f >= T) throw Error({spec_.file.string(), 0, 0, g.name}, "goal uses frame " + std::to_string(f) + " but the motion has " + std::to_string(T) + " frames");
+  torch::Tensor fi = torch::tensor(std::vector<int64_t>(g.frames.begin(), g.frames.end()));
+  torch::Tensor ji = torch::tensor(std::vector<int64_t>(g.joints.begin(), g.joints.end()));
+  torch::Tensor sel = joints.index_select(1, fi);  // [B, F, 22, 3]
+  torch::Tensor P = sel.index_select(2, ji);       // [B, F, J, 3]
+  torch::Tensor e;                                 // violation per entry [B, ...]
+  bool deepest = false;                            // error = max (penetration) or mean
+  switch (g.type) {
+    case GoalType::kJointHeight: {
+      torch::Tensor y = P.index({"...", 1});
+      if (g.op == Compare::kLessEqual) e = torch::relu(y - g.value);
+      else if (g.op == Compare::kGreaterEqual) e = torch::relu(g.value - y);
+      else e = torch::abs(y - g.value);
+      break;
+    }
+    case GoalType::kObstacle: {
+      torch::Tensor pts = P, radius;
+      if (g.capsules) {
+        auto [cp, rad] = capsule_points(sel);
+        pts = cp, radius = rad;
+      }
+      torch::Tensor d = sdf_lookup(scene_->sdf, pts, &r.outside_grid);
+      e = torch::relu((radius.defined() ? radius + g.margin : torch::full({1}, g.margin)) - d);
+      deepest = true;
+      break;
+    }
+    case GoalType::kRegionBox: {
+      std::vector<torch::Tensor> h;
+      for (int a = 0; a < 3; ++a) {
+        torch::Tensor c = P.index({"...", a});
+        if (std::isfinite(g.box_max[size_t(a)])) h.push_back(torch::relu(c - g.box_max[size_t(a)]));
+        if (std::isfinite(g.box_min[size_t(a)])) h.push_back(torch::relu(g.box_min[size_t(a)] - c));
+      }
+      e = h.empty() ? torch::zeros_like(P.index({"...", 0})) : torch::stack(h, -1);
+      break;
+    }
+    case GoalType::kRegionPolygon: e = polygon_outside_distance(g.polygon, P); break;
+    case GoalType::kUnderCeiling:
+      e = torch::relu(P.index({"...", 1}) + g.margin - height_lookup(scene_->ceiling, P));
+      deepest = true;
+      break;
+    case GoalType::kGroundContact: {
+      torch::Tensor floor = scene_ ? height_lookup(scene_->floor, P) : torch::zeros_like(P.index({"...", 1}));
+      e = torch::relu(floor - P.index({"...", 1}));
+      deepest = true;
+      break;
+    }
+    case GoalType::kWaypoint:
+    case GoalType::kTrajectory: {
+      std::vector<float> tv;
+      for (const auto& t : g.targets)
+        for (int a = 0; a < 3; ++a) tv.push_back(float(t[size_t(a)]));
+      torch::Tensor tgt = torch::tensor(tv).view({1, int64_t(g.targets.size()), 1, 3});
+      torch::Tensor mask = torch::tensor(std::vector<float>{float(g.axes[0]), float(g.axes[1]), float(g.axes[2])});
+      torch::Tensor diff = (P - tgt) * mask;
+      e = torch::sqrt((diff * diff).sum(-1) + 1e-12);
+      break;
+    }
+  }
+  torch::Tensor flat = e.reshape({B, -1});
+  r.loss = (flat * flat).mean(1);
+  torch::NoGradGuard ng;
+  torch::Tensor worst = flat.amax(1);
+  r.error = deepest ? worst : flat.mean(1);
+  r.pass = worst <= g.tolerance + 1e-9;
+  r.error = r.error.detach();
+  return r;
+}
+
+std::vector<GoalEval> CompiledGoals::evaluate(const torch::Tensor& joints) const {
+  if (joints.dim() != 4 || joints.size(2) != 22 || joints.size(3) != 3) throw Error("goals: joints [B, T, 22, 3] expected");
+  std::vector<GoalEval> out;
+  for (const auto& g : spec_.goals) out.push_back(evaluate_one(g, joints));
+  return out;
+}
+
+torch::Tensor CompiledGoals::total_loss(const torch::Tensor& joints) const {
+  torch::Tensor total = torch::zeros({joints.size(0)});
+  auto ev = evaluate(joints);
+  for (size_t i = 0; i < ev.size(); ++i) total = total + spec_.goals[i].weight * ev[i].loss;
+  return total;
+}
+
+}  // namespace maskctl::goals

@@ -1,0 +1,95 @@
+#include "maskctl/model/evaluate_tokenizer.hpp"
+
+#include <chrono>
+#include <cstring>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/core/progress.hpp"
+#include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/features/recover.hpp"
+#include "maskctl/model/model_files.hpp"
+#include "maskctl/model/motion_data.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
+
+namespace maskctl::model {
+
+std::string EvalTokenizerJob::Validate() const {
+  if (split != "train" && split != "val" && split != "test") return "--split must be train, val or test";
+  if (max_rows < 8 || max_rows % 4) return "--max-rows must be a multiple of 4, >= 8";
+  return "";
+}
+
+static JointPositions to_joints(const torch::Tensor& j) {  // [T, 22, 3]
+  torch::Tensor c = j.contiguous();
+  auto out = JointPositions::zeros(int(c.size(0)), 22);
+  std::memcpy(out.xyz.data(), c.data_ptr<float>(), out.xyz.size() * sizeof(float));
+  return out;
+}
+
+nlohmann::json EvalTokenizerJob::Result::to_json() const {
+  nlohmann::json pj = nlohmann::json::object(), pjr = nlohmann::json::object();
+  for (int k = 0; k < 22 && size_t(k) < per_joint_mm.size(); ++k) {
+    pj[std::string(smpl22::kNames[size_t(k)])] = per_joint_mm[size_t(k)];
+    pjr[std::string(smpl22::kNames[size_t(k)])] = per_joint_root_aligned_mm[size_t(k)];
+  }
+  return {{"clips", clips}, {"frames", frames}, {"mpjpe_mm", mpjpe_mm}, {"root_aligned_mpjpe_mm", root_aligned_mm},
+          {"fid_k", fid_k}, {"fid_g", fid_g}, {"foot_skate_ground_truth", foot_skate_gt},
+          {"foot_skate_reconstruction", foot_skate_recon}, {"per_joint_mpjpe_mm", pj},
+          {"per_joint_root_aligned_mpjpe_mm", pjr}, {"seconds", seconds}};
+}
+
+EvalTokenizerJob::Result EvalTokenizerJob::Run() const {
+  if (auto e = Validate(); !e.empty()) throw Error("eval tokenizer: " + e);
+  auto t0 = std::chrono::steady_clock::now();
+  LoadedTokenizer tok = load_tokenizer(tokenizer);
+  tok.model->eval();
+  MotionData d = MotionData::load(data);
+  const auto want = split == "train" ? data::Split::kTrain : split == "val" ? data::Split::kVal : data::Split::kTest;
+  auto idx = d.indices(want, 8);
+  if (idx.empty()) throw Error({data.string()}, "no clips of at least 8 rows in the " + split + " split");
+  torch::NoGradGuard ng;
+  Result r;
+  r.per_joint_mm.assign(22, 0.0);
+  r.per_joint_root_aligned_mm.assign(22, 0.0);
+  std::vector<std::vector<double>> kin_gt, kin_rec, geo_gt, geo_rec;
+  double sum = 0, sum_local = 0;
+  Progress bar("eval tokenizer", int64_t(idx.size()), true);
+  for (int i : idx) {
+    const auto& c = d.clips[size_t(i)];
+    int rows = std::min(c.rows(), max_rows) / 4 * 4;
+    // The tokenizer normalises with its own statistics; the dataset's features are denormalised
+    // with the dataset's, so a tokenizer trained on other data is still evaluated correctly.
+    torch::Tensor raw = d.norm.denormalise(c.features.narrow(0, 0, rows)).unsqueeze(0);
+    torch::Tensor rec = tok.norm.denormalise(tok.model->forward(tok.norm.normalise(raw)).recon);
+    torch::Tensor jg = features::recover_joints(raw).squeeze(0), jr = features::recover_joints(rec).squeeze(0);
+    torch::Tensor e = (jg - jr).norm(2, -1);  // [T, 22]
+    torch::Tensor el = ((jg - jg.narrow(1, 0, 1)) - (jr - jr.narrow(1, 0, 1))).norm(2, -1);
+    sum += e.sum().item<double>();
+    sum_local += el.sum().item<double>();
+    torch::Tensor pj = e.sum(0), pjl = el.sum(0);
+    for (int k = 0; k < 22; ++k) r.per_joint_mm[size_t(k)] += pj[k].item<double>(), r.per_joint_root_aligned_mm[size_t(k)] += pjl[k].item<double>();
+    r.frames += e.size(0);
+    ++r.clips;
+    JointPositions g = to_joints(jg), q = to_joints(jr);
+    kin_gt.push_back(eval::kinetic_features(g));
+    kin_rec.push_back(eval::kinetic_features(q));
+    geo_gt.push_back(eval::geometric_features(g));
+    geo_rec.push_back(eval::geometric_features(q));
+    r.foot_skate_gt += eval::foot_skating_ratio(g);
+    r.foot_skate_recon += eval::foot_skating_ratio(q);
+    bar.advance(1);
+  }
+  bar.finish();
+  const double n = double(r.frames) * 22;
+  r.mpjpe_mm = 1000 * sum / n;
+  r.root_aligned_mm = 1000 * sum_local / n;
+  for (int k = 0; k < 22; ++k) r.per_joint_mm[size_t(k)] *= 1000 / double(r.frames), r.per_joint_root_aligned_mm[size_t(k)] *= 1000 / double(r.frames);
+  r.fid_k = eval::frechet_distance(kin_gt, kin_rec);
+  r.fid_g = eval::frechet_distance(geo_gt, geo_rec);
+  r.foot_skate_gt /= r.clips;
+  r.foot_skate_recon /= r.clips;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+}  // namespace maskctl::model

@@ -1,0 +1,262 @@
+#include "maskctl/scene/bake.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <thread>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/scene/embree_scene.hpp"
+
+namespace maskctl::scene {
+namespace {
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+int thread_count(int t) { return t > 0 ? t : int(std::max(1u, std::thread::hardware_concurrency())); }
+
+template <class F>
+void parallel_for(int n, int threads, F f) {
+  std::atomic<int> next{0};
+  std::vector<std::thread> pool;
+  for (int t = 0; t < threads; ++t)
+    pool.emplace_back([&] {
+      for (int i; (i = next++) < n;) f(i);
+    });
+  for (auto& th : pool) th.join();
+}
+
+// 1D squared-distance transform with argmin (Felzenszwalb & Huttenlocher 2012) over positions
+// 0..n-1 with cost f (inf = no seed); writes d and the index of the minimising input.
+void edt_1d(const float* f, int n, float* d, int* arg, std::vector<int>& v, std::vector<float>& z) {
+  v.resize(size_t(n));
+  z.resize(size_t(n) + 1);
+  int k = -1;
+  for (int q = 0; q < n; ++q) {
+    if (!std::isfinite(f[q])) continue;
+    if (k < 0) {
+      k = 0;
+      v[0] = q;
+      z[0] = -kInf;
+      z[1] = kInf;
+      continue;
+    }
+    float s;
+    for (;;) {
+      int p = v[size_t(k)];
+      s = ((f[q] + float(q) * float(q)) - (f[p] + float(p) * float(p))) / (2.0f * float(q - p));
+      if (s <= z[size_t(k)] && k > 0) --k;
+      else break;
+    }
+    if (s <= z[size_t(k)]) {  // k == 0 and the new parabola dominates
+      v[0] = q;
+      z[0] = -kInf;
+      z[1] = kInf;
+      k = 0;
+      continue;
+    }
+    ++k;
+    v[size_t(k)] = q;
+    z[size_t(k)] = s;
+    z[size_t(k) + 1] = kInf;
+  }
+  if (k < 0) {
+    for (int q = 0; q < n; ++q) d[q] = kInf, arg[q] = -1;
+    return;
+  }
+  int j = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[size_t(j) + 1] < float(q)) ++j;
+    int p = v[size_t(j)];
+    d[q] = float(q - p) * float(q - p) + f[p];
+    arg[q] = p;
+  }
+}
+}  // namespace
+
+SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOptions& opt) {
+  if (objects.empty()) throw Error("SDF bake: scene has no objects");
+  if (!(opt.voxel > 0)) throw Error("SDF bake: voxel size must be > 0");
+  const int T = thread_count(opt.threads);
+  TriangleMesh all;
+  for (const auto& o : objects) append(all, *o.mesh);
+  Box3 box = opt.box;
+  if (box.empty()) {
+    box = bounds(all);
+    for (int c = 0; c < 3; ++c) box.min[c] -= opt.padding, box.max[c] += opt.padding;
+  }
+  SignedDistanceGrid g;
+  g.voxel = opt.voxel;
+  size_t total = 1;
+  for (int c = 0; c < 3; ++c) {
+    g.origin[c] = box.min[c];
+    g.dims[c] = std::max(2, int(std::ceil((box.max[c] - box.min[c]) / opt.voxel)) + 1);
+    total *= size_t(g.dims[c]);
+  }
+  if (total > size_t(1) << 31) throw Error("SDF bake: grid of " + std::to_string(total) + " voxels is too large; use a larger voxel");
+  const int nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
+  auto centre = [&](int i, int j, int k) {
+    return std::array<float, 3>{g.origin[0] + g.voxel * float(i), g.origin[1] + g.voxel * float(j), g.origin[2] + g.voxel * float(k)};
+  };
+  // 1. Narrow band, split in z slabs so threads never write the same voxel.
+  std::vector<float> band(total, kInf);
+  std::vector<std::array<float, 3>> cp(total);
+  const int B = opt.band_voxels;
+  const int slabs = std::min(nz, T * 8);
+  parallel_for(slabs, T, [&](int s) {
+    int k0 = s * nz / slabs, k1 = (s + 1) * nz / slabs;
+    for (const auto& f : all.faces) {
+      const auto &a = all.vertices[f[0]], &b = all.vertices[f[1]], &c = all.vertices[f[2]];
+      int lo[3], hi[3];
+      for (int d = 0; d < 3; ++d) {
+        float mn = std::min({a[d], b[d], c[d]}), mx = std::max({a[d], b[d], c[d]});
+        lo[d] = std::max(0, int(std::floor((mn - g.origin[d]) / g.voxel)) - B);
+        hi[d] = std::min(g.dims[d] - 1, int(std::ceil((mx - g.origin[d]) / g.voxel)) + B);
+      }
+      int ka = std::max(lo[2], k0), kb = std::min(hi[2], k1 - 1);
+      for (int k = ka; k <= kb; ++k)
+        for (int j = lo[1]; j <= hi[1]; ++j)
+          for (int i = lo[0]; i <= hi[0]; ++i) {
+            auto p = centre(i, j, k);
+            auto q = closest_on_triangle(p, a, b, c);
+            float d2 = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
+            size_t id = g.index(i, j, k);
+            if (d2 < band[id]) band[id] = d2, cp[id] = q;
+          }
+    }
+  });
+  // 2. Nearest band voxel for every voxel: separable EDT carrying the seed index.
+  std::vector<float> f(total), d(total);
+  std::vector<int> seed(total, -1), arg(total);
+  // Seeds are only the voxels within half a voxel diagonal of the surface (a shell that every
+  // surface point touches): a thick band would bias the far field towards the surface whose band
+  // happens to reach closer, by up to the band's width. Band voxels keep their exact distance.
+  const float shell2 = 0.76f * g.voxel * g.voxel;  // (0.87 voxel)^2, a hair over half the diagonal
+  for (size_t i = 0; i < total; ++i) {
+    const bool s = band[i] <= shell2;
+    f[i] = s ? 0.f : kInf;
+    seed[i] = s ? int(i) : -1;
+  }
+  auto pass = [&](int axis) {
+    int n = g.dims[axis];
+    int lines = int(total / size_t(n));
+    parallel_for(T, T, [&](int t) {
+      std::vector<float> fin(static_cast<size_t>(n)), dout(static_cast<size_t>(n)), zz;
+      std::vector<int> a(static_cast<size_t>(n)), vv, sin(static_cast<size_t>(n));
+      for (int l = t; l < lines; l += T) {
+        // Line l along `axis`: decompose l into the two other coordinates.
+        size_t base, stride;
+        if (axis == 0) base = size_t(l) * size_t(nx), stride = 1;
+        else if (axis == 1) base = size_t(l / nx) * size_t(nx) * size_t(ny) + size_t(l % nx), stride = size_t(nx);
+        else base = size_t(l), stride = size_t(nx) * size_t(ny);
+        for (int q = 0; q < n; ++q) fin[size_t(q)] = f[base + size_t(q) * stride], sin[size_t(q)] = seed[base + size_t(q) * stride];
+        edt_1d(fin.data(), n, dout.data(), a.data(), vv, zz);
+        for (int q = 0; q < n; ++q) {
+          d[base + size_t(q) * stride] = dout[size_t(q)];
+          arg[base + size_t(q) * stride] = a[size_t(q)] < 0 ? -1 : sin[size_t(a[size_t(q)])];
+        }
+      }
+    });
+    std::swap(f, d);
+    std::swap(seed, arg);
+  };
+  pass(0);
+  pass(1);
+  pass(2);
+  g.values.assign(total, 0.f);
+  parallel_for(nz, T, [&](int k) {
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        size_t id = g.index(i, j, k);
+        if (std::isfinite(band[id])) {
+          g.values[id] = std::sqrt(band[id]);
+          continue;
+        }
+        int s = seed[id];
+        if (s < 0) {  // no surface inside the grid at all
+          g.values[id] = 1e9f;
+          continue;
+        }
+        auto p = centre(i, j, k);
+        const auto& q = cp[size_t(s)];
+        g.values[id] = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
+      }
+  });
+  // 3. Sign: parity of crossings along +y columns, per closed object.
+  if (opt.sign == SignMethod::kRayParity) {
+    std::vector<uint8_t> inside(total, 0);
+    // Per connected component: overlapping closed parts (chair legs under a seat) would
+    // cancel each other's crossings if scanned together.
+    for (const auto& o : objects) {
+      if (!o.closed) continue;
+      for (const auto& part : connected_components(*o.mesh)) {
+        EmbreeScene es(part);
+        Box3 pb = bounds(part);
+        int i0 = std::max(0, int(std::floor((pb.min[0] - g.origin[0]) / g.voxel)));
+        int i1 = std::min(nx - 1, int(std::ceil((pb.max[0] - g.origin[0]) / g.voxel)));
+        int k0 = std::max(0, int(std::floor((pb.min[2] - g.origin[2]) / g.voxel)));
+        int k1 = std::min(nz - 1, int(std::ceil((pb.max[2] - g.origin[2]) / g.voxel)));
+        if (i1 < i0 || k1 < k0) continue;
+        parallel_for(k1 - k0 + 1, T, [&](int kk) {
+          int k = k0 + kk;
+          for (int i = i0; i <= i1; ++i) {
+            // Slightly perturbed column so rays do not run along mesh edges.
+            std::array<float, 3> start = centre(i, 0, k);
+            start[0] += 1.3e-4f * g.voxel;
+            start[2] += 0.7e-4f * g.voxel;
+            start[1] -= 1.0f;
+            auto hits = es.all_hits(start, {0, 1, 0});
+            size_t h = 0;
+            for (int j = 0; j < ny; ++j) {
+              float y = 1.0f + g.voxel * float(j);
+              while (h < hits.size() && hits[h] < y) ++h;
+              if (h % 2 == 1) inside[g.index(i, j, k)] = 1;
+            }
+          }
+        });
+      }
+    }
+    for (size_t i = 0; i < total; ++i)
+      if (inside[i]) g.values[i] = -g.values[i];
+  }
+  return g;
+}
+
+float HeightMap::lookup(float x, float z, float* dx, float* dz) const {
+  float u = std::clamp((x - origin[0]) / cell, 0.f, float(dims[0] - 1)), v = std::clamp((z - origin[1]) / cell, 0.f, float(dims[1] - 1));
+  bool cu = (x - origin[0]) / cell != u, cv = (z - origin[1]) / cell != v;
+  int i = std::min(int(u), dims[0] - 2), j = std::min(int(v), dims[1] - 2);
+  i = std::max(i, 0), j = std::max(j, 0);
+  float s = u - float(i), t = v - float(j);
+  auto at = [&](int a, int b) { return values[size_t(b) * size_t(dims[0]) + size_t(a)]; };
+  float a = at(i, j), b = at(i + 1, j), c = at(i, j + 1), d = at(i + 1, j + 1);
+  if (dx) *dx = cu ? 0.f : ((1 - t) * (b - a) + t * (d - c)) / cell;
+  if (dz) *dz = cv ? 0.f : ((1 - s) * (c - a) + s * (d - b)) / cell;
+  return (1 - t) * ((1 - s) * a + s * b) + t * ((1 - s) * c + s * d);
+}
+
+static HeightMap bake_height(const EmbreeScene& es, const Box3& box, float cell, float probe_y, float none, int threads, bool up) {
+  HeightMap h;
+  h.cell = cell;
+  h.origin = {box.min[0], box.min[2]};
+  h.dims = {std::max(2, int(std::ceil((box.max[0] - box.min[0]) / cell)) + 1), std::max(2, int(std::ceil((box.max[2] - box.min[2]) / cell)) + 1)};
+  h.values.assign(size_t(h.dims[0]) * size_t(h.dims[1]), none);
+  parallel_for(h.dims[1], thread_count(threads), [&](int j) {
+    for (int i = 0; i < h.dims[0]; ++i) {
+      std::array<float, 3> o{h.origin[0] + cell * float(i), probe_y, h.origin[1] + cell * float(j)};
+      float t = es.ray(o, {0, up ? 1.f : -1.f, 0});
+      if (std::isfinite(t)) h.values[size_t(j) * size_t(h.dims[0]) + size_t(i)] = probe_y + (up ? t : -t);
+    }
+  });
+  return h;
+}
+
+HeightMap bake_floor(const EmbreeScene& es, const Box3& box, float cell, float probe_y, float default_floor, int threads) {
+  return bake_height(es, box, cell, probe_y, default_floor, threads, false);
+}
+
+HeightMap bake_ceiling(const EmbreeScene& es, const Box3& box, float cell, float probe_y, float none_value, int threads) {
+  return bake_height(es, box, cell, probe_y, none_value, threads, true);
+}
+
+}  // namespace maskctl::scene

@@ -1,0 +1,36 @@
+#include "maskctl/scene/baked_scene.hpp"
+
+#include <chrono>
+#include <limits>
+
+namespace maskctl::scene {
+
+float BakedScene::exact_signed_distance(const std::array<float, 3>& p) const {
+  float d = embree->closest(p).distance;
+  if (scene.bake.sign == SignMethod::kNone) return d;
+  for (const auto& o : closed_objects)
+    if (o->inside_parity(p)) return -d;
+  return d;
+}
+
+std::shared_ptr<const BakedScene> bake_scene(const Scene& s, int threads) {
+  auto t0 = std::chrono::steady_clock::now();
+  auto b = std::make_shared<BakedScene>();
+  b->scene = s;
+  BakeOptions o = s.bake;
+  o.threads = threads;
+  // Objects must point at b->scene's meshes, which outlive the bake.
+  b->sdf = bake_sdf(b->scene.sdf_objects(), o);
+  TriangleMesh all = b->scene.combined();
+  b->embree = std::make_shared<EmbreeScene>(all);
+  for (const auto& obj : b->scene.objects)
+    if (obj.report.closed)
+      for (const auto& part : connected_components(obj.mesh)) b->closed_objects.push_back(std::make_shared<EmbreeScene>(part));
+  Box3 box = b->sdf.box();
+  b->floor = bake_floor(*b->embree, box, s.height_cell, s.floor_probe, s.floor_height, threads);
+  b->ceiling = bake_ceiling(*b->embree, box, s.height_cell, s.ceiling_probe, 1e4f, threads);  // "no ceiling" = very high, finite for gradients
+  b->bake_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return b;
+}
+
+}  // namespace maskctl::scene

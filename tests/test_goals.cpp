@@ -1,0 +1,140 @@
+#include <gtest/gtest.h>
+
+#include "maskctl/core/atomic_file.hpp"
+#include "maskctl/core/error.hpp"
+#include "maskctl/goals/objectives.hpp"
+#include "maskctl/goals/polygon_reference.hpp"
+#include "test_util.hpp"
+
+using namespace maskctl;
+using namespace maskctl::goals;
+namespace fs = std::filesystem;
+
+// A motion of T frames where every joint sits at (x(t), y_j, z(t)): easy to compute by hand.
+static torch::Tensor line_motion(int T, float x0, float dx, float y, float z) {
+  torch::Tensor j = torch::zeros({1, T, 22, 3});
+  for (int t = 0; t < T; ++t)
+    for (int k = 0; k < 22; ++k) {
+      j[0][t][k][0] = x0 + dx * float(t);
+      j[0][t][k][1] = y + 0.05f * float(k);
+      j[0][t][k][2] = z;
+    }
+  return j;
+}
+
+static CompiledGoals compile_text(const std::string& yaml, const std::string& name = "g.yaml") {
+  auto dir = test::temp_dir("goals");
+  write_text_atomically(dir / name, yaml);
+  return compile_goals(dir / name);
+}
+
+TEST(Goals, HeadHeightByHand) {
+  // head is joint 15: y = 1.0 + 0.75 = 1.75 at every frame.
+  auto g = compile_text("length: 10\ngoals:\n  - type: head_height\n    op: '<='\n    value: 1.5\n    frames: [first, mid, last]\n    tolerance: 0.05\n"
+                        "  - type: head_height\n    op: '='\n    value: 1.70\n    frames: [0]\n");
+  auto ev = g.evaluate(line_motion(10, 0, 0.1f, 1.0f, 0));
+  EXPECT_NEAR(ev[0].error.item<float>(), 0.25f, 1e-6);
+  EXPECT_FALSE(ev[0].pass.item<bool>());
+  EXPECT_NEAR(ev[1].error.item<float>(), 0.05f, 1e-6);
+  EXPECT_NEAR(ev[0].loss.item<float>(), 0.0625f, 1e-6);
+}
+
+TEST(Goals, RegionBoxIsHsi3Definition) {
+  // All joints at x = 0.5 + 0.1 t, z = 1.5: relu(x-1) per frame, relu(z-1) = 0.5 always.
+  auto g = compile_text("length: 10\ngoals:\n  - type: region\n    box: {min: [-1, null, -1], max: [1, null, 1]}\n");
+  auto ev = g.evaluate(line_motion(10, 0.5f, 0.1f, 1.0f, 1.5f));
+  double sum = 0;
+  for (int t = 0; t < 10; ++t) sum += std::max(0.0, 0.5 + 0.1 * t - 1.0) + 0.5;  // four hinges, two non-zero at most
+  EXPECT_NEAR(ev[0].error.item<float>(), sum / 10 / 4, 1e-5);
+}
+
+TEST(Goals, PolygonDistanceMatchesCgal) {
+  std::vector<std::array<double, 2>> poly = {{-1, -1}, {2, -1}, {2, 0.5}, {0.5, 0.5}, {0.5, 2}, {-1, 2}};  // L-shape
+  torch::Tensor pts = torch::rand({200, 3}) * 5 - 2;
+  torch::Tensor d = polygon_outside_distance(poly, pts);
+  for (int i = 0; i < 200; ++i) {
+    double ref = cgal_polygon_outside_distance(poly, pts[i][0].item<double>(), pts[i][2].item<double>());
+    EXPECT_NEAR(d[i].item<double>(), ref, 1e-5);
+  }
+}
+
+TEST(Goals, WaypointAndTrajectoryByHand) {
+  auto g = compile_text("length: 11\ngoals:\n  - type: waypoint\n    joint: pelvis\n    frame: 10\n    position: [2.0, null, 0.0]\n"
+                        "  - type: trajectory\n    joint: pelvis\n    polyline: [[0, 0], [1, 0]]\n    frames: {from: 0, to: 10}\n");
+  auto ev = g.evaluate(line_motion(11, 0, 0.1f, 1.0f, 0.3f));
+  // Pelvis at frame 10: (1.0, 1.0, 0.3); target (2, free, 0) -> sqrt(1 + 0.09).
+  EXPECT_NEAR(ev[0].error.item<float>(), std::sqrt(1.09f), 1e-5);
+  // Trajectory walks 0..1 in x over 11 frames exactly as the pelvis: only the z offset 0.3 remains.
+  EXPECT_NEAR(ev[1].error.item<float>(), 0.3f, 1e-5);
+}
+
+TEST(Goals, ObstacleCeilingAndFloorWithAScene) {
+  auto dir = test::temp_dir("goalscene");
+  write_text_atomically(dir / "s.yaml", "voxel: 0.02\nobjects:\n  - name: floor\n    plane: {size: [6, 6]}\n"
+                                        "  - name: pillar\n    box: {size: [0.4, 2.0, 0.4]}\n    translate: [1.0, 1.0, 0.0]\n"
+                                        "  - name: beam\n    box: {size: [6, 0.2, 0.4]}\n    translate: [0, 1.5, -1.5]\n");
+  write_text_atomically(dir / "g.yaml", "scene: s.yaml\nlength: 11\ngoals:\n  - type: obstacle\n    joints: [pelvis]\n    margin: 0.0\n"
+                                        "  - type: under_ceiling\n    joint: head\n  - type: ground_contact\n    joints: [left_foot]\n");
+  auto g = compile_goals(dir / "g.yaml");
+  // Pelvis (joint 0, y = 1.0) walks along x through the pillar (x in [0.8, 1.2]) at z = 0.
+  torch::Tensor m = line_motion(11, 0.5f, 0.05f, 1.0f, 0.0f);
+  auto ev = g.evaluate(m);
+  // Deepest penetration: at x = 1.0 (frame 10), 0.2 m inside the pillar's side faces.
+  EXPECT_NEAR(ev[0].error.item<float>(), 0.2f, 0.02f);
+  EXPECT_FALSE(ev[0].pass.item<bool>());
+  // No beam above z = 0: the ceiling test passes; the foot (y = 1.5) is above the floor.
+  EXPECT_TRUE(ev[1].pass.item<bool>());
+  EXPECT_NEAR(ev[2].error.item<float>(), 0.0f, 1e-6);
+  // Under the beam (z = -1.5, underside at 1.4): head at 1.75 -> 0.35 m too high.
+  auto ev2 = g.evaluate(line_motion(11, -1.0f, 0.0f, 1.0f, -1.5f));
+  EXPECT_NEAR(ev2[1].error.item<float>(), 0.35f, 1e-3);
+  // Feet below the floor: left foot (joint 10) at y = -0.6 + 0.5 = -0.1.
+  auto ev3 = g.evaluate(line_motion(11, -1.0f, 0.0f, -0.6f, 2.0f));
+  EXPECT_NEAR(ev3[2].error.item<float>(), 0.1f, 1e-4);
+  // Loss gradients flow back to the joints.
+  torch::Tensor mm = m.clone().requires_grad_(true);
+  g.total_loss(mm).sum().backward();
+  EXPECT_GT(mm.grad().abs().sum().item<float>(), 0.f);
+}
+
+static std::string spec_error(const std::string& yaml) {
+  try {
+    compile_text(yaml, "bad.yaml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(GoalSpec, ErrorsCarryLineColumnAndSuggestions) {
+  std::string e = spec_error("length: 10\ngoals:\n  - type: head_hieght\n    op: '<='\n    value: 1\n    frames: [0]\n");
+  EXPECT_NE(e.find("bad.yaml:3:11"), std::string::npos) << e;
+  EXPECT_NE(e.find("head_height"), std::string::npos) << e;
+  e = spec_error("length: 10\ngoals:\n  - type: waypoint\n    joint: left_wrst\n    frame: 3\n    position: [0, 0, 0]\n");
+  EXPECT_NE(e.find("left_wrist"), std::string::npos);
+  EXPECT_NE(e.find("bad.yaml:4"), std::string::npos) << e;
+  e = spec_error("length: 10\ngoals:\n  - type: waypoint\n    frame: 30\n    position: [0, 0, 0]\n");
+  EXPECT_NE(e.find("outside the motion"), std::string::npos) << e;
+  e = spec_error("length: 10\ngoals:\n  - type: head_height\n    op: '<='\n    value: .nan\n    frames: [0]\n");
+  EXPECT_NE(e.find("finite"), std::string::npos) << e;
+  e = spec_error("length: 10\ngoals:\n  - type: obstacle\n");
+  EXPECT_NE(e.find("scene"), std::string::npos) << e;
+  e = spec_error("length: 10\ngoals:\n  - type: waypoint\n    frame: 1\n    positon: [0, 0, 0]\n");
+  EXPECT_NE(e.find("did you mean 'position'"), std::string::npos) << e;
+  e = spec_error("length: 10\ngoals:\n  - type: trajectory\n    file: none.csv\n");
+  EXPECT_NE(e.find("not found"), std::string::npos) << e;
+  e = spec_error("length: ten\ngoals: []\n");
+  EXPECT_NE(e.find("bad.yaml:1"), std::string::npos) << e;
+}
+
+TEST(GoalSpec, ShippedSpecsCompile) {
+  fs::path dir = fs::path(MASKCTL_SOURCE_DIR) / "objectives";
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    if (e.path().extension() != ".yaml") continue;
+    EXPECT_NO_THROW(compile_goals(e.path())) << e.path();
+    ++n;
+  }
+  EXPECT_GE(n, 7);
+  for (const char* f : {"hsi1_head_height.yaml", "hsi2_overhead_barrier.yaml", "hsi3_region.yaml"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+}

@@ -1,0 +1,91 @@
+// Motion metrics against hand computations and closed forms.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
+
+using namespace maskctl;
+
+namespace {
+// All joints at rest 1 m up, except the ones a test moves.
+JointPositions still(int frames) {
+  auto j = JointPositions::zeros(frames, 22);
+  for (int t = 0; t < frames; ++t)
+    for (int k = 0; k < 22; ++k) j.at(t, k)[1] = 1.0f;
+  return j;
+}
+}  // namespace
+
+TEST(FootSkating, SlidingFootOnTheFloorSkatesLiftedOrSlowDoesNot) {
+  auto j = still(21);
+  for (int t = 0; t < 21; ++t) {
+    j.at(t, smpl22::kLeftFoot)[0] = 0.05f * t;  // 1 m/s at 20 fps
+    j.at(t, smpl22::kLeftFoot)[1] = 0.02f;
+  }
+  EXPECT_DOUBLE_EQ(eval::foot_skating_ratio(j), 1.0);
+  for (int t = 0; t < 21; ++t) j.at(t, smpl22::kLeftFoot)[1] = 0.08f;  // above 5 cm
+  EXPECT_DOUBLE_EQ(eval::foot_skating_ratio(j), 0.0);
+  for (int t = 0; t < 21; ++t) {
+    j.at(t, smpl22::kLeftFoot)[1] = 0.02f;
+    j.at(t, smpl22::kLeftFoot)[0] = 0.015f * t;  // 0.3 m/s: below the 0.5 m/s threshold
+  }
+  EXPECT_DOUBLE_EQ(eval::foot_skating_ratio(j), 0.0);
+}
+
+TEST(FootSkating, OnlyTheSlidingHalfCounts) {
+  // Transitions 0..9 slide at 2 m/s, 10..19 stand still. Smoothed speed (5-frame box) exceeds
+  // 0.5 m/s up to transition 11 (2 + 2 + 0 + 0 + 0) / 5 = 0.8 at t = 11, but the raw speed is 0
+  // there, so exactly the 10 sliding transitions count: 10 / 20.
+  auto j = still(21);
+  for (int t = 0; t < 21; ++t) {
+    j.at(t, smpl22::kRightFoot)[2] = 0.1f * std::min(t, 10);
+    j.at(t, smpl22::kRightFoot)[1] = 0.0f;
+  }
+  EXPECT_DOUBLE_EQ(eval::foot_skating_ratio(j), 0.5);
+}
+
+TEST(MaxAcceleration, SecondDifferenceOfAParabola) {
+  auto j = still(10);
+  for (int t = 0; t < 10; ++t) j.at(t, smpl22::kHead)[0] = 0.01f * t * t;  // second difference 0.02
+  EXPECT_NEAR(eval::max_acceleration(j), 0.02, 1e-6);
+}
+
+TEST(KineticFeatures, ConstantVelocityHasKnownEnergyAndNoAcceleration) {
+  auto j = still(30);
+  for (int t = 0; t < 30; ++t)
+    for (int k = 0; k < 22; ++k) j.at(t, k)[0] = 0.1f * t, j.at(t, k)[1] = 1.0f + 0.05f * t;  // 2 m/s in x, 1 m/s in y
+  auto f = eval::kinetic_features(j);
+  ASSERT_EQ(f.size(), 66u);
+  EXPECT_NEAR(f[0], 0.5 * 4.0, 1e-4);  // horizontal
+  EXPECT_NEAR(f[1], 0.5 * 1.0, 1e-4);  // vertical
+  EXPECT_NEAR(f[2], 0.0, 1e-3);        // acceleration
+}
+
+TEST(GeometricFeatures, HandAboveHeadIsCountedPerFrame) {
+  auto j = still(10);
+  for (int t = 0; t < 10; ++t) {
+    j.at(t, smpl22::kHead)[1] = 1.6f;
+    j.at(t, smpl22::kLeftWrist)[1] = t < 4 ? 1.9f : 1.0f;  // above the head in 4 of 10 frames
+    j.at(t, smpl22::kLeftHip)[0] = 0.1f, j.at(t, smpl22::kRightHip)[0] = -0.1f;
+  }
+  auto f = eval::geometric_features(j);
+  ASSERT_EQ(int(f.size()), eval::kGeometricFeatures);
+  EXPECT_DOUBLE_EQ(f[0], 0.4);
+  EXPECT_DOUBLE_EQ(f[1], 0.0);
+}
+
+TEST(FrechetDistance, MatchesTheClosedFormForGaussians) {
+  // After standardising by a's statistics, a ~ N(0, 1) and b ~ N(2, 1.5^2) per dimension:
+  // FD = sum_d (2^2 + (1.5 - 1)^2) = 4.25 per dimension, 8.5 for two independent dimensions.
+  std::mt19937 rng(4);
+  std::normal_distribution<double> n01(0, 1);
+  std::vector<std::vector<double>> a, b;
+  for (int i = 0; i < 40000; ++i) {
+    a.push_back({3 + 0.5 * n01(rng), -1 + 2 * n01(rng)});
+    b.push_back({3 + 0.5 * (2 + 1.5 * n01(rng)), -1 + 2 * (2 + 1.5 * n01(rng))});
+  }
+  EXPECT_NEAR(eval::frechet_distance(a, b), 8.5, 0.15);
+  EXPECT_NEAR(eval::frechet_distance(a, a), 0.0, 1e-6);
+}

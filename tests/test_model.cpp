@@ -1,0 +1,241 @@
+// The masked motion core at tiny sizes: shapes, loss falls, the masking schedule against its
+// closed form, CFG at scale 1 against a separate conditional pass, checkpoint round trip and its
+// errors, determinism per seed.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/model/checkpoint.hpp"
+#include "maskctl/model/generator.hpp"
+#include "maskctl/model/train_transformer.hpp"
+#include "test_util.hpp"
+
+using namespace maskctl;
+using namespace maskctl::model;
+
+namespace {
+
+TokenizerConfig tiny_tokenizer() {
+  TokenizerConfig c;
+  c.width = 16;
+  c.code_dim = 8;
+  c.codes = 16;
+  c.quantizers = 3;
+  c.dropout = 0.0;
+  return c;
+}
+
+TransformerConfig tiny_transformer(int vocab) {
+  TransformerConfig c;
+  c.codes = 16;
+  c.quantizers = 3;
+  c.d_model = 32;
+  c.heads = 2;
+  c.layers = 1;
+  c.ff = 64;
+  c.dropout = 0.0;
+  c.max_tokens = 12;
+  c.vocab = vocab;
+  c.word_dim = 16;
+  return c;
+}
+
+// Smooth, non-trivial motion features [B, T, 263].
+torch::Tensor smooth_features(int64_t B, int64_t T) {
+  torch::manual_seed(3);
+  torch::Tensor t = torch::linspace(0, 6.28, T).view({1, T, 1});
+  torch::Tensor f = torch::rand({B, 1, 263}) * 3 + 0.5, ph = torch::rand({B, 1, 263}) * 6.28;
+  return torch::sin(t * f + ph);
+}
+
+Generator tiny_generator() {
+  torch::manual_seed(11);
+  Generator g;
+  g.tokenizer.model = Tokenizer(tiny_tokenizer());
+  g.tokenizer.model->forward(smooth_features(4, 32));  // fills the EMA codebooks (zero until the first training pass)
+  g.tokenizer.norm = Normaliser::from_vectors(std::vector<float>(263, 0.f), std::vector<float>(263, 0.1f));
+  g.masked.vocab = Vocabulary({"a", "person", "walks", "forward", "runs"});
+  auto tc = tiny_transformer(g.masked.vocab.size());
+  g.masked.model = MaskTransformer(tc);
+  g.residual.model = ResidualTransformer(tc);
+  g.tokenizer.model->eval();
+  g.masked.model->eval();
+  g.residual.model->eval();
+  return g;
+}
+
+}  // namespace
+
+TEST(Tokenizer, ShapesOfEncodeDecodeAndForward) {
+  Tokenizer tok(tiny_tokenizer());
+  tok->eval();
+  torch::Tensor x = smooth_features(2, 32);
+  torch::Tensor codes = tok->encode(x);
+  ASSERT_EQ(codes.sizes(), (std::vector<int64_t>{2, 8, 3}));
+  EXPECT_GE(codes.min().item<int64_t>(), 0);
+  EXPECT_LT(codes.max().item<int64_t>(), 16);
+  EXPECT_EQ(tok->decode(codes).sizes(), (std::vector<int64_t>{2, 32, 263}));
+  EXPECT_EQ(tok->forward(x).recon.sizes(), x.sizes());
+}
+
+TEST(Tokenizer, EmbeddingOfCodesIsTheSumOfCodebookRows) {
+  Tokenizer tok(tiny_tokenizer());
+  tok->eval();
+  torch::Tensor codes = torch::tensor({3, 5, -1}, torch::kLong).view({1, 1, 3});
+  torch::Tensor e = tok->quantizer->embed(codes).squeeze();  // [D]
+  torch::Tensor hand = tok->quantizer->codebook(0)[3] + tok->quantizer->codebook(1)[5];  // layer 2 dropped (-1)
+  EXPECT_TRUE(torch::allclose(e, hand, 1e-6, 1e-6));
+}
+
+TEST(Tokenizer, ReconstructionLossFallsWhenTrained) {
+  torch::manual_seed(5);
+  Tokenizer tok(tiny_tokenizer());
+  torch::optim::Adam adam(tok->parameters(), 3e-3);
+  torch::Tensor x = smooth_features(4, 32);
+  double first = 0, last = 0;
+  for (int i = 0; i < 60; ++i) {
+    auto out = tok->forward(x);
+    torch::Tensor loss = torch::smooth_l1_loss(out.recon, x) + 0.02 * out.commit;
+    adam.zero_grad();
+    loss.backward();
+    adam.step();
+    if (i == 0) first = loss.item<double>();
+    last = loss.item<double>();
+  }
+  EXPECT_LT(last, 0.7 * first) << "first " << first << " last " << last;
+}
+
+TEST(MaskTransformer, LossFallsOnAFixedBatch) {
+  torch::manual_seed(2);
+  MaskTransformer m(tiny_transformer(8));
+  torch::optim::Adam adam(m->parameters(), 2e-3);
+  torch::Tensor ids = torch::randint(16, {4, 10}, torch::kLong);
+  torch::Tensor pad = torch::zeros({4, 10}, torch::kBool);
+  torch::Tensor words = torch::tensor({2, 3, 4, 0, 2, 5, 0, 0, 3, 3, 6, 0, 7, 2, 0, 0}, torch::kLong).view({4, 4});
+  torch::Tensor masked = torch::full({4, 10}, m->config().mask_id(), torch::kLong);
+  double first = 0, last = 0;
+  for (int i = 0; i < 80; ++i) {
+    torch::Tensor text = m->text_feature(words, torch::zeros({4}, torch::kBool));
+    torch::Tensor loss = torch::nn::functional::cross_entropy(m->forward(masked, text, pad).reshape({-1, 16}), ids.reshape({-1}));
+    adam.zero_grad();
+    loss.backward();
+    adam.step();
+    if (i == 0) first = loss.item<double>();
+    last = loss.item<double>();
+  }
+  EXPECT_LT(last, 0.5 * first) << "first " << first << " last " << last;
+}
+
+TEST(MaskingSchedule, CosineCountsMatchTheClosedForm) {
+  // n * cos(pi/2 * s/9), rounded, at least 1, for n = 50: 50, 49, 47, 43, 38, 32, 25, 17, 9, 1 (by hand).
+  const std::vector<int64_t> hand = {50, 49, 47, 43, 38, 32, 25, 17, 9, 1};
+  for (int s = 0; s < 10; ++s) EXPECT_EQ(masked_after(s, 10, 50), hand[size_t(s)]) << "step " << s;
+  EXPECT_EQ(masked_after(0, 1, 5), 1);
+}
+
+TEST(MaskingSchedule, TrainingMaskNeverTouchesPaddingAndAveragesTwoOverPi) {
+  torch::manual_seed(9);
+  const int64_t B = 4000, M = 20;
+  torch::Tensor ids = torch::randint(16, {B, M}, torch::kLong);
+  torch::Tensor lengths = torch::randint(1, M + 1, {B}, torch::kLong);
+  torch::Tensor pad = torch::arange(M).unsqueeze(0) >= lengths.unsqueeze(1);
+  auto [input, target] = mask_tokens(ids, pad, lengths, 16, 16);
+  EXPECT_FALSE((target & pad).any().item<bool>());
+  EXPECT_TRUE(((target.sum(1)) >= 1).all().item<bool>());
+  EXPECT_TRUE((input.masked_select(~target) == ids.masked_select(~target)).all().item<bool>());
+  // E[cos(pi/2 u)] = 2/pi for u ~ U(0, 1); rounding and the minimum of one move it slightly.
+  double frac = (target.sum(1).to(torch::kDouble) / lengths.to(torch::kDouble)).mean().item<double>();
+  EXPECT_NEAR(frac, 2.0 / M_PI, 0.03);
+  // Of the targets, ~10% random ids, ~79% [MASK], the rest left as they were.
+  double mask_share = (input.masked_select(target) == 16).to(torch::kDouble).mean().item<double>();
+  EXPECT_NEAR(mask_share, 0.9 * 0.88, 0.02);
+}
+
+TEST(ClassifierFreeGuidance, ScaleOneEqualsTheConditionalPassAndScaleMixesLinearly) {
+  Generator g = tiny_generator();
+  auto& m = g.masked.model;
+  torch::NoGradGuard ng;
+  torch::Tensor words = torch::tensor({2, 3, 4, 5, 2, 6, 0, 0}, torch::kLong).view({2, 4});
+  torch::Tensor keep = torch::zeros({2}, torch::kBool), drop = torch::ones({2}, torch::kBool);
+  torch::Tensor tc = m->text_feature(words, keep), tu = m->text_feature(words, drop);
+  torch::Tensor ids = torch::randint(16, {2, 6}, torch::kLong);
+  torch::Tensor pad = torch::zeros({2, 6}, torch::kBool);
+  pad[1].narrow(0, 4, 2).fill_(true);
+  torch::Tensor cond = m->forward(ids, tc, pad), unc = m->forward(ids, tu, pad);
+  EXPECT_TRUE(torch::allclose(guided_logits(m, ids, tc, tu, pad, 1.0), cond, 1e-5, 1e-5));
+  // The batched two-pass path (scale != 1) against the separate passes.
+  EXPECT_TRUE(torch::allclose(guided_logits(m, ids, tc, tu, pad, 3.0), unc + 3.0 * (cond - unc), 1e-4, 1e-4));
+  EXPECT_TRUE(torch::allclose(guided_logits(m, ids, tc, tu, pad, 0.0), unc, 1e-5, 1e-5));
+}
+
+TEST(Generator, SameSeedIsBitIdenticalAndAnotherSeedDiffers) {
+  Generator g = tiny_generator();
+  GenerateOptions o;
+  o.seed = 42;
+  std::vector<GenerateRequest> req{{"a person walks forward", 40}, {"a person runs", 24}};
+  auto a = g.generate(req, o), b = g.generate(req, o);
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(a[0].joints.frames, 40);
+  EXPECT_EQ(a[1].joints.frames, 24);
+  for (size_t i = 0; i < 2; ++i) EXPECT_EQ(a[i].joints.xyz, b[i].joints.xyz);
+  o.seed = 43;
+  auto c = g.generate(req, o);
+  EXPECT_FALSE(torch::equal(a[0].codes, c[0].codes));
+  EXPECT_NE(a[0].joints.xyz, c[0].joints.xyz);
+}
+
+TEST(Generator, UnknownWordIsReportedNotFatal) {
+  Generator g = tiny_generator();
+  auto out = g.generate({{"a person moonwalks forward", 16}}, GenerateOptions{});
+  ASSERT_EQ(out[0].unknown_words.size(), 1u);
+  EXPECT_EQ(out[0].unknown_words[0], "moonwalks");
+  EXPECT_EQ(out[0].joints.frames, 16);
+}
+
+TEST(Checkpoint, RoundTripRestoresEveryParameterAndBuffer) {
+  auto dir = test::temp_dir("ckpt");
+  torch::manual_seed(1);
+  Tokenizer a(tiny_tokenizer());
+  a->forward(smooth_features(2, 16));  // initialises the EMA codebooks (buffers)
+  save_checkpoint(dir / "t.ckpt", "tokenizer", {{"config", tiny_tokenizer().to_json()}, {"step", 7}}, *a);
+  torch::manual_seed(2);
+  Tokenizer b(tiny_tokenizer());
+  auto l = load_checkpoint(dir / "t.ckpt", "tokenizer", tiny_tokenizer().to_json(), *b);
+  EXPECT_EQ(l.meta["step"], 7);
+  auto pa = a->named_parameters(), pb = b->named_parameters();
+  for (const auto& kv : pa) EXPECT_TRUE(torch::equal(kv.value(), pb[kv.key()])) << kv.key();
+  auto ba = a->named_buffers(), bb = b->named_buffers();
+  for (const auto& kv : ba) EXPECT_TRUE(torch::equal(kv.value(), bb[kv.key()])) << kv.key();
+}
+
+TEST(Checkpoint, TruncatedCorruptWrongKindAndWrongConfigAreErrors) {
+  auto dir = test::temp_dir("ckpt_bad");
+  Tokenizer a(tiny_tokenizer());
+  save_checkpoint(dir / "t.ckpt", "tokenizer", {{"config", tiny_tokenizer().to_json()}}, *a);
+  std::string bytes;
+  {
+    std::ifstream f(dir / "t.ckpt", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(f), {});
+  }
+  auto expect_error = [&](const std::string& data, const std::string& kind, const TokenizerConfig& cfg, const std::string& needle) {
+    std::ofstream(dir / "x.ckpt", std::ios::binary) << data;
+    Tokenizer b(cfg);
+    try {
+      load_checkpoint(dir / "x.ckpt", kind, cfg.to_json(), *b);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("x.ckpt"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expect_error(bytes.substr(0, bytes.size() / 2), "tokenizer", tiny_tokenizer(), "");
+  std::string flipped = bytes;
+  flipped[flipped.size() - 100] ^= 0x5a;
+  expect_error(flipped, "tokenizer", tiny_tokenizer(), "checksum");
+  expect_error("not a checkpoint at all", "tokenizer", tiny_tokenizer(), "");
+  expect_error(bytes, "t2m", tiny_tokenizer(), "t2m");
+  TokenizerConfig other = tiny_tokenizer();
+  other.codes = 32;
+  expect_error(bytes, "tokenizer", other, "config");
+}

@@ -1,0 +1,128 @@
+#include <gtest/gtest.h>
+
+#include <random>
+
+#ifdef MASKCTL_TEST_TORCH
+#include "maskctl/goals/scene_fields.hpp"
+#endif
+#include "maskctl/scene/bake.hpp"
+#include "maskctl/scene/embree_scene.hpp"
+#include "maskctl/scene/mesh_check.hpp"
+#include "maskctl/scene/primitives.hpp"
+
+using namespace maskctl;
+using namespace maskctl::scene;
+
+static TriangleMesh moved(TriangleMesh m, float x, float y, float z) {
+  for (auto& v : m.vertices) v[0] += x, v[1] += y, v[2] += z;
+  return m;
+}
+
+static double box_sdf(const std::array<float, 3>& p, const std::array<float, 3>& c, const std::array<float, 3>& h) {
+  double q[3], outside = 0, inside = -1e9;
+  for (int i = 0; i < 3; ++i) q[i] = std::abs(p[size_t(i)] - c[size_t(i)]) - h[size_t(i)];
+  for (int i = 0; i < 3; ++i) outside += std::max(q[i], 0.0) * std::max(q[i], 0.0), inside = std::max(inside, q[i]);
+  return std::sqrt(outside) + std::min(inside, 0.0);
+}
+
+TEST(Sdf, ExactQueriesMatchCgalAabbTree) {
+  TriangleMesh m = make_sphere(0.5f, 40);
+  append(m, moved(make_box(0.6f, 0.4f, 0.8f, 4), 1.0f, 0.1f, -0.2f));
+  EmbreeScene es(m);
+  CgalReference ref(m);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-1.5f, 2.5f);
+  double worst = 0;
+  for (int i = 0; i < 10000; ++i) {
+    std::array<float, 3> p{u(rng), u(rng) * 0.6f, u(rng) * 0.6f};
+    double d = es.closest(p).distance;
+    double r = std::sqrt(ref.squared_distance({p[0], p[1], p[2]}));
+    worst = std::max(worst, std::abs(d - r));
+  }
+  EXPECT_LE(worst, 1e-5);
+}
+
+TEST(Sdf, InsideTestsAgreeWithCgalSideOfTriangleMesh) {
+  TriangleMesh m = make_sphere(0.5f, 32);
+  EmbreeScene es(m);
+  CgalReference ref(m);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(-0.7f, 0.7f);
+  int disagree = 0;
+  for (int i = 0; i < 5000; ++i) {
+    std::array<float, 3> p{u(rng), u(rng), u(rng)};
+    if (es.closest(p).distance < 1e-4f) continue;
+    disagree += es.inside_parity(p) != ref.inside({p[0], p[1], p[2]});
+  }
+  EXPECT_EQ(disagree, 0);
+}
+
+TEST(Sdf, GridWithinHalfVoxelDiagonalOfAnalyticBoxAndSphere) {
+  TriangleMesh box = moved(make_box(1.0f, 0.6f, 0.8f, 2), 0.2f, 0.3f, 0.0f);
+  TriangleMesh sph = moved(make_sphere(0.4f, 96), 1.5f, 0.4f, 0.0f);
+  BakeOptions o;
+  o.voxel = 0.04f;
+  o.padding = 0.3f;
+  SignedDistanceGrid g = bake_sdf({{&box, true}, {&sph, true}}, o);
+  std::mt19937 rng(3);
+  auto bb = g.box();
+  std::uniform_real_distribution<float> ux(bb.min[0], bb.max[0]), uy(bb.min[1], bb.max[1]), uz(bb.min[2], bb.max[2]);
+  double worst = 0;
+  const double half_diag = 0.5 * std::sqrt(3.0) * o.voxel;
+  int wrong_sign = 0;
+  for (int i = 0; i < 20000; ++i) {
+    std::array<float, 3> p{ux(rng), uy(rng), uz(rng)};
+    double a = box_sdf(p, {0.2f, 0.3f, 0.0f}, {0.5f, 0.3f, 0.4f});
+    double s = std::sqrt((p[0] - 1.5) * (p[0] - 1.5) + (p[1] - 0.4) * (p[1] - 0.4) + p[2] * p[2]) - 0.4;
+    double exact = std::min(a, s);
+    float v;
+    g.lookup(p.data(), &v, nullptr);
+    if (std::abs(v - exact) > worst && std::getenv("MASKCTL_DEBUG_SDF")) std::printf("p %f %f %f exact %f grid %f\n", p[0], p[1], p[2], exact, v);
+    worst = std::max(worst, std::abs(v - exact));
+    if (std::abs(exact) > half_diag) wrong_sign += (v < 0) != (exact < 0);
+  }
+  EXPECT_LE(worst, half_diag);
+  EXPECT_EQ(wrong_sign, 0);
+}
+
+#ifdef MASKCTL_TEST_TORCH
+TEST(Sdf, TorchLookupGradientMatchesFiniteDifferences) {
+  TriangleMesh sph = make_sphere(0.5f, 48);
+  BakeOptions o;
+  o.voxel = 0.05f;
+  SignedDistanceGrid g = bake_sdf({{&sph, true}}, o);
+  torch::Tensor p = torch::tensor({0.312f, 0.123f, -0.207f, 0.071f, 0.663f, 0.114f, 2.0f, 0.113f, 0.217f}).view({3, 3}).requires_grad_(true);
+  int64_t outside = 0;
+  torch::Tensor v = goals::sdf_lookup(g, p, &outside);
+  EXPECT_EQ(outside, 1);  // the third point is outside the grid: counted
+  v.sum().backward();
+  for (int i = 0; i < 3; ++i)
+    for (int c = 0; c < 3; ++c) {
+      float h = 1e-3f, a[3], b[3], va, vb;
+      for (int k = 0; k < 3; ++k) a[k] = b[k] = p[i][k].item<float>();
+      a[c] += h, b[c] -= h;
+      g.lookup(a, &va, nullptr);
+      g.lookup(b, &vb, nullptr);
+      EXPECT_NEAR(p.grad()[i][c].item<float>(), (va - vb) / (2 * h), 2e-3) << i << "," << c;
+    }
+  // Outside the grid the value keeps growing continuously with the distance to the grid.
+  float far1[3] = {3.f, 0.f, 0.f}, far2[3] = {4.f, 0.f, 0.f}, v1, v2;
+  g.lookup(far1, &v1, nullptr);
+  g.lookup(far2, &v2, nullptr);
+  EXPECT_NEAR(v2 - v1, 1.0f, 1e-4);
+}
+
+#endif
+
+TEST(Sdf, HeightMapsFromRays) {
+  TriangleMesh floor = make_plane(4, 4);
+  TriangleMesh beam = moved(make_box(4, 0.2f, 0.3f), 0, 1.3f, 0);
+  TriangleMesh all = floor;
+  append(all, beam);
+  EmbreeScene es(all);
+  Box3 box{{-2, 0, -2}, {2, 2, 2}};
+  HeightMap c = bake_ceiling(es, box, 0.05f, 1.0f, 1e4f, 1), f = bake_floor(es, box, 0.05f, 0.5f, -1.f, 1);
+  EXPECT_NEAR(c.lookup(0.0f, 0.0f, nullptr, nullptr), 1.2f, 1e-4);
+  EXPECT_GT(c.lookup(0.0f, 1.0f, nullptr, nullptr), 1e3f);  // no beam there
+  EXPECT_NEAR(f.lookup(0.3f, 0.7f, nullptr, nullptr), 0.0f, 1e-5);
+}

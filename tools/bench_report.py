@@ -1,0 +1,59 @@
+#!/usr/bin/env python3
+"""Google Benchmark JSON -> a Markdown report: command, machine, table, and the ratios that the
+issues' targets name (every ratio is between rows of this one run)."""
+import json, sys
+
+path, cmd = sys.argv[1], sys.argv[2]
+d = json.load(open(path))
+ctx = d["context"]
+rows = [b for b in d["benchmarks"] if b.get("run_type", "iteration") == "iteration"]
+print(f"# Benchmark `{path.split('/')[-1][:-5]}`\n")
+print(f"Command: `{cmd}`\n")
+cpu = f"{ctx.get('num_cpus')} x {ctx.get('mhz_per_cpu')} MHz"
+print(f"Machine: {ctx.get('host_name')}, {cpu}, caches {[c['size'] for c in ctx.get('caches', [])]}, "
+      f"load average {ctx.get('load_avg')}, {ctx.get('date')}, build {ctx.get('library_build_type')}\n")
+print("| benchmark | real time | unit | items/s | counters |\n| --- | --- | --- | --- | --- |")
+by = {}
+for b in rows:
+    by[b["name"]] = b
+    extra = {k: v for k, v in b.items() if k not in ("name", "family_index", "per_family_instance_index", "run_name", "run_type",
+             "repetitions", "repetition_index", "threads", "iterations", "real_time", "cpu_time", "time_unit", "items_per_second", "label")}
+    ips = b.get("items_per_second")
+    print(f"| {b['name']} | {b['real_time']:.3f} | {b['time_unit']} | {'' if ips is None else f'{ips/1e6:.2f} M'} | "
+          f"{', '.join(f'{k}={v:g}' for k, v in extra.items())} {b.get('label', '')} |")
+
+def ips(prefix):
+    for n, b in by.items():
+        if n.startswith(prefix) and "items_per_second" in b:
+            return b["items_per_second"]
+    return None
+
+def ms(name):
+    b = by.get(name)
+    if not b:
+        return None
+    scale = {"ns": 1e-6, "us": 1e-3, "ms": 1.0, "s": 1e3}[b["time_unit"]]
+    return b["real_time"] * scale
+
+print()
+g, e, c = ips("BM_GridLookupWithGradient"), ips("BM_EmbreeExactClosest"), ips("BM_CgalAabbSquaredDistance")
+if g:
+    print(f"- Grid lookup with gradient: {g/1e6:.1f} M points/s (target >= 50 M points/s: {'met' if g >= 50e6 else 'NOT met'}).")
+    if e: print(f"- Grid / exact Embree closest point: {g/e:.0f}x.")
+    if c: print(f"- Grid / CGAL AABB tree squared distance: {g/c:.0f}x.")
+    raw = ips("BM_GridLookupRaw")
+    if raw: print(f"- Raw trilinear kernel (value + gradient, 1 thread, no autograd): {raw/1e6:.1f} M points/s.")
+for t in (2, 1):
+    v = ms(f"BM_BakeSdf_100k_2cm/{t}/iterations:2/real_time")
+    if v is not None:
+        print(f"- SDF bake, 100k triangles, 2 cm voxels over 4 x 3 x 4 m, {t} thread(s): {v/1000:.2f} s"
+              + (f" (target <= 2 s on 2 cores: {'met' if v <= 2000 else 'NOT met'})." if t == 2 else "."))
+for t in (2, 1):
+    v = ms(f"BM_Generate196/threads:{t}/real_time")
+    if v is not None:
+        print(f"- Unconstrained 196-frame generation, {t} thread(s): {v:.0f} ms"
+              + (f" (target <= 150 ms on 2 cores: {'met' if v <= 150 else 'NOT met'})." if t == 2 else "."))
+for b_ in (1, 32):
+    f, fb = ms(f"BM_Decoder/batch:{b_}/backward:0/real_time"), ms(f"BM_Decoder/batch:{b_}/backward:1/real_time")
+    if f is not None and fb is not None:
+        print(f"- Decoder + R, batch {b_}: forward {f:.1f} ms, forward+backward {fb:.1f} ms ({fb/f:.1f}x).")
