@@ -77,7 +77,7 @@ if(MASKCTL_WITH_TORCH)
     src/features/recover.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
     src/model/motion_data.cpp src/model/training.cpp src/model/train_tokenizer.cpp src/model/vocabulary.cpp
     src/model/transformer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
-    src/model/generator.cpp src/model/evaluate_tokenizer.cpp)
+    src/model/generator.cpp src/model/evaluate_tokenizer.cpp src/model/evaluate_generation.cpp)
   target_include_directories(maskctl_torch PUBLIC include)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})

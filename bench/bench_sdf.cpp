@@ -15,7 +15,7 @@ using namespace maskctl::scene;
 
 namespace {
 
-// ~100k closed triangles spread over a 4 x 3 x 4 m room: 24 spheres of 4,232 triangles each.
+// ~100k closed triangles over a 4 x 3 x 4 m room: 24 spheres of 2 * 66 * 32 = 4,224 triangles each.
 const TriangleMesh& scene_mesh() {
   static TriangleMesh m = [] {
     TriangleMesh all;
@@ -26,7 +26,7 @@ const TriangleMesh& scene_mesh() {
       a[3] = ux(rng);
       a[7] = uy(rng);
       a[11] = ux(rng);
-      append(all, transformed(make_sphere(ur(rng), 46), a));
+      append(all, transformed(make_sphere(ur(rng), 66), a));
     }
     return all;
   }();

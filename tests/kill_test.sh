@@ -40,7 +40,7 @@ $M data build --source "bvh:$sample" --out "$work/ds" >/dev/null 2>&1 || fail "d
 echo "kill_test: data build killed $kills times; outputs complete or absent"
 
 # 2. training: an uninterrupted reference run, then a run killed at random and resumed.
-TOK="--width 16 --code-dim 8 --codes 16 --quantizers 2 --batch 4 --window 16 --warmup 2 --save-every 3 --eval-every 1000 --seed 5"
+TOK="--width 16 --code-dim 8 --codes 16 --quantizers 2 --batch 4 --window 16 --warmup 2 --save-every 3 --eval-every 1000 --log-every 1 --seed 5"
 $M train tokenizer --data "$work/ds" --out "$work/ref" --iterations 24 $TOK >/dev/null 2>&1 || fail "reference training failed"
 for i in $(seq 1 "$kills"); do
   kill_after "$(rand_ms 2500)" $M train tokenizer --data "$work/ds" --out "$work/killed" --iterations 24 $TOK

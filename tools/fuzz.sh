@@ -3,16 +3,22 @@
 # corpora in tests/corpus/ (plus, at run time only, the real BVH sample clips from
 # $MASKCTL_DATA, never committed). A crash, leak, timeout (> 1 s per input) or RSS over 2 GB
 # fails the script; crashing inputs land in build-fuzz/findings/TARGET/.
-#   tools/fuzz.sh [--seconds N] [--no-torch] [TARGET...]     (default: 30 s, every target)
+#   tools/fuzz.sh [--seconds N] [--no-torch] [--tests] [-j N] [TARGET...]
+#   defaults: 30 s per target, every target, 2 at a time. --tests also builds the non-torch test
+#   suites in the same ASan + UBSan build and runs them first (what CI does).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 secs=30
 torch=ON
+tests=0
+jobs=2
 targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) secs=$2; shift 2 ;;
     --no-torch) torch=OFF; shift ;;
+    --tests) tests=1; shift ;;
+    -j) jobs=$2; shift 2 ;;
     -h|--help) sed -n 2,7p "$0"; exit 0 ;;
     *) targets+=("$1"); shift ;;
   esac
@@ -23,26 +29,39 @@ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_
 all=(fuzz_bvh fuzz_npy fuzz_humanml3d_text fuzz_retarget_map fuzz_dataset fuzz_goal_spec fuzz_scene_file fuzz_mesh)
 [ "$torch" = ON ] && all+=(fuzz_checkpoint)
 [ ${#targets[@]} -eq 0 ] && targets=("${all[@]}")
-ninja -C "$build" "${targets[@]}"
+if [ $tests = 1 ]; then
+  ninja -C "$build" "${targets[@]}" test_base test_geometry test_errors
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+    ctest --test-dir "$build" -j "$(nproc)" --output-on-failure
+else
+  ninja -C "$build" "${targets[@]}"
+fi
 data=${MASKCTL_DATA:-$root/../shared/data}
 declare -A dict=([fuzz_bvh]=bvh [fuzz_npy]=npy [fuzz_goal_spec]=yaml [fuzz_scene_file]=yaml [fuzz_retarget_map]=yaml
                  [fuzz_mesh]=mesh [fuzz_checkpoint]=binary [fuzz_dataset]=binary [fuzz_humanml3d_text]=yaml)
-status=0
-for t in "${targets[@]}"; do
-  name=${t#fuzz_}
-  work=$build/corpus/$name
+run_one() {
+  local t=$1 name=${1#fuzz_}
+  local work=$build/corpus/$name
   mkdir -p "$work" "$build/findings/$name"
   [ -d "$root/tests/corpus/$name" ] && cp -n "$root/tests/corpus/$name"/* "$work"/ 2>/dev/null || true
   if [ "$t" = fuzz_bvh ] && [ -d "$data/bandai-namco-research-motion/sample" ]; then
     # Real clips are large; the first 4 KB of each (hierarchy and a few frames) seeds the corpus.
     for f in "$data"/bandai-namco-research-motion/sample/*.bvh; do head -c 4096 "$f" > "$work/sample_$(basename "$f")"; done
   fi
-  echo "== $t: ${secs}s"
-  if ! ASAN_OPTIONS=detect_leaks=1 "$build/tests/fuzz/$t" "$work" -dict="$root/tests/fuzz/dict/${dict[$t]}.dict" \
+  local log=$build/findings/$name/log.txt
+  if ASAN_OPTIONS=detect_leaks=1 "$build/tests/fuzz/$t" "$work" -dict="$root/tests/fuzz/dict/${dict[$t]}.dict" \
       -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
-      -artifact_prefix="$build/findings/$name/" 2>"$build/findings/$name/log.txt"; then
-    echo "!! $t failed; see $build/findings/$name/"; tail -30 "$build/findings/$name/log.txt"; status=1
+      -artifact_prefix="$build/findings/$name/" >"$log" 2>&1; then
+    echo "== $t ${secs}s ok: $(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}') runs," \
+      "$(grep -E '^stat::average_exec_per_sec' "$log" | awk '{print $2}')/s, $(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)," \
+      "peak RSS $(grep -E '^stat::peak_rss_mb' "$log" | awk '{print $2}') MB"
+  else
+    echo "!! $t failed; findings in $build/findings/$name/"; tail -40 "$log"; return 1
   fi
-  grep -E "^stat::(number_of_executed_units|average_exec_per_sec|new_units_added|peak_rss_mb)|cov: " "$build/findings/$name/log.txt" | tail -5 || true
-done
+}
+export -f run_one
+export build root data secs
+export dict_decl="$(declare -p dict)"
+status=0
+printf '%s\n' "${targets[@]}" | xargs -P "$jobs" -I{} bash -c 'eval "$dict_decl"; run_one {}' || status=1
 exit $status

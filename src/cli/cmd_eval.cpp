@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "maskctl/core/atomic_file.hpp"
+#include "maskctl/model/evaluate_generation.hpp"
 #include "maskctl/model/evaluate_tokenizer.hpp"
 #include "maskctl/model/runtime.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
@@ -69,6 +70,46 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
       write_text_atomically(*out + ".md", md);
     }
     std::cout << (*json ? j.dump(2) + "\n" : md);
+  });
+
+  auto gj = std::make_shared<model::EvalGenerationJob>();
+  auto gout = std::make_shared<std::string>();
+  auto gjson = std::make_shared<bool>(false);
+  auto* gc = e->add_subcommand("generate", "unconstrained generation vs ground truth: FID_k, FID_g, foot skating, max acceleration, latency");
+  gc->add_option("--model", gj->model, "model folder (tokenizer.ckpt, t2m.ckpt, residual.ckpt)")->required();
+  gc->add_option("--data", gj->data, "built dataset folder")->required();
+  gc->add_option("--split", gj->split, "train, val or test")->capture_default_str();
+  gc->add_option("--samples", gj->samples, "clips to generate for (0 = all)")->capture_default_str();
+  gc->add_option("--batch", gj->batch, "prompts per generation batch")->capture_default_str();
+  gc->add_option("--seed", gj->seed, "random seed")->capture_default_str();
+  gc->add_option("--cfg", gj->cfg, "classifier-free guidance scale")->capture_default_str();
+  gc->add_option("--out", *gout, "write OUT.json and OUT.md");
+  gc->add_flag("--json", *gjson, "print JSON instead of the table");
+  gc->callback([gj, gout, gjson, &g, cmd] {
+    std::string runtime = model::configure_runtime(g.threads);
+    std::cerr << runtime << "\n";
+    auto r = gj->Run();
+    nlohmann::json j = r.to_json();
+    j["command"] = cmd;
+    j["machine"] = runtime;
+    j["note"] = "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers";
+    std::ostringstream o;
+    o << std::fixed << std::setprecision(4);
+    o << "# Unconstrained generation vs ground truth (" << gj->split << " split)\n\nCommand: `" << cmd << "`\n\nMachine: " << runtime
+      << "\n\nThis project's model on this project's data (Bandai Namco Research Motion); FID_k / FID_g use the\n"
+      << "hand-crafted kinetic and geometric features of src/eval/motion_metrics.cpp, not a learned evaluator,\n"
+      << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most 196 frames).\n\n"
+      << "| metric | ground truth | generated |\n| --- | --- | --- |\n"
+      << "| samples | " << r.samples << " | " << r.samples << " |\n"
+      << "| FID_k (vs ground truth) | 0 | " << r.fid_k << " |\n| FID_g (vs ground truth) | 0 | " << r.fid_g << " |\n"
+      << "| foot skating ratio | " << r.foot_skate_gt << " | " << r.foot_skate_gen << " |\n"
+      << "| max acceleration (m/frame^2) | " << r.max_accel_gt << " | " << r.max_accel_gen << " |\n"
+      << "| generation latency (ms/sample, batch " << gj->batch << ") | | " << std::setprecision(1) << r.ms_per_sample << " |\n";
+    if (!gout->empty()) {
+      write_text_atomically(*gout + ".json", j.dump(2) + "\n");
+      write_text_atomically(*gout + ".md", o.str());
+    }
+    std::cout << (*gjson ? j.dump(2) + "\n" : o.str());
   });
 }
 

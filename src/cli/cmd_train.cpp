@@ -18,6 +18,7 @@ static void add_common(CLI::App* c, model::TrainOptions& o) {
   c->add_option("--seed", o.seed, "random seed")->capture_default_str();
   c->add_option("--save-every", o.save_every, "checkpoint every N steps")->capture_default_str();
   c->add_option("--eval-every", o.eval_every, "validate every N steps")->capture_default_str();
+  c->add_option("--log-every", o.log_every, "CSV log row every N steps")->capture_default_str();
   c->add_option("--max-minutes", o.max_minutes, "stop with a checkpoint after this many minutes (0 = no limit)");
   c->add_flag("!--no-resume", o.resume, "start afresh even if RUN/NAME.ckpt exists");
 }

@@ -1,5 +1,7 @@
 #include "maskctl/model/token_data.hpp"
 
+#include "maskctl/core/error.hpp"
+
 namespace maskctl::model {
 
 std::vector<TokenClip> encode_clips(Tokenizer& tok, const MotionData& d, const Vocabulary& vocab) {
@@ -30,6 +32,7 @@ torch::Tensor pad_words(const std::vector<std::vector<int64_t>>& ids) {
 
 TokenBatch sample_token_batch(const std::vector<TokenClip>& clips, const std::vector<int>& pool, int batch, int max_tokens,
                               std::mt19937_64& rng) {
+  if (pool.empty()) throw Error("token batch: no clips to sample from");
   const int64_t Q = clips[size_t(pool[0])].codes.size(1);
   TokenBatch b;
   b.codes = torch::zeros({batch, max_tokens, Q}, torch::kLong);

@@ -131,7 +131,7 @@ TrainTokenizerJob::Result TrainTokenizerJob::Run() {
     note.precision(4);
     note << "loss " << ema_loss << " ppl0 " << out.perplexity0;
     bar.advance(1, note.str());
-    if (step % 10 == 0 || step == 1) {
+    if (step % opt.log_every == 0 || step == 1) {
       std::ostringstream row;
       row << step << "," << lv << "," << rec.item<double>() << "," << out.commit.item<double>() << "," << lr << "," << out.perplexity0 << ",";
       append_csv(log, "step,loss,recon,commit,lr,perplexity0,val_mpjpe_mm", row.str());

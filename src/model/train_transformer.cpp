@@ -112,6 +112,11 @@ TrainTransformerJob::Result TrainTransformerJob::Run() {
   for (size_t i = 0; i < clips.size(); ++i) (clips[i].split == data::Split::kTrain ? train : val).push_back(int(i));
   val.erase(std::remove_if(val.begin(), val.end(), [&](int i) { return clips[size_t(i)].split != data::Split::kVal; }), val.end());
   std::cerr << name() << ": " << train.size() << " train / " << val.size() << " val clips encoded, vocabulary " << vocab.size() << "\n";
+  if (train.empty()) throw Error({opt.data.string()}, "no train clips long enough to encode");
+  if (val.empty()) {
+    std::cerr << name() << ": warning: the val split is empty; validating on train clips\n";
+    val = train;
+  }
   double drop = cond_drop >= 0 ? cond_drop : (kind == Kind::kMasked ? 0.1 : 0.2);
   torch::manual_seed(opt.seed);
   MaskTransformer masked{nullptr};
@@ -182,7 +187,7 @@ TrainTransformerJob::Result TrainTransformerJob::Run() {
     note.precision(4);
     note << "loss " << ema << " acc " << o.accuracy;
     bar.advance(1, note.str());
-    if (step % 10 == 0 || step == 1) {
+    if (step % opt.log_every == 0 || step == 1) {
       std::ostringstream row;
       row << step << "," << lv << "," << o.accuracy << "," << lr << ",,";
       append_csv(log, header, row.str());

@@ -14,6 +14,8 @@ std::string TrainOptions::Validate() const {
   if (!(lr > 0) || lr > 1) return "--lr must be in (0, 1]";
   if (warmup < 0) return "--warmup must be >= 0";
   if (save_every < 1) return "--save-every must be >= 1";
+  if (eval_every < 1) return "--eval-every must be >= 1";
+  if (log_every < 1) return "--log-every must be >= 1";
   return "";
 }
 

@@ -16,6 +16,7 @@ struct TrainOptions {
   uint64_t seed = 1;
   int save_every = 250;
   int eval_every = 250;
+  int log_every = 10;              // CSV row every N steps
   double max_minutes = 0;          // stop (with a checkpoint) after this long; 0 = no limit
   bool resume = true;
   bool progress = true;
