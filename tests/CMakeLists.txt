@@ -48,3 +48,9 @@ if(MASKCTL_WITH_TORCH)
            ${MASKCTL_SAMPLE_DIR} ${CMAKE_BINARY_DIR}/kill_test 20)
   set_tests_properties(kill_test PROPERTIES TIMEOUT 600)
 endif()
+
+# Inputs the fuzzers once crashed on (tests/corpus/*/regress_*).
+maskctl_test(test_fuzz_regressions test_fuzz_regressions.cpp)
+if(MASKCTL_WITH_GEOMETRY)
+  target_compile_definitions(test_fuzz_regressions PRIVATE MASKCTL_TEST_GEOMETRY=1)
+endif()

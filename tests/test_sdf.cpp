@@ -57,6 +57,25 @@ TEST(Sdf, InsideTestsAgreeWithCgalSideOfTriangleMesh) {
   EXPECT_EQ(disagree, 0);
 }
 
+TEST(Sdf, RayParityAndCgalSignMethodsAgreeAwayFromTheSurface) {
+  TriangleMesh torusish = moved(make_box(0.8f, 0.5f, 0.6f, 3), 0.1f, 0.25f, 0.f);
+  TriangleMesh sph = moved(make_sphere(0.3f, 40), 0.9f, 0.3f, 0.2f);
+  BakeOptions o;
+  o.voxel = 0.05f;
+  SignedDistanceGrid a = bake_sdf({{&torusish, true}, {&sph, true}}, o);
+  o.sign = SignMethod::kCgalSide;
+  SignedDistanceGrid b = bake_sdf({{&torusish, true}, {&sph, true}}, o);
+  ASSERT_EQ(a.values.size(), b.values.size());
+  int differ = 0, inside = 0;
+  for (size_t i = 0; i < a.values.size(); ++i) {
+    EXPECT_FLOAT_EQ(std::abs(a.values[i]), std::abs(b.values[i]));
+    if (std::abs(a.values[i]) > 1e-3f) differ += (a.values[i] < 0) != (b.values[i] < 0);
+    inside += b.values[i] < 0;
+  }
+  EXPECT_EQ(differ, 0);
+  EXPECT_GT(inside, 100);
+}
+
 TEST(Sdf, GridWithinHalfVoxelDiagonalOfAnalyticBoxAndSphere) {
   TriangleMesh box = moved(make_box(1.0f, 0.6f, 0.8f, 2), 0.2f, 0.3f, 0.0f);
   TriangleMesh sph = moved(make_sphere(0.4f, 96), 1.5f, 0.4f, 0.0f);

@@ -49,8 +49,8 @@ NpyArray parse_npy(const std::string& b, const std::string& name, const NpyLimit
   if (!f32 && !f64)
     throw Error({name, 0, 0, "descr"}, "dtype must be little-endian float32 '<f4' or float64 '<f8'");
   std::string fo = dict_value(h, "fortran_order", name);
-  auto fpos = fo.find_first_not_of(" ");
-  if (fo.compare(fpos, 5, "False") != 0)
+  auto fpos = fo.find_first_not_of(' ');
+  if (fpos == std::string::npos || fo.compare(fpos, 5, "False") != 0)
     throw Error({name, 0, 0, "fortran_order"}, "Fortran order is not supported (C order expected)");
   std::string sh = dict_value(h, "shape", name);
   auto lp = sh.find('('), rp = sh.find(')');

@@ -67,7 +67,8 @@ std::vector<Clip> read_humanml3d_tree(const fs::path& dir, std::vector<std::pair
     throw Error({(dir / "new_joint_vecs").string()}, "HumanML3D tree expected: folder new_joint_vecs/ is missing");
   std::vector<Clip> clips;
   const std::pair<const char*, Split> splits[] = {{"train", Split::kTrain}, {"val", Split::kVal}, {"test", Split::kTest}};
-  for (auto [fname, sp] : splits) {
+  for (const auto& [fname, split] : splits) {
+    const Split sp = split;  // a plain variable: clang 14 cannot capture structured bindings
     fs::path sf = dir / (std::string(fname) + ".txt");
     if (!fs::exists(sf)) throw Error({sf.string()}, "split file is missing");
     for (const auto& id : parse_split_file(read_text_file(sf), sf.string())) {

@@ -8,6 +8,7 @@
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/scene/embree_scene.hpp"
+#include "maskctl/scene/mesh_check.hpp"
 
 namespace maskctl::scene {
 namespace {
@@ -215,6 +216,30 @@ SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOpt
           }
         });
       }
+    }
+    for (size_t i = 0; i < total; ++i)
+      if (inside[i]) g.values[i] = -g.values[i];
+  } else if (opt.sign == SignMethod::kCgalSide) {
+    // CGAL's Side_of_triangle_mesh per closed object, over the voxels of its bounding box only.
+    std::vector<uint8_t> inside(total, 0);
+    for (const auto& o : objects) {
+      if (!o.closed) continue;
+      CgalReference ref(*o.mesh);
+      Box3 ob = bounds(*o.mesh);
+      int lo[3], hi[3];
+      for (int c = 0; c < 3; ++c) {
+        lo[c] = std::max(0, int(std::floor((ob.min[c] - g.origin[c]) / g.voxel)));
+        hi[c] = std::min(g.dims[c] - 1, int(std::ceil((ob.max[c] - g.origin[c]) / g.voxel)));
+      }
+      if (hi[0] < lo[0] || hi[1] < lo[1] || hi[2] < lo[2]) continue;
+      parallel_for(hi[2] - lo[2] + 1, T, [&](int kk) {
+        int k = lo[2] + kk;
+        for (int j = lo[1]; j <= hi[1]; ++j)
+          for (int i = lo[0]; i <= hi[0]; ++i) {
+            auto p = centre(i, j, k);
+            if (ref.inside({p[0], p[1], p[2]})) inside[g.index(i, j, k)] = 1;
+          }
+      });
     }
     for (size_t i = 0; i < total; ++i)
       if (inside[i]) g.values[i] = -g.values[i];

@@ -4,6 +4,8 @@
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <cmath>
 #include <fstream>
+#include <sstream>
+#include <algorithm>
 
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
@@ -27,23 +29,87 @@ static void check_header_counts(const fs::path& path, const std::string& ext, co
                                      " (the file size or the limit; raise MeshLimits if this mesh is real)");
   };
   if (ext == ".off") {
-    std::string magic;
-    unsigned long long nv = 0, nf = 0;
-    in >> magic;
-    if (magic.find("OFF") == std::string::npos) throw Error({path.string(), 1}, "OFF file must start with 'OFF'");
-    if (!(in >> nv >> nf)) throw Error({path.string(), 2}, "OFF header: vertex and face counts expected");
+    // Parsed as strictly as OpenMesh reads it: a lone keyword, then three plain integers
+    // (OpenMesh reads looser headers differently and would reserve whatever it finds).
+    static const std::vector<std::string> magics = {"OFF", "COFF", "NOFF", "CNOFF", "STOFF", "STCOFF", "STNOFF", "STCNOFF"};
+    std::string line, magic, extra;
+    int ln = 0;
+    auto next_line = [&] {
+      while (std::getline(in, line)) {
+        ++ln;
+        auto p = line.find_first_not_of(" \t\r");
+        if (p != std::string::npos && line[p] != '#') return true;
+      }
+      return false;
+    };
+    if (!next_line()) throw Error({path.string(), 1}, "empty OFF file");
+    std::istringstream ms(line);
+    ms >> magic;
+    if (std::find(magics.begin(), magics.end(), magic) == magics.end() || (ms >> extra))
+      throw Error({path.string(), ln}, "OFF file must start with a line 'OFF' (or COFF, NOFF, ...), found '" + line + "'");
+    if (!next_line()) throw Error({path.string(), ln}, "OFF header: vertex, face and edge counts expected");
+    std::istringstream cs(line);
+    std::vector<std::string> tok;
+    for (std::string t; cs >> t;) tok.push_back(t);
+    auto digits = [](const std::string& t) { return !t.empty() && t.size() < 19 && t.find_first_not_of("0123456789") == std::string::npos; };
+    if (tok.size() != 3 || !digits(tok[0]) || !digits(tok[1]) || !digits(tok[2]))
+      throw Error({path.string(), ln}, "OFF header: three non-negative integers (vertices faces edges) expected, found '" + line + "'");
+    unsigned long long nv = std::stoull(tok[0]), nf = std::stoull(tok[1]);
     if (nv > lim.max_vertices || nv * 6 > size) refuse("vertex", nv, std::min<unsigned long long>(lim.max_vertices, size / 6));
     if (nf > lim.max_faces || nf * 8 > size) refuse("face", nf, std::min<unsigned long long>(lim.max_faces, size / 8));
   } else if (ext == ".ply") {
+    // OpenMesh's PLY reader trusts the header's structure (a property before any element crashes
+    // it), so the header is validated here first, line by line.
+    static const std::vector<std::string> types = {"char", "uchar", "short", "ushort", "int", "uint", "float", "double",
+                                                   "int8", "uint8", "int16", "uint16", "int32", "uint32", "float32", "float64"};
+    auto is_type = [&](const std::string& t) { return std::find(types.begin(), types.end(), t) != types.end(); };
     std::string line;
-    while (std::getline(in, line) && line.rfind("end_header", 0) != 0) {
-      unsigned long long n = 0;
-      char kind[32] = {0};
-      if (std::sscanf(line.c_str(), "element %31s %llu", kind, &n) == 2) {
-        unsigned long long limit = std::string(kind) == "vertex" ? lim.max_vertices : lim.max_faces;
+    int ln = 0;
+    bool have_element = false, ended = false;
+    auto bad = [&](const std::string& what) { throw Error({path.string(), ln}, "PLY header: " + what + ", found '" + line + "'"); };
+    while (std::getline(in, line)) {
+      ++ln;
+      if (!line.empty() && line.back() == '\r') line.pop_back();
+      std::istringstream ls(line);
+      std::string w;
+      ls >> w;
+      if (ln == 1) {
+        if (w != "ply") bad("'ply' expected on the first line");
+        continue;
+      }
+      if (ln == 2) {
+        std::string f, v;
+        ls >> f >> v;
+        if (w != "format" || (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian") || v.empty())
+          bad("'format ascii|binary_little_endian|binary_big_endian VERSION' expected");
+        continue;
+      }
+      if (w == "end_header") {
+        ended = true;
+        break;
+      }
+      if (w == "comment" || w == "obj_info") continue;
+      if (w == "element") {
+        std::string kind, extra;
+        unsigned long long n = 0;
+        if (!(ls >> kind >> n) || (ls >> extra)) bad("'element NAME COUNT' expected");
+        unsigned long long limit = kind == "vertex" ? lim.max_vertices : lim.max_faces;
         if (n > limit || n > size) refuse(std::string("PLY ") + kind, n, std::min<unsigned long long>(limit, size));
+        have_element = true;
+      } else if (w == "property") {
+        if (!have_element) bad("'property' before any 'element'");
+        std::string t, a, b, name, extra;
+        if (!(ls >> t)) bad("'property TYPE NAME' expected");
+        if (t == "list") {
+          if (!(ls >> a >> b >> name) || !is_type(a) || !is_type(b) || (ls >> extra)) bad("'property list COUNT_TYPE ITEM_TYPE NAME' expected");
+        } else if (!is_type(t) || !(ls >> name) || (ls >> extra)) {
+          bad("'property TYPE NAME' expected");
+        }
+      } else {
+        bad("'element', 'property', 'comment' or 'end_header' expected");
       }
     }
+    if (!ended) throw Error({path.string(), ln}, "PLY header has no 'end_header'");
   } else if (ext == ".stl") {
     char head[80];
     uint32_t n = 0;

@@ -77,8 +77,9 @@ Scene parse_scene(const std::string& text, const fs::path& path) {
   if (root["sign"]) {
     std::string m = yaml::string(file, root["sign"], "sign");
     if (m == "ray_parity") s.bake.sign = SignMethod::kRayParity;
+    else if (m == "cgal") s.bake.sign = SignMethod::kCgalSide;
     else if (m == "none") s.bake.sign = SignMethod::kNone;
-    else throw Error(yaml::where(file, root["sign"], "sign"), "sign must be ray_parity or none, found '" + m + "'");
+    else throw Error(yaml::where(file, root["sign"], "sign"), "sign must be ray_parity, cgal or none, found '" + m + "'");
   }
   if (root["bounds"]) {
     YAML::Node b = root["bounds"];

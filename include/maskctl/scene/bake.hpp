@@ -13,6 +13,7 @@ namespace maskctl::scene {
 
 enum class SignMethod {
   kRayParity,  // crossings along y columns, per closed object (fast; default)
+  kCgalSide,   // CGAL Side_of_triangle_mesh per voxel of each closed object's box (exact, slower)
   kNone,       // unsigned distance (open meshes, soups)
 };
 

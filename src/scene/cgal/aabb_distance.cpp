@@ -28,6 +28,12 @@ CgalReference::CgalReference(const TriangleMesh& m) : impl_(new Impl) {
   impl_->tree = std::make_unique<Tree>(faces(impl_->mesh).first, faces(impl_->mesh).second, impl_->mesh);
   impl_->tree->accelerate_distance_queries();
   impl_->side = std::make_unique<CGAL::Side_of_triangle_mesh<Mesh, K>>(impl_->mesh);
+  // Both build their search structures lazily on the first query: build them now, so concurrent
+  // queries (the CGAL sign method of the bake) only read.
+  if (!m.faces.empty()) {
+    (void)impl_->tree->squared_distance(K::Point_3(0, 0, 0));
+    (void)(*impl_->side)(K::Point_3(0, 0, 0));
+  }
 }
 
 CgalReference::~CgalReference() { delete impl_; }
