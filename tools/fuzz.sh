@@ -24,7 +24,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 build=$root/build-fuzz
-cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ \
+cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -gline-tables-only" -DCMAKE_CXX_COMPILER=clang++ \
   -DMASKCTL_FUZZ=ON -DMASKCTL_WITH_TORCH=$torch -DMASKCTL_BUILD_BENCH=OFF >/dev/null
 all=(fuzz_bvh fuzz_npy fuzz_humanml3d_text fuzz_retarget_map fuzz_dataset fuzz_goal_spec fuzz_scene_file fuzz_mesh)
 [ "$torch" = ON ] && all+=(fuzz_checkpoint)

@@ -122,6 +122,7 @@ std::vector<Clip> from_bvh_tree(const fs::path& dir, const BuildOptions& opt, Bu
         per_file[i].push_back(make_clip(stem, sp, false, caps, features::canonicalize(j)));
         if (opt.mirror) {
           std::vector<std::string> mc;
+          mc.reserve(caps.size());
           for (const auto& c : caps) mc.push_back(swap_left_right(c));
           per_file[i].push_back(make_clip(stem + "#mirror", sp, true, mc, features::canonicalize(features::mirror(j))));
         }
@@ -134,6 +135,7 @@ std::vector<Clip> from_bvh_tree(const fs::path& dir, const BuildOptions& opt, Bu
   };
   int nt = opt.threads > 0 ? opt.threads : int(std::max(1u, std::thread::hardware_concurrency()));
   std::vector<std::thread> pool;
+  pool.reserve(size_t(nt));
   for (int t = 0; t < nt; ++t) pool.emplace_back(work);
   for (auto& t : pool) t.join();
   bar.finish();

@@ -36,7 +36,7 @@ double wrap(double a) {
 // Gaussian filter with 'nearest' edges, as scipy.ndimage.gaussian_filter1d (truncate 4).
 std::vector<Vector3d> gaussian_smooth(const std::vector<Vector3d>& x, double sigma) {
   if (sigma <= 0) return x;
-  int r = int(4 * sigma + 0.5);
+  int r = int(std::lround(4 * sigma));
   std::vector<double> w(size_t(2 * r + 1));
   double sum = 0;
   for (int i = -r; i <= r; ++i) sum += w[size_t(i + r)] = std::exp(-0.5 * i * i / (sigma * sigma));

@@ -1,5 +1,7 @@
 #include "maskctl/goals/goal_spec.hpp"
 
+#include <numeric>
+
 #include <algorithm>
 #include <cmath>
 #include <set>
@@ -16,7 +18,7 @@ namespace fs = std::filesystem;
 const char* type_name(GoalType t) {
   switch (t) {
     case GoalType::kObstacle: return "obstacle";
-    case GoalType::kRegionBox: return "region";
+    case GoalType::kRegionBox:
     case GoalType::kRegionPolygon: return "region";
     case GoalType::kJointHeight: return "joint_height";
     case GoalType::kUnderCeiling: return "under_ceiling";
@@ -62,8 +64,8 @@ std::vector<int> joint_list(const Ctx& c, const YAML::Node& g, std::vector<int> 
   if (!g["joints"]) return dflt;
   YAML::Node n = g["joints"];
   if (n.IsScalar() && n.Scalar() == "all") {
-    std::vector<int> all;
-    for (int j = 0; j < 22; ++j) all.push_back(j);
+    std::vector<int> all(22);
+    std::iota(all.begin(), all.end(), 0);
     return all;
   }
   if (!n.IsSequence()) throw Error(yaml::where(c.file, n, "joints"), "'joints' must be 'all' or a list of joint names");
@@ -231,8 +233,8 @@ Goal parse_goal(const Ctx& c, const YAML::Node& g, int index) {
   }
   if (g["margin"]) o.margin = yaml::number(c.file, g["margin"], "margin");
   if (g["capsules"]) o.capsules = yaml::boolean(c.file, g["capsules"], "capsules");
-  std::vector<int> all;
-  for (int j = 0; j < 22; ++j) all.push_back(j);
+  std::vector<int> all(22);
+  std::iota(all.begin(), all.end(), 0);
   if (t == "joint_height" || t == "head_height") {
     o.type = GoalType::kJointHeight;
     o.joints = joint_list(c, g, {smpl22::kHead});

@@ -20,6 +20,7 @@ template <class F>
 void parallel_for(int n, int threads, F f) {
   std::atomic<int> next{0};
   std::vector<std::thread> pool;
+  pool.reserve(size_t(threads));
   for (int t = 0; t < threads; ++t)
     pool.emplace_back([&] {
       for (int i; (i = next++) < n;) f(i);
