@@ -6,7 +6,7 @@ bash tools/build.sh
 OUT=${MASKCTL_OUT:-out}
 mkdir -p "$OUT"
 if [ -f models/default/manifest.json ]; then
-  ./build/maskctl generate --prompt "a person walks forward" --seconds 6 --out "$OUT/walk"
+  ./build/maskctl generate --prompt "a person walks forward" --seconds 8 --out "$OUT/walk"
   # The goal layer scores the generated motion (the control optimiser that enforces goals is the
   # next issue, so goals may fail here; the scores are real).
   ./build/maskctl goals eval --goals objectives/waypoint_path.yaml --motion "$OUT/walk.npy" ||
