@@ -3,6 +3,9 @@
 // CGAL AABB tree, all in one run so they compare as ratios.
 #include <benchmark/benchmark.h>
 
+#include <ATen/Parallel.h>
+
+#include <algorithm>
 #include <random>
 
 #include "maskctl/goals/scene_fields.hpp"
@@ -71,8 +74,46 @@ void BM_BakeSdf_100k_2cm(benchmark::State& st) {
 }
 BENCHMARK(BM_BakeSdf_100k_2cm)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
 
-// Grid lookup with gradient through libtorch autograd (what the control optimiser calls).
+// Points shaped as the control optimiser queries them: joints [B, T, 22, 3] of B motions that
+// walk through the room (2 cm per frame, joints within a body's reach of the root), so
+// consecutive queries are spatially coherent, as they are in use.
+std::vector<float> motion_points(int B, int T) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> start(-1.5f, 1.5f), step(-0.02f, 0.02f), off(-0.4f, 0.4f), h(0.0f, 1.8f);
+  std::vector<float> p;
+  p.reserve(size_t(B) * size_t(T) * 22 * 3);
+  for (int b = 0; b < B; ++b) {
+    float x = start(rng), z = start(rng);
+    float ox[22], oy[22], oz[22];
+    for (int j = 0; j < 22; ++j) ox[j] = off(rng), oy[j] = h(rng), oz[j] = off(rng);
+    for (int t = 0; t < T; ++t) {
+      x = std::clamp(x + step(rng), -1.8f, 1.8f), z = std::clamp(z + step(rng), -1.8f, 1.8f);
+      for (int j = 0; j < 22; ++j) p.insert(p.end(), {x + ox[j], oy[j], z + oz[j]});
+    }
+  }
+  return p;
+}
+
+void BM_GridLookupWithGradientMotion(benchmark::State& st) {
+  at::set_num_threads(int(st.range(0)));
+  auto pts = motion_points(64, 196);
+  const int64_t n = int64_t(pts.size() / 3);
+  torch::Tensor p = torch::from_blob(pts.data(), {64, 196, 22, 3}, torch::kFloat32).clone();
+  const auto& g = grid();
+  for (auto _ : st) {
+    torch::Tensor q = p.clone().requires_grad_(true);
+    torch::Tensor d = maskctl::goals::sdf_lookup(g, q);
+    d.sum().backward();
+    benchmark::DoNotOptimize(q.grad().data_ptr<float>());
+  }
+  st.SetItemsProcessed(int64_t(st.iterations()) * n);
+}
+BENCHMARK(BM_GridLookupWithGradientMotion)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Grid lookup with gradient through libtorch autograd, uniformly random points over the whole
+// 24 MB grid: the cache-hostile worst case.
 void BM_GridLookupWithGradient(benchmark::State& st) {
+  at::set_num_threads(2);
   const size_t n = size_t(st.range(0));
   auto pts = random_points(n);
   torch::Tensor p = torch::from_blob(pts.data(), {int64_t(n), 3}, torch::kFloat32).clone();

@@ -36,11 +36,15 @@ def ms(name):
     return b["real_time"] * scale
 
 print()
-g, e, c = ips("BM_GridLookupWithGradient"), ips("BM_EmbreeExactClosest"), ips("BM_CgalAabbSquaredDistance")
+g, e, c = ips("BM_GridLookupWithGradient/"), ips("BM_EmbreeExactClosest"), ips("BM_CgalAabbSquaredDistance")
+gm = ips("BM_GridLookupWithGradientMotion/threads:2")
+if gm:
+    print(f"- Grid lookup with gradient, motion-shaped queries [64,196,22,3], 2 threads: {gm/1e6:.1f} M points/s "
+          f"(target >= 50 M points/s: {'met' if gm >= 50e6 else 'NOT met'}).")
 if g:
-    print(f"- Grid lookup with gradient: {g/1e6:.1f} M points/s (target >= 50 M points/s: {'met' if g >= 50e6 else 'NOT met'}).")
-    if e: print(f"- Grid / exact Embree closest point: {g/e:.0f}x.")
-    if c: print(f"- Grid / CGAL AABB tree squared distance: {g/c:.0f}x.")
+    print(f"- Grid lookup with gradient, uniformly random points over the 24 MB grid, 2 threads: {g/1e6:.1f} M points/s.")
+    if e: print(f"- Grid (random points) / exact Embree closest point (random points, 1 thread): {g/e:.0f}x.")
+    if c: print(f"- Grid (random points) / CGAL AABB tree squared distance (random points, 1 thread): {g/c:.0f}x.")
     raw = ips("BM_GridLookupRaw")
     if raw: print(f"- Raw trilinear kernel (value + gradient, 1 thread, no autograd): {raw/1e6:.1f} M points/s.")
 for t in (2, 1):
