@@ -108,6 +108,25 @@ void BM_GridLookupWithGradientMotion(benchmark::State& st) {
   }
   st.SetItemsProcessed(int64_t(st.iterations()) * n);
 }
+// The same queries through the raw kernel, one thread, no autograd: separates the kernel's cost
+// from the tensor and autograd bookkeeping around it.
+void BM_GridLookupRawMotion(benchmark::State& st) {
+  auto pts = motion_points(64, 196);
+  const size_t n = pts.size() / 3;
+  const auto& g = grid();
+  for (auto _ : st) {
+    float acc = 0;
+    for (size_t i = 0; i < n; ++i) {
+      float v, gr[3];
+      g.lookup(&pts[3 * i], &v, gr);
+      acc += v + gr[0];
+    }
+    benchmark::DoNotOptimize(acc);
+  }
+  st.SetItemsProcessed(int64_t(st.iterations()) * int64_t(n));
+}
+BENCHMARK(BM_GridLookupRawMotion)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 BENCHMARK(BM_GridLookupWithGradientMotion)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Grid lookup with gradient through libtorch autograd, uniformly random points over the whole
