@@ -5,6 +5,7 @@
 # uninterrupted run of the same seed. Tiny configurations on the real sample clips keep it short.
 #   kill_test.sh MASKCTL_BINARY SAMPLE_DIR WORK_DIR [KILLS]
 set -uo pipefail
+cd "$(dirname "$0")/.."  # the source tree: data build finds its phrasing table there
 bin=$1
 sample=$2
 work=$3

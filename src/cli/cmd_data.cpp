@@ -1,5 +1,6 @@
 #include <filesystem>
 #include <iostream>
+#include <vector>
 
 #include "commands.hpp"
 #include "maskctl/data/build_dataset.hpp"
@@ -11,9 +12,13 @@
 namespace maskctl::cli {
 
 std::string default_phrases_path() {
-  // Installed next to the binary's source tree (build/..) or in the working folder.
-  for (const char* p : {"data/captions/bandai_namco.yaml", "../data/captions/bandai_namco.yaml"})
-    if (std::filesystem::exists(p)) return p;
+  // In the working folder, or in the source tree above the binary (build/maskctl -> ../data).
+  std::error_code ec;
+  auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  std::vector<std::filesystem::path> tries = {"data/captions/bandai_namco.yaml", "../data/captions/bandai_namco.yaml"};
+  if (!ec) tries.push_back(exe.parent_path().parent_path() / "data/captions/bandai_namco.yaml");
+  for (const auto& p : tries)
+    if (std::filesystem::exists(p)) return p.string();
   return "data/captions/bandai_namco.yaml";
 }
 

@@ -57,6 +57,24 @@ const RetargetMap& bandai_namco_map() {
   return m;
 }
 
+const RetargetMap& smpl22_export_map() {
+  static const RetargetMap m = [] {
+    RetargetMap r;
+    r.name = "smpl22-export";
+    r.units_per_metre = 100.0;
+    r.up_axis = 'y';
+    for (int j = 0; j < smpl22::kJoints; ++j) r.joints[size_t(j)].a = std::string(smpl22::kNames[size_t(j)]);
+    return r;
+  }();
+  return m;
+}
+
+const RetargetMap& builtin_map_for(const Skeleton& sk) {
+  for (int j = 0; j < smpl22::kJoints; ++j)
+    if (sk.find(std::string(smpl22::kNames[size_t(j)])) < 0) return bandai_namco_map();
+  return smpl22_export_map();
+}
+
 JointPositions apply_retarget(const RetargetMap& map, const Skeleton& sk, const JointPositions& src) {
   std::array<int, smpl22::kJoints> ia{}, ib{};
   for (int j = 0; j < smpl22::kJoints; ++j) {

@@ -30,6 +30,11 @@ RetargetMap read_retarget_map(const std::filesystem::path& path);
 // The Bandai Namco map shipped in the binary (same content as models/retarget/bandai_namco.yaml),
 // so `maskctl convert` works without a map file.
 const RetargetMap& bandai_namco_map();
+// The identity map for the SMPL-22 skeleton maskctl's own BVH export writes (cm, Y up), so
+// exported motion converts back without a map file.
+const RetargetMap& smpl22_export_map();
+// The built-in map whose joints the skeleton has: SMPL-22 export names, else Bandai Namco.
+const RetargetMap& builtin_map_for(const Skeleton& skeleton);
 
 // Source positions (all joints of `skeleton`, file units) -> SMPL-22, metres, Y up.
 // Throws naming the missing joint when the skeleton lacks one the map needs.
