@@ -64,4 +64,5 @@ export build root data secs
 export dict_decl="$(declare -p dict)"
 status=0
 printf '%s\n' "${targets[@]}" | xargs -P "$jobs" -I{} bash -c 'eval "$dict_decl"; run_one {}' || status=1
-exit $status
+# 3 = a fuzz finding (the test suites above failing exits earlier with ctest's status).
+[ $status -eq 0 ] || exit 3

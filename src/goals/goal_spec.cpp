@@ -1,3 +1,5 @@
+#include <yaml-cpp/yaml.h>
+
 #include "maskctl/goals/goal_spec.hpp"
 
 #include <numeric>
@@ -315,7 +317,7 @@ Goal parse_goal(const Ctx& c, const YAML::Node& g, int index) {
 }
 }  // namespace
 
-GoalSpec parse_goal_spec(const std::string& text, const fs::path& path, int length_override, const GoalLimits& lim) {
+static GoalSpec parse_goal_spec_impl(const std::string& text, const fs::path& path, int length_override, const GoalLimits& lim) {
   const std::string file = path.string();
   YAML::Node root = yaml::load(text, file);
   yaml::check_keys(file, root, kTop, "goal spec");
@@ -345,6 +347,15 @@ GoalSpec parse_goal_spec(const std::string& text, const fs::path& path, int leng
 
 GoalSpec read_goal_spec(const fs::path& path, int length_override, const GoalLimits& lim) {
   return parse_goal_spec(read_text_file(path), path, length_override, lim);
+}
+
+// yaml-cpp conversions deep inside a spec throw YAML::Exception: report them with the mark.
+GoalSpec parse_goal_spec(const std::string& text, const fs::path& path, int length_override, const GoalLimits& lim) {
+  try {
+    return parse_goal_spec_impl(text, path, length_override, lim);
+  } catch (const YAML::Exception& e) {
+    throw Error({path.string(), e.mark.line + 1, e.mark.column + 1}, "YAML: " + e.msg);
+  }
 }
 
 }  // namespace maskctl::goals

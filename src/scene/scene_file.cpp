@@ -1,3 +1,5 @@
+#include <yaml-cpp/yaml.h>
+
 #include "maskctl/scene/scene_file.hpp"
 
 #include <cmath>
@@ -59,7 +61,7 @@ std::array<float, 9> rotation(float ax, float ay, float az) {
 }
 }  // namespace
 
-Scene parse_scene(const std::string& text, const fs::path& path) {
+static Scene parse_scene_impl(const std::string& text, const fs::path& path) {
   const std::string file = path.string();
   YAML::Node root = yaml::load(text, file);
   yaml::check_keys(file, root, kTop, "scene");
@@ -180,5 +182,13 @@ Scene parse_scene(const std::string& text, const fs::path& path) {
 }
 
 Scene read_scene(const fs::path& path) { return parse_scene(read_text_file(path), path); }
+
+Scene parse_scene(const std::string& text, const fs::path& path) {
+  try {
+    return parse_scene_impl(text, path);
+  } catch (const YAML::Exception& e) {
+    throw Error({path.string(), e.mark.line + 1, e.mark.column + 1}, "YAML: " + e.msg);
+  }
+}
 
 }  // namespace maskctl::scene

@@ -1,3 +1,5 @@
+#include <yaml-cpp/yaml.h>
+
 #include "maskctl/skeleton/retarget.hpp"
 
 #include "maskctl/core/atomic_file.hpp"
@@ -7,7 +9,7 @@ namespace maskctl {
 
 extern const char* const kBandaiNamcoMapYaml;  // generated from models/retarget/bandai_namco.yaml
 
-RetargetMap parse_retarget_map(const std::string& text, const std::string& file) {
+static RetargetMap parse_retarget_map_impl(const std::string& text, const std::string& file) {
   YAML::Node root = yaml::load(text, file);
   yaml::check_keys(file, root, {"name", "units_per_metre", "up_axis", "joints"}, "retarget map");
   RetargetMap m;
@@ -104,6 +106,14 @@ JointPositions apply_retarget(const RetargetMap& map, const Skeleton& sk, const 
       }
     }
   return out;
+}
+
+RetargetMap parse_retarget_map(const std::string& text, const std::string& file) {
+  try {
+    return parse_retarget_map_impl(text, file);
+  } catch (const YAML::Exception& e) {
+    throw Error({file, e.mark.line + 1, e.mark.column + 1}, "YAML: " + e.msg);
+  }
 }
 
 }  // namespace maskctl

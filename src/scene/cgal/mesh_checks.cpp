@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <set>
 
+#include "maskctl/core/error.hpp"
 #include "maskctl/scene/mesh_check.hpp"
 
 namespace maskctl::scene {
@@ -16,7 +17,7 @@ namespace PMP = CGAL::Polygon_mesh_processing;
 using K = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Mesh = CGAL::Surface_mesh<K::Point_3>;
 
-MeshReport check_and_repair(const TriangleMesh& in, TriangleMesh& out, bool check_self) {
+static MeshReport check_and_repair_impl(const TriangleMesh& in, TriangleMesh& out, bool check_self) {
   MeshReport r;
   std::vector<K::Point_3> pts;
   for (const auto& v : in.vertices) pts.emplace_back(v[0], v[1], v[2]);
@@ -85,6 +86,15 @@ MeshReport check_and_repair(const TriangleMesh& in, TriangleMesh& out, bool chec
     out.faces.push_back(t);
   }
   return r;
+}
+
+// CGAL signals meshes it cannot process with assertion exceptions: report them as refusals.
+MeshReport check_and_repair(const TriangleMesh& in, TriangleMesh& out, bool check_self) {
+  try {
+    return check_and_repair_impl(in, out, check_self);
+  } catch (const CGAL::Failure_exception& e) {
+    throw Error(std::string("mesh cannot be validated (CGAL: ") + e.message() + "); repair it in a modelling tool");
+  }
 }
 
 }  // namespace maskctl::scene
