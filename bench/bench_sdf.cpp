@@ -74,6 +74,17 @@ void BM_BakeSdf_100k_2cm(benchmark::State& st) {
 }
 BENCHMARK(BM_BakeSdf_100k_2cm)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
 
+// The raw kernel over every point, value and gradient, one thread.
+float lookup_all(const SignedDistanceGrid& g, const std::vector<float>& pts) {
+  float acc = 0;
+  for (size_t i = 0; i < pts.size() / 3; ++i) {
+    float v, gr[3];
+    g.lookup(&pts[3 * i], &v, gr);
+    acc += v + gr[0];
+  }
+  return acc;
+}
+
 // Points shaped as the control optimiser queries them: joints [B, T, 22, 3] of B motions that
 // walk through the room (2 cm per frame, joints within a body's reach of the root), so
 // consecutive queries are spatially coherent, as they are in use.
@@ -114,15 +125,7 @@ void BM_GridLookupRawMotion(benchmark::State& st) {
   auto pts = motion_points(64, 196);
   const size_t n = pts.size() / 3;
   const auto& g = grid();
-  for (auto _ : st) {
-    float acc = 0;
-    for (size_t i = 0; i < n; ++i) {
-      float v, gr[3];
-      g.lookup(&pts[3 * i], &v, gr);
-      acc += v + gr[0];
-    }
-    benchmark::DoNotOptimize(acc);
-  }
+  for (auto _ : st) benchmark::DoNotOptimize(lookup_all(g, pts));
   st.SetItemsProcessed(int64_t(st.iterations()) * int64_t(n));
 }
 BENCHMARK(BM_GridLookupRawMotion)->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -152,15 +155,7 @@ void BM_GridLookupRaw(benchmark::State& st) {
   const size_t n = size_t(st.range(0));
   auto pts = random_points(n);
   const auto& g = grid();
-  for (auto _ : st) {
-    float acc = 0;
-    for (size_t i = 0; i < n; ++i) {
-      float v, gr[3];
-      g.lookup(&pts[3 * i], &v, gr);
-      acc += v + gr[0];
-    }
-    benchmark::DoNotOptimize(acc);
-  }
+  for (auto _ : st) benchmark::DoNotOptimize(lookup_all(g, pts));
   st.SetItemsProcessed(int64_t(st.iterations()) * int64_t(n));
 }
 BENCHMARK(BM_GridLookupRaw)->Arg(1 << 20)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -45,8 +45,9 @@ if g:
     print(f"- Grid lookup with gradient, uniformly random points over the 24 MB grid, 2 threads: {g/1e6:.1f} M points/s.")
     if e: print(f"- Grid (random points) / exact Embree closest point (random points, 1 thread): {g/e:.0f}x.")
     if c: print(f"- Grid (random points) / CGAL AABB tree squared distance (random points, 1 thread): {g/c:.0f}x.")
-    raw = ips("BM_GridLookupRaw")
-    if raw: print(f"- Raw trilinear kernel (value + gradient, 1 thread, no autograd): {raw/1e6:.1f} M points/s.")
+    raw, rawm = ips("BM_GridLookupRaw/"), ips("BM_GridLookupRawMotion")
+    if raw: print(f"- Raw trilinear kernel (value + gradient, 1 thread, no autograd), random points: {raw/1e6:.1f} M points/s.")
+    if rawm: print(f"- Raw trilinear kernel, motion-shaped points: {rawm/1e6:.1f} M points/s.")
 for t in (2, 1):
     v = ms(f"BM_BakeSdf_100k_2cm/{t}/iterations:2/real_time")
     if v is not None:
