@@ -43,7 +43,7 @@ add_library(maskctl_base STATIC
   src/skeleton/bvh_to_smpl.cpp src/skeleton/motion_export.cpp src/features/recover_cpu.cpp
   src/features/humanml3d.cpp
   src/data/captions.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
-  src/data/humanml3d_source.cpp src/eval/motion_metrics.cpp
+  src/data/humanml3d_source.cpp src/eval/motion_metrics.cpp src/eval/text_motion_metrics.cpp
   ${CMAKE_BINARY_DIR}/generated/bandai_map.cpp)
 target_include_directories(maskctl_base PUBLIC include)
 target_compile_options(maskctl_base PRIVATE ${MASKCTL_WARNINGS})
@@ -77,7 +77,8 @@ if(MASKCTL_WITH_TORCH)
     src/features/recover.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
     src/model/motion_data.cpp src/model/training.cpp src/model/train_tokenizer.cpp src/model/vocabulary.cpp
     src/model/transformer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
-    src/model/generator.cpp src/model/evaluate_tokenizer.cpp src/model/evaluate_generation.cpp)
+    src/model/generator.cpp src/model/evaluate_tokenizer.cpp src/model/evaluate_generation.cpp
+    src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp src/model/evaluate_text_motion.cpp)
   target_include_directories(maskctl_torch PUBLIC include)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})

@@ -15,10 +15,10 @@ endfunction()
 
 maskctl_test(test_base
   test_npy.cpp test_bvh.cpp test_retarget.cpp test_features.cpp test_captions.cpp
-  test_dataset.cpp test_smpl_bvh.cpp test_atomic.cpp test_metrics.cpp test_util.cpp)
+  test_dataset.cpp test_smpl_bvh.cpp test_atomic.cpp test_metrics.cpp test_text_motion_metrics.cpp test_util.cpp)
 
 if(MASKCTL_WITH_TORCH)
-  maskctl_test(test_torch test_recover.cpp test_model.cpp test_util.cpp)
+  maskctl_test(test_torch test_recover.cpp test_model.cpp test_evaluator.cpp test_util.cpp)
 endif()
 if(MASKCTL_WITH_GEOMETRY)
   maskctl_test(test_geometry test_scene.cpp test_sdf.cpp)

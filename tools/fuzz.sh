@@ -23,7 +23,11 @@ while [ $# -gt 0 ]; do
     *) targets+=("$1"); shift ;;
   esac
 done
-build=$root/build-fuzz
+# Torch and non-torch builds live apart so switching does not rebuild everything; corpora and
+# findings are shared under build-fuzz/.
+state=$root/build-fuzz
+build=$state
+[ "$torch" = ON ] && build=$root/build-fuzz-torch
 cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCMAKE_CXX_FLAGS_RELEASE="-O1 -gline-tables-only" -DCMAKE_CXX_COMPILER=clang++ \
   -DMASKCTL_FUZZ=ON -DMASKCTL_WITH_TORCH=$torch -DMASKCTL_BUILD_BENCH=OFF >/dev/null
 all=(fuzz_bvh fuzz_npy fuzz_humanml3d_text fuzz_retarget_map fuzz_dataset fuzz_goal_spec fuzz_scene_file fuzz_mesh)
@@ -41,26 +45,26 @@ declare -A dict=([fuzz_bvh]=bvh [fuzz_npy]=npy [fuzz_goal_spec]=yaml [fuzz_scene
                  [fuzz_mesh]=mesh [fuzz_checkpoint]=binary [fuzz_dataset]=binary [fuzz_humanml3d_text]=yaml)
 run_one() {
   local t=$1 name=${1#fuzz_}
-  local work=$build/corpus/$name
-  mkdir -p "$work" "$build/findings/$name"
+  local work=$state/corpus/$name
+  mkdir -p "$work" "$state/findings/$name"
   [ -d "$root/tests/corpus/$name" ] && cp -n "$root/tests/corpus/$name"/* "$work"/ 2>/dev/null || true
   if [ "$t" = fuzz_bvh ] && [ -d "$data/bandai-namco-research-motion/sample" ]; then
     # Real clips are large; the first 4 KB of each (hierarchy and a few frames) seeds the corpus.
     for f in "$data"/bandai-namco-research-motion/sample/*.bvh; do head -c 4096 "$f" > "$work/sample_$(basename "$f")"; done
   fi
-  local log=$build/findings/$name/log.txt
+  local log=$state/findings/$name/log.txt
   if ASAN_OPTIONS=detect_leaks=1 "$build/tests/fuzz/$t" "$work" -dict="$root/tests/fuzz/dict/${dict[$t]}.dict" \
       -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
-      -artifact_prefix="$build/findings/$name/" >"$log" 2>&1; then
+      -artifact_prefix="$state/findings/$name/" >"$log" 2>&1; then
     echo "== $t ${secs}s ok: $(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}') runs," \
       "$(grep -E '^stat::average_exec_per_sec' "$log" | awk '{print $2}')/s, $(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)," \
       "peak RSS $(grep -E '^stat::peak_rss_mb' "$log" | awk '{print $2}') MB"
   else
-    echo "!! $t failed; findings in $build/findings/$name/"; tail -40 "$log"; return 1
+    echo "!! $t failed; findings in $state/findings/$name/"; tail -40 "$log"; return 1
   fi
 }
 export -f run_one
-export build root data secs
+export build state root data secs
 export dict_decl="$(declare -p dict)"
 status=0
 printf '%s\n' "${targets[@]}" | xargs -P "$jobs" -I{} bash -c 'eval "$dict_decl"; run_one {}' || status=1

@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/model/evaluate_generation.hpp"
+#include "maskctl/model/evaluate_text_motion.hpp"
 #include "maskctl/model/evaluate_tokenizer.hpp"
 #include "maskctl/model/runtime.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
@@ -31,6 +32,37 @@ std::string tokenizer_markdown(const model::EvalTokenizerJob& job, const model::
     << "| joint | MPJPE global (mm) | root-aligned (mm) |\n| --- | --- | --- |\n";
   for (int k = 0; k < 22; ++k)
     o << "| " << smpl22::kNames[size_t(k)] << " | " << r.per_joint_mm[size_t(k)] << " | " << r.per_joint_root_aligned_mm[size_t(k)] << " |\n";
+  return o.str();
+}
+
+std::string text_motion_markdown(const model::EvalTextMotionJob& job, const model::EvalTextMotionJob::Result& r, const std::string& cmd,
+                                 const std::string& runtime) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(3);
+  auto cell = [&](const eval::MeanInterval& m) {
+    std::ostringstream c;
+    c << std::fixed << std::setprecision(3) << m.mean << " ± " << m.half_width;
+    return c.str();
+  };
+  o << "# Text-motion metrics (" << job.split << " split)\n\nCommand: `" << cmd << "`\n\nMachine: " << runtime << "\n\n"
+    << "**This project's evaluator (`maskctl train evaluator`, trained on this project's train split) on this\n"
+    << "project's data (Bandai Namco Research Motion); not HumanML3D numbers and not comparable with them.**\n\n"
+    << r.samples_per_repeat << " (caption, motion) pairs per repeat, " << r.repeats << " repeats (each a fresh shuffle, caption draw"
+    << (r.has_generated ? " and generation" : "") << "); R-precision in batches of " << job.batch
+    << "; mean ± 95% interval (1.96 std / sqrt(repeats)).\n\n"
+    << "| metric | ground truth |" << (r.has_generated ? " generated |" : "") << "\n| --- | --- |" << (r.has_generated ? " --- |" : "") << "\n";
+  auto row = [&](const char* name, const eval::MeanInterval& a, const eval::MeanInterval& b) {
+    o << "| " << name << " | " << cell(a) << " |" << (r.has_generated ? " " + cell(b) + " |" : "") << "\n";
+  };
+  row("R-precision top-1", r.ground_truth.top1, r.generated.top1);
+  row("R-precision top-2", r.ground_truth.top2, r.generated.top2);
+  row("R-precision top-3", r.ground_truth.top3, r.generated.top3);
+  row("FID (vs ground truth)", r.ground_truth.fid, r.generated.fid);
+  row("MM-Dist", r.ground_truth.mm_dist, r.generated.mm_dist);
+  row("Diversity", r.ground_truth.diversity, r.generated.diversity);
+  if (r.has_generated)
+    o << "\nGenerated top-3 / ground-truth top-3: " << r.generated.top3.mean / r.ground_truth.top3.mean << " (target >= 0.9).\n"
+      << "Generation: " << std::setprecision(1) << r.generation_ms_per_sample << " ms per sample (batch " << job.gen_batch << ").\n";
   return o.str();
 }
 
@@ -110,6 +142,40 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
       write_text_atomically(*gout + ".md", o.str());
     }
     std::cout << (*gjson ? j.dump(2) + "\n" : o.str());
+  });
+
+  auto tj = std::make_shared<model::EvalTextMotionJob>();
+  auto tout = std::make_shared<std::string>();
+  auto tjson = std::make_shared<bool>(false);
+  auto* tc = e->add_subcommand("text-motion", "learnt-evaluator metrics: R-precision top-1/2/3, FID, MM-Dist, diversity, ground truth vs generated");
+  tc->add_option("--evaluator", tj->evaluator, "evaluator checkpoint (maskctl train evaluator)")->required();
+  tc->add_option("--data", tj->data, "built dataset folder")->required();
+  tc->add_option("--model", tj->model, "generator folder (tokenizer.ckpt, t2m.ckpt, residual.ckpt); omit for ground truth only");
+  tc->add_option("--split", tj->split, "train, val or test")->capture_default_str();
+  tc->add_option("--repeats", tj->repeats, "repeats for the 95% interval")->capture_default_str();
+  tc->add_option("--batch", tj->batch, "R-precision batch size")->capture_default_str();
+  tc->add_option("--gen-batch", tj->gen_batch, "prompts per generation call")->capture_default_str();
+  tc->add_option("--samples", tj->max_samples, "pairs per repeat (0 = the whole split, in whole batches)")->capture_default_str();
+  tc->add_option("--diversity-pairs", tj->diversity_pairs, "random pairs for diversity")->capture_default_str();
+  tc->add_option("--seed", tj->seed, "random seed")->capture_default_str();
+  tc->add_option("--cfg", tj->cfg, "classifier-free guidance scale")->capture_default_str();
+  tc->add_option("--out", *tout, "write OUT.json and OUT.md");
+  tc->add_flag("--json", *tjson, "print JSON instead of the table");
+  tc->callback([tj, tout, tjson, &g, cmd] {
+    std::string runtime = model::configure_runtime(g.threads);
+    std::cerr << runtime << "\n";
+    tj->progress = !g.quiet;
+    auto r = tj->Run();
+    nlohmann::json j = r.to_json();
+    j["command"] = cmd;
+    j["machine"] = runtime;
+    j["note"] = "this project's evaluator trained on this project's data; not HumanML3D numbers";
+    std::string md = text_motion_markdown(*tj, r, cmd, runtime);
+    if (!tout->empty()) {
+      write_text_atomically(*tout + ".json", j.dump(2) + "\n");
+      write_text_atomically(*tout + ".md", md);
+    }
+    std::cout << (*tjson ? j.dump(2) + "\n" : md);
   });
 }
 

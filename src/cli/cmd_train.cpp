@@ -3,6 +3,7 @@
 #include "commands.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/model/runtime.hpp"
+#include "maskctl/model/train_evaluator.hpp"
 #include "maskctl/model/train_tokenizer.hpp"
 #include "maskctl/model/train_transformer.hpp"
 
@@ -66,6 +67,21 @@ void add_train(CLI::App& app, Globals& g) {
                 << ", val accuracy " << r.val_accuracy << ", " << r.seconds << " s" << (r.interrupted ? " (interrupted, checkpoint saved)" : "") << "\n";
     });
   }
+  auto ej = std::make_shared<model::TrainEvaluatorJob>();
+  auto* ec = t->add_subcommand("evaluator", "train the contrastive text-motion evaluator (train split only) for R-precision, FID, MM-Dist");
+  add_common(ec, ej->opt);
+  ec->add_option("--hidden", ej->cfg.hidden, "conv width and GRU state per direction")->capture_default_str();
+  ec->add_option("--embed", ej->cfg.embed, "embedding size")->capture_default_str();
+  ec->add_option("--word-dim", ej->cfg.word_dim, "word embedding size")->capture_default_str();
+  ec->add_option("--max-rows", ej->cfg.max_rows, "longest motion crop (rows, multiple of 4)")->capture_default_str();
+  ec->add_option("--margin", ej->margin, "contrastive margin for mismatched pairs")->capture_default_str();
+  ec->callback([ej, &g] {
+    std::cerr << model::configure_runtime(g.threads) << "\n";
+    ej->opt.progress = !g.quiet;
+    auto r = ej->Run();
+    std::cout << "evaluator: " << r.steps << " steps, last loss " << r.final_loss << ", best val loss " << r.best_val_loss
+              << ", val R-precision top-3 " << r.val_top3 << ", " << r.seconds << " s" << (r.interrupted ? " (interrupted, checkpoint saved)" : "") << "\n";
+  });
 }
 
 }  // namespace maskctl::cli

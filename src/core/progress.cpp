@@ -36,6 +36,11 @@ void Progress::advance(int64_t n, const std::string& note) {
   }
 }
 
+void Progress::resume_at(int64_t done) {
+  std::lock_guard<std::mutex> lock(mu_);
+  done_ = resumed_ = done;
+}
+
 void Progress::finish(const std::string& note) {
   std::lock_guard<std::mutex> lock(mu_);
   if (finished_) return;
@@ -47,7 +52,7 @@ void Progress::finish(const std::string& note) {
 void Progress::draw(bool final) {
   if (!enabled_) return;
   double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  double rate = el > 0 ? double(done_) / el : 0;
+  double rate = el > 0 ? double(done_ - resumed_) / el : 0;
   double eta = rate > 0 ? double(total_ - done_) / rate : -1;
   int width = 28;
   int fill = total_ > 0 ? int(double(width) * double(done_) / double(total_)) : 0;

@@ -116,7 +116,7 @@ std::vector<double> geometric_features(const JointPositions& j) {
   return f;
 }
 
-double frechet_distance(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
+double frechet_distance(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b, FeatureScaling scaling) {
   if (a.size() < 2 || b.size() < 2) throw Error("frechet distance: at least 2 samples per set expected");
   const size_t d = a[0].size();
   auto to_matrix = [&](const std::vector<std::vector<double>>& s) {
@@ -128,11 +128,13 @@ double frechet_distance(const std::vector<std::vector<double>>& a, const std::ve
     return m;
   };
   Eigen::MatrixXd A = to_matrix(a), B = to_matrix(b);
-  Eigen::RowVectorXd mu = A.colwise().mean();
-  Eigen::RowVectorXd sd = ((A.rowwise() - mu).array().square().colwise().sum() / double(A.rows() - 1)).sqrt();
-  sd = sd.unaryExpr([](double v) { return v > 1e-12 ? v : 1.0; });
-  A = (A.rowwise() - mu).array().rowwise() / sd.array();
-  B = (B.rowwise() - mu).array().rowwise() / sd.array();
+  if (scaling == FeatureScaling::kStandardiseByFirst) {
+    Eigen::RowVectorXd mu = A.colwise().mean();
+    Eigen::RowVectorXd sd = ((A.rowwise() - mu).array().square().colwise().sum() / double(A.rows() - 1)).sqrt();
+    sd = sd.unaryExpr([](double v) { return v > 1e-12 ? v : 1.0; });
+    A = (A.rowwise() - mu).array().rowwise() / sd.array();
+    B = (B.rowwise() - mu).array().rowwise() / sd.array();
+  }
   auto cov = [](const Eigen::MatrixXd& m, Eigen::RowVectorXd& mean) {
     mean = m.colwise().mean();
     Eigen::MatrixXd c = m.rowwise() - mean;

@@ -1,6 +1,7 @@
 #include "maskctl/model/evaluate_tokenizer.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
 
 #include "maskctl/core/error.hpp"
@@ -18,6 +19,21 @@ std::string EvalTokenizerJob::Validate() const {
   if (max_rows < 8 || max_rows % 4) return "--max-rows must be a multiple of 4, >= 8";
   return "";
 }
+
+void JointErrorSums::add(const torch::Tensor& truth, const torch::Tensor& recon) {
+  torch::Tensor e = (truth - recon).norm(2, -1).sum(0).contiguous();  // [22]
+  torch::Tensor el = ((truth - truth.narrow(1, 0, 1)) - (recon - recon.narrow(1, 0, 1))).norm(2, -1).sum(0).contiguous();
+  for (int k = 0; k < 22; ++k) global[size_t(k)] += e[k].item<double>(), root_aligned[size_t(k)] += el[k].item<double>();
+  frames += truth.size(0);
+}
+
+static double mean_of(const std::vector<double>& sums, int64_t frames) {
+  double s = 0;
+  for (double v : sums) s += v;
+  return frames > 0 ? 1000 * s / double(frames * int64_t(sums.size())) : std::nan("");
+}
+double JointErrorSums::mean_mm() const { return mean_of(global, frames); }
+double JointErrorSums::root_aligned_mean_mm() const { return mean_of(root_aligned, frames); }
 
 static JointPositions to_joints(const torch::Tensor& j) {  // [T, 22, 3]
   torch::Tensor c = j.contiguous();
@@ -49,10 +65,8 @@ EvalTokenizerJob::Result EvalTokenizerJob::Run() const {
   if (idx.empty()) throw Error({data.string()}, "no clips of at least 8 rows in the " + split + " split");
   torch::NoGradGuard ng;
   Result r;
-  r.per_joint_mm.assign(22, 0.0);
-  r.per_joint_root_aligned_mm.assign(22, 0.0);
+  JointErrorSums err;
   std::vector<std::vector<double>> kin_gt, kin_rec, geo_gt, geo_rec;
-  double sum = 0, sum_local = 0;
   Progress bar("eval tokenizer", int64_t(idx.size()), true);
   for (int i : idx) {
     const auto& c = d.clips[size_t(i)];
@@ -62,13 +76,7 @@ EvalTokenizerJob::Result EvalTokenizerJob::Run() const {
     torch::Tensor raw = d.norm.denormalise(c.features.narrow(0, 0, rows)).unsqueeze(0);
     torch::Tensor rec = tok.norm.denormalise(tok.model->forward(tok.norm.normalise(raw)).recon);
     torch::Tensor jg = features::recover_joints(raw).squeeze(0), jr = features::recover_joints(rec).squeeze(0);
-    torch::Tensor e = (jg - jr).norm(2, -1);  // [T, 22]
-    torch::Tensor el = ((jg - jg.narrow(1, 0, 1)) - (jr - jr.narrow(1, 0, 1))).norm(2, -1);
-    sum += e.sum().item<double>();
-    sum_local += el.sum().item<double>();
-    torch::Tensor pj = e.sum(0), pjl = el.sum(0);
-    for (int k = 0; k < 22; ++k) r.per_joint_mm[size_t(k)] += pj[k].item<double>(), r.per_joint_root_aligned_mm[size_t(k)] += pjl[k].item<double>();
-    r.frames += e.size(0);
+    err.add(jg, jr);
     ++r.clips;
     JointPositions g = to_joints(jg), q = to_joints(jr);
     kin_gt.push_back(eval::kinetic_features(g));
@@ -80,10 +88,13 @@ EvalTokenizerJob::Result EvalTokenizerJob::Run() const {
     bar.advance(1);
   }
   bar.finish();
-  const double n = double(r.frames) * 22;
-  r.mpjpe_mm = 1000 * sum / n;
-  r.root_aligned_mm = 1000 * sum_local / n;
-  for (int k = 0; k < 22; ++k) r.per_joint_mm[size_t(k)] *= 1000 / double(r.frames), r.per_joint_root_aligned_mm[size_t(k)] *= 1000 / double(r.frames);
+  r.frames = err.frames;
+  r.mpjpe_mm = err.mean_mm();
+  r.root_aligned_mm = err.root_aligned_mean_mm();
+  for (int k = 0; k < 22; ++k) {
+    r.per_joint_mm.push_back(1000 * err.global[size_t(k)] / double(r.frames));
+    r.per_joint_root_aligned_mm.push_back(1000 * err.root_aligned[size_t(k)] / double(r.frames));
+  }
   r.fid_k = eval::frechet_distance(kin_gt, kin_rec);
   r.fid_g = eval::frechet_distance(geo_gt, geo_rec);
   r.foot_skate_gt /= r.clips;

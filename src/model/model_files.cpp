@@ -5,6 +5,7 @@
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/model/checkpoint.hpp"
+#include "maskctl/model/evaluator.hpp"
 
 namespace maskctl::model {
 
@@ -56,6 +57,23 @@ LoadedResidualTransformer load_residual_transformer(const std::filesystem::path&
     nlohmann::json cfg = config_of(p, meta);
     t.model = ResidualTransformer(TransformerConfig::from_json(cfg));
     t.meta = load_checkpoint(p, "residual", cfg, *t.model).meta;
+    t.model->eval();
+    return t;
+  });
+}
+
+LoadedEvaluator load_evaluator(const std::filesystem::path& p) {
+  nlohmann::json meta = read_checkpoint_meta(p);
+  return guarded(p, [&] {
+    LoadedEvaluator t;
+    nlohmann::json cfg = config_of(p, meta);
+    t.model = TextMotionEvaluator(EvaluatorConfig::from_json(cfg));
+    t.meta = load_checkpoint(p, "evaluator", cfg, *t.model).meta;
+    t.vocab = Vocabulary(t.meta.at("vocabulary").get<std::vector<std::string>>());
+    if (t.vocab.size() != t.model->config().vocab)
+      throw Error({p.string(), 0, 0, "vocabulary"}, "the vocabulary has " + std::to_string(t.vocab.size()) + " ids but the model " +
+                                                       std::to_string(t.model->config().vocab));
+    t.norm = Normaliser::from_vectors(t.meta.at("mean").get<std::vector<float>>(), t.meta.at("std").get<std::vector<float>>());
     t.model->eval();
     return t;
   });

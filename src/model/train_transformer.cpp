@@ -7,10 +7,9 @@
 #include <sstream>
 
 #include "maskctl/core/error.hpp"
-#include "maskctl/core/progress.hpp"
-#include "maskctl/model/checkpoint.hpp"
 #include "maskctl/model/model_files.hpp"
 #include "maskctl/model/token_data.hpp"
+#include "maskctl/model/training_loop.hpp"
 
 namespace maskctl::model {
 using torch::indexing::Slice;
@@ -125,91 +124,44 @@ TrainTransformerJob::Result TrainTransformerJob::Run() {
   if (kind == Kind::kMasked) masked = MaskTransformer(cfg), module = masked.get();
   else residual = ResidualTransformer(cfg), module = residual.get();
   torch::optim::AdamW adam(module->parameters(), torch::optim::AdamWOptions(opt.lr).betas({0.9, 0.99}).weight_decay(1e-5));
-  const auto ckpt = opt.out / (name() + ".ckpt"), best = opt.out / (name() + "_best.ckpt"), log = opt.out / (name() + "_log.csv");
-  int64_t step = 0;
-  double best_val = 1e30;
-  if (opt.resume && std::filesystem::exists(ckpt)) {
-    auto l = load_checkpoint(ckpt, name(), cfg.to_json(), *module, &adam);
-    step = l.meta.value("step", int64_t(0));
-    best_val = l.meta.value("best_val_loss", 1e30);
-    std::cerr << name() << ": resumed at step " << step << "\n";
-  }
-  auto meta = [&](int64_t s) {
-    return nlohmann::json{{"config", cfg.to_json()}, {"step", s}, {"best_val_loss", best_val}, {"vocabulary", vocab.words()},
-                          {"batch", opt.batch}, {"lr", opt.lr}, {"seed", opt.seed}, {"cond_drop", drop},
-                          {"tokenizer", tokenizer.filename().string()}};
-  };
   auto run_step = [&](const TokenBatch& b) {
     return kind == Kind::kMasked ? masked_step(masked, b, drop, ce_all_weight) : residual_step(residual, b, drop);
   };
-  auto validate = [&](double& acc) {
-    torch::NoGradGuard ng;
-    module->eval();
-    torch::manual_seed(12345);
-    std::mt19937_64 rng(12345);
-    double loss = 0, a = 0;
-    const int reps = 8;
-    for (int r = 0; r < reps; ++r) {
-      auto o = run_step(sample_token_batch(clips, val, opt.batch, cfg.max_tokens, rng));
-      loss += o.loss.item<double>() / reps;
-      a += o.accuracy / reps;
-    }
-    module->train();
-    acc = a;
-    return loss;
-  };
-  module->train();
-  Progress bar("train " + name(), opt.iterations, opt.progress);
-  bar.advance(step);
-  Result r;
-  double ema = 0;
-  install_stop_handler();
-  const std::string header = "step,loss,accuracy,lr,val_loss,val_accuracy";
-  while (step < opt.iterations) {
-    if (stop_requested()) {
-      r.interrupted = true;
-      break;
-    }
-    if (opt.max_minutes > 0 && std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > opt.max_minutes * 60) break;
-    std::mt19937_64 rng(opt.seed * 0x9E3779B97F4A7C15ull + uint64_t(step));
-    torch::manual_seed(opt.seed + uint64_t(step) * 7919);
+  TrainingLoop loop;
+  loop.name = name();
+  loop.log_columns = {"accuracy"};
+  loop.val_columns = {"val_loss", "val_accuracy"};
+  loop.step = [&](std::mt19937_64& rng) {
     auto o = run_step(sample_token_batch(clips, train, opt.batch, cfg.max_tokens, rng));
-    double lr = learning_rate(opt, step);
-    for (auto& g : adam.param_groups()) static_cast<torch::optim::AdamWOptions&>(g.options()).lr(lr);
-    adam.zero_grad();
-    o.loss.backward();
-    adam.step();
-    ++step;
-    double lv = o.loss.item<double>();
-    ema = step == 1 ? lv : 0.98 * ema + 0.02 * lv;
-    r.final_loss = lv;
     std::ostringstream note;
     note.precision(4);
-    note << "loss " << ema << " acc " << o.accuracy;
-    bar.advance(1, note.str());
-    if (step % opt.log_every == 0 || step == 1) {
-      std::ostringstream row;
-      row << step << "," << lv << "," << o.accuracy << "," << lr << ",,";
-      append_csv(log, header, row.str());
+    note << "acc " << o.accuracy;
+    return StepReport{o.loss, {o.accuracy}, note.str()};
+  };
+  loop.validate = [&] {
+    // The same fixed batches every time, so validation values compare across steps.
+    torch::manual_seed(12345);
+    std::mt19937_64 rng(12345);
+    double loss = 0, acc = 0;
+    const int reps = 8;
+    for (int k = 0; k < reps; ++k) {
+      auto o = run_step(sample_token_batch(clips, val, opt.batch, cfg.max_tokens, rng));
+      loss += o.loss.item<double>() / reps;
+      acc += o.accuracy / reps;
     }
-    if (step % opt.eval_every == 0 || step == opt.iterations) {
-      double acc;
-      double v = validate(acc);
-      append_csv(log, header, std::to_string(step) + ",,,," + std::to_string(v) + "," + std::to_string(acc));
-      r.val_accuracy = acc;
-      if (v < best_val) {
-        best_val = v;
-        save_checkpoint(best, name(), meta(step), *module);
-      }
-      std::cerr << "\n" << name() << " step " << step << ": val loss " << v << " acc " << acc << " (best " << best_val << ")\n";
-    }
-    if (step % opt.save_every == 0) save_checkpoint(ckpt, name(), meta(step), *module, &adam);
-  }
-  save_checkpoint(ckpt, name(), meta(step), *module, &adam);
-  bar.finish();
-  r.steps = step;
-  r.best_val_loss = best_val;
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return std::vector<double>{loss, acc};
+  };
+  loop.meta = [&] {
+    return nlohmann::json{{"vocabulary", vocab.words()}, {"cond_drop", drop}, {"tokenizer", tokenizer.filename().string()}};
+  };
+  auto l = run_training_loop(opt, cfg.to_json(), *module, adam, loop, t0);
+  Result r;
+  r.steps = l.steps;
+  r.final_loss = l.final_loss;
+  r.best_val_loss = l.best_val;
+  r.val_accuracy = l.last_val.size() > 1 ? l.last_val[1] : 0;
+  r.seconds = l.seconds;
+  r.interrupted = l.interrupted;
   return r;
 }
 

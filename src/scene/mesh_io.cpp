@@ -57,6 +57,20 @@ static void check_header_counts(const fs::path& path, const std::string& ext, co
     unsigned long long nv = std::stoull(tok[0]), nf = std::stoull(tok[1]);
     if (nv > lim.max_vertices || nv * 6 > size) refuse("vertex", nv, std::min<unsigned long long>(lim.max_vertices, size / 6));
     if (nf > lim.max_faces || nf * 8 > size) refuse("face", nf, std::min<unsigned long long>(lim.max_faces, size / 8));
+    // OpenMesh reads each face line's corner count and then reads (and stores) that many indices
+    // even past the line's end, so a corrupt count is a multi-gigabyte allocation: check every
+    // face line's count first. Lines are counted as OpenMesh does: blank and '#' lines skipped.
+    for (unsigned long long v = 0; v < nv && next_line(); ++v) {
+    }
+    const unsigned long long max_corners = std::max<unsigned long long>(3, std::min<unsigned long long>(nv, lim.max_face_vertices));
+    for (unsigned long long f = 0; f < nf && next_line(); ++f) {
+      std::istringstream fs(line);
+      std::string count;
+      fs >> count;
+      if (!digits(count) || std::stoull(count) < 1 || std::stoull(count) > max_corners)
+        throw Error({path.string(), ln}, "OFF face: a corner count in 1.." + std::to_string(max_corners) +
+                                             " expected first (at most the vertex count and MeshLimits::max_face_vertices), found '" + count + "'");
+    }
   } else if (ext == ".ply") {
     // OpenMesh's PLY reader trusts the header's structure (a property before any element crashes
     // it), so the header is validated here first, line by line.
@@ -175,7 +189,12 @@ void write_mesh(const fs::path& path, const TriangleMesh& mesh) {
   std::vector<OMesh::VertexHandle> vh;
   for (const auto& v : mesh.vertices) vh.push_back(m.add_vertex(OMesh::Point(v[0], v[1], v[2])));
   for (const auto& f : mesh.faces) m.add_face(vh[f[0]], vh[f[1]], vh[f[2]]);
-  fs::path tmp = path.parent_path() / ("." + path.stem().string() + ".tmp" + ext);
+  // Appended piecewise: GCC 12 warns (-Wrestrict, a false positive) on the chained operator+.
+  std::string name = ".";
+  name += path.stem().string();
+  name += ".tmp";
+  name += ext;
+  fs::path tmp = path.parent_path() / name;
   if (!OpenMesh::IO::write_mesh(m, tmp.string())) throw Error({path.string()}, "cannot write mesh");
   fs::rename(tmp, path);
 }

@@ -28,9 +28,11 @@ inline constexpr int kGeometricFeatures = 18;
 std::vector<double> geometric_features(const JointPositions& j);
 
 // Frechet distance between Gaussian fits of two sets of feature rows (each row one sample):
-// |mu_a - mu_b|^2 + tr(S_a + S_b - 2 (S_a S_b)^{1/2}). Both sets are first standardised with
-// the mean and std of `a` (the ground truth), as AIST++ does, so features of different units
-// weigh alike.
-double frechet_distance(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b);
+// |mu_a - mu_b|^2 + tr(S_a + S_b - 2 (S_a S_b)^{1/2}). kStandardiseByFirst first scales both sets
+// with the mean and std of `a` (the ground truth), as AIST++ does for hand-crafted features of
+// different units; kNone uses the rows as they are (learnt embeddings, as Guo et al.'s FID).
+enum class FeatureScaling { kStandardiseByFirst, kNone };
+double frechet_distance(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b,
+                        FeatureScaling scaling = FeatureScaling::kStandardiseByFirst);
 
 }  // namespace maskctl::eval

@@ -8,8 +8,19 @@
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <torch/torch.h>
 
 namespace maskctl::model {
+
+// Sums of per-joint position errors over frames (metres): global, and root-aligned (each
+// frame's pelvis subtracted from both). Training validation and `eval tokenizer` share it.
+struct JointErrorSums {
+  std::vector<double> global = std::vector<double>(22, 0.0), root_aligned = std::vector<double>(22, 0.0);
+  int64_t frames = 0;
+  void add(const torch::Tensor& truth, const torch::Tensor& recon);  // [T, 22, 3] each
+  double mean_mm() const;               // over frames and joints
+  double root_aligned_mean_mm() const;
+};
 
 struct EvalTokenizerJob {
   std::filesystem::path tokenizer;  // checkpoint

@@ -10,6 +10,7 @@ namespace maskctl::scene {
 struct MeshLimits {
   size_t max_vertices = 20'000'000;
   size_t max_faces = 20'000'000;
+  size_t max_face_vertices = 1024;  // corners of one polygon (OFF and OBJ faces are polygons)
 };
 
 TriangleMesh read_mesh(const std::filesystem::path& path, const MeshLimits& limits = {});

@@ -1,0 +1,45 @@
+#pragma once
+// `maskctl eval text-motion`: the learnt text-motion metrics (METHOD.md 6.2) with this project's
+// evaluator: R-precision top-1/2/3 in batches of 32, FID, MM-Dist and diversity, for the ground
+// truth and for motions generated from the same captions at the same lengths, over `repeats`
+// reshuffles (each with fresh generations), reported as mean and 95% interval. These are this
+// project's evaluator on this project's data, not HumanML3D numbers.
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "maskctl/eval/text_motion_metrics.hpp"
+
+namespace maskctl::model {
+
+struct EvalTextMotionJob {
+  std::filesystem::path model;      // generator folder; empty = ground truth only
+  std::filesystem::path evaluator;  // evaluator checkpoint
+  std::filesystem::path data;       // built dataset folder
+  std::string split = "test";
+  int repeats = 10;
+  int batch = 32;                   // R-precision batch
+  int gen_batch = 32;               // prompts per generation call
+  int diversity_pairs = 300;
+  int max_samples = 0;              // per repeat, rounded down to whole batches (0 = the whole split)
+  uint64_t seed = 1;
+  double cfg = 4.0;
+  bool progress = true;
+  std::string Validate() const;
+
+  struct Side {  // one of ground truth / generated, each metric as mean and 95% interval
+    eval::MeanInterval top1, top2, top3, fid, mm_dist, diversity;
+    nlohmann::json to_json() const;
+  };
+  struct Result {
+    int samples_per_repeat = 0, repeats = 0;
+    Side ground_truth, generated;
+    bool has_generated = false;
+    double generation_ms_per_sample = 0, seconds = 0;
+    nlohmann::json to_json() const;
+  };
+  Result Run() const;
+};
+
+}  // namespace maskctl::model
