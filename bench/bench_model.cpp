@@ -45,11 +45,14 @@ Generator& generator() {
 
 void set_threads(benchmark::State& st) { configure_runtime(int(st.range(0))); }
 
+// range(0) threads, range(1) prompts per call, range(2) 1 = let a one-prompt call cap itself
+// at one thread (the default), 0 = run on all threads.
 void BM_Generate196(benchmark::State& st) {
   set_threads(st);
   auto& g = generator();
   GenerateOptions opt;
-  std::vector<GenerateRequest> req{{"a person walks forward", 196}};
+  opt.single_thread_max_batch = st.range(2) ? 1 : 0;
+  std::vector<GenerateRequest> req(size_t(st.range(1)), {"a person walks forward", 196});
   for (auto _ : st) {
     opt.seed++;
     auto out = g.generate(req, opt);
@@ -57,7 +60,10 @@ void BM_Generate196(benchmark::State& st) {
   }
   st.SetLabel(std::filesystem::exists(model_dir() / "t2m.ckpt") ? "trained weights" : "untrained weights, same shapes");
 }
-BENCHMARK(BM_Generate196)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Generate196)
+    ->ArgNames({"threads", "prompts", "cap"})
+    ->Args({1, 1, 1})->Args({2, 1, 1})->Args({2, 1, 0})->Args({1, 16, 1})->Args({2, 16, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Decoder: codes' embeddings [B, D, 49] -> features [B, 196, 263] -> joints (the control path).
 void BM_Decoder(benchmark::State& st) {

@@ -31,4 +31,12 @@ std::string configure_runtime(int threads) {
          std::to_string(torch::get_num_threads()) + " threads";
 }
 
+ScopedThreadCap::ScopedThreadCap(int cap) : saved_(torch::get_num_threads()) {
+  if (cap > 0 && cap < saved_) torch::set_num_threads(cap);
+}
+
+ScopedThreadCap::~ScopedThreadCap() {
+  if (torch::get_num_threads() != saved_) torch::set_num_threads(saved_);
+}
+
 }  // namespace maskctl::model

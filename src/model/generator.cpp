@@ -6,6 +6,7 @@
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/features/recover.hpp"
+#include "maskctl/model/runtime.hpp"
 #include "maskctl/model/token_data.hpp"
 
 namespace maskctl::model {
@@ -56,6 +57,7 @@ static torch::Tensor sample(const torch::Tensor& logits, double temperature, at:
 std::vector<GeneratedMotion> Generator::generate(const std::vector<GenerateRequest>& reqs, const GenerateOptions& opt) {
   torch::NoGradGuard ng;
   if (reqs.empty()) return {};
+  ScopedThreadCap cap(int(reqs.size()) <= opt.single_thread_max_batch ? 1 : 0);
   auto& M = masked.model;
   auto& R = residual.model;
   const auto& c = M->config();

@@ -18,6 +18,8 @@ struct GenerateOptions {
   double temperature = 1.0;
   double topk_ratio = 0.9;  // keep ceil((1 - ratio) * K) logits
   uint64_t seed = 0;
+  // Prompts up to this many per call run on one intra-op thread (see ScopedThreadCap); 0 = never cap.
+  int single_thread_max_batch = 1;
 };
 
 struct GenerateRequest {

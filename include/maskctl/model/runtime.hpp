@@ -10,4 +10,18 @@ namespace maskctl::model {
 std::string configure_runtime(int threads);
 std::string blas_name();
 
+// Caps intra-op threads for a scope and restores them after: for work made of many tiny
+// operations (one prompt's generation) the threads' hand-offs cost more than they save
+// (bench/results/model.md measures both). `cap` <= 0 leaves the setting alone.
+class ScopedThreadCap {
+ public:
+  explicit ScopedThreadCap(int cap);
+  ~ScopedThreadCap();
+  ScopedThreadCap(const ScopedThreadCap&) = delete;
+  ScopedThreadCap& operator=(const ScopedThreadCap&) = delete;
+
+ private:
+  int saved_ = 0;
+};
+
 }  // namespace maskctl::model
