@@ -147,7 +147,8 @@ double frechet_distance(const std::vector<std::vector<double>>& a, const std::ve
   Eigen::MatrixXd ra = ea.eigenvectors() * ea.eigenvalues().cwiseMax(0).cwiseSqrt().asDiagonal() * ea.eigenvectors().transpose();
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> em(ra * Sb * ra);
   const double tr_sqrt = em.eigenvalues().cwiseMax(0).cwiseSqrt().sum();
-  return (ma - mb).squaredNorm() + Sa.trace() + Sb.trace() - 2 * tr_sqrt;
+  // Rounding can leave a tiny negative for identical sets; the distance itself is >= 0.
+  return std::max(0.0, (ma - mb).squaredNorm() + Sa.trace() + Sb.trace() - 2 * tr_sqrt);
 }
 
 }  // namespace maskctl::eval

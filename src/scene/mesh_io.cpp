@@ -3,6 +3,9 @@
 #include <OpenMesh/Core/IO/MeshIO.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <cmath>
+#include <cerrno>
+#include <cctype>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <algorithm>
@@ -70,6 +73,46 @@ static void check_header_counts(const fs::path& path, const std::string& ext, co
       if (!digits(count) || std::stoull(count) < 1 || std::stoull(count) > max_corners)
         throw Error({path.string(), ln}, "OFF face: a corner count in 1.." + std::to_string(max_corners) +
                                              " expected first (at most the vertex count and MeshLimits::max_face_vertices), found '" + count + "'");
+    }
+  } else if (ext == ".obj") {
+    // OpenMesh's OBJ reader asserts (aborts) on a face corner without a vertex index ("f /1 2 3")
+    // and indexes out of range on index 0 or a reference past the vertices: every face corner
+    // is checked first. Corners are v, v/t, v//n or v/t/n; v counts from 1, or back from -1.
+    unsigned long long total = 0;
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string w;
+      if ((ls >> w) && w == "v") ++total;
+    }
+    if (total > lim.max_vertices) refuse("vertex", total, lim.max_vertices);
+    in.clear();
+    in.seekg(0);
+    unsigned long long seen = 0;
+    int ln = 0;
+    while (std::getline(in, line)) {
+      ++ln;
+      std::istringstream ls(line);
+      std::string w;
+      if (!(ls >> w)) continue;
+      if (w == "v") ++seen;
+      if (w != "f") continue;
+      int corners = 0;
+      for (std::string c; ls >> c; ++corners) {
+        std::string v = c.substr(0, c.find('/'));
+        char* end = nullptr;
+        errno = 0;
+        long long idx = v.empty() ? 0 : std::strtoll(v.c_str(), &end, 10);
+        bool ok = !v.empty() && errno == 0 && *end == '\0' && idx != 0 &&
+                  (idx > 0 ? (unsigned long long)idx <= total : (unsigned long long)(-idx) <= seen);
+        for (char ch : c.substr(v.size())) ok = ok && (ch == '/' || ch == '-' || std::isdigit(static_cast<unsigned char>(ch)));
+        if (!ok)
+          throw Error({path.string(), ln}, "OBJ face corner '" + c + "': a vertex index in 1.." + std::to_string(total) +
+                                               " (or -1..-" + std::to_string(seen) + " counting back) expected, as v, v/t, v//n or v/t/n");
+        if ((unsigned long long)corners >= lim.max_face_vertices)
+          throw Error({path.string(), ln}, "OBJ face has more than " + std::to_string(lim.max_face_vertices) + " corners (MeshLimits::max_face_vertices)");
+      }
+      if (corners < 3) throw Error({path.string(), ln}, "OBJ face with " + std::to_string(corners) + " corners: at least 3 expected");
     }
   } else if (ext == ".ply") {
     // OpenMesh's PLY reader trusts the header's structure (a property before any element crashes

@@ -16,5 +16,12 @@ if(MASKCTL_WITH_GEOMETRY)
   endforeach()
 endif()
 if(MASKCTL_WITH_TORCH)
-  maskctl_fuzz(fuzz_checkpoint)
+  # clang 14 in C++20 mode rejects libtorch 1.13's headers (a std::vector of the then incomplete
+  # c10::IValue in a constexpr context), so the checkpoint reader and the tokenizer it loads
+  # into are compiled here again as C++17, and the target links only the torch-free base.
+  add_executable(fuzz_checkpoint fuzz_checkpoint.cpp ${PROJECT_SOURCE_DIR}/src/model/checkpoint.cpp
+                                 ${PROJECT_SOURCE_DIR}/src/model/tokenizer.cpp)
+  set_target_properties(fuzz_checkpoint PROPERTIES CXX_STANDARD 17)
+  target_link_libraries(fuzz_checkpoint PRIVATE maskctl_base ${TORCH_LIBRARIES})
+  target_link_options(fuzz_checkpoint PRIVATE -fsanitize=fuzzer)
 endif()
