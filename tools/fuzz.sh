@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan) and runs each for N seconds on the seed
 # corpora in tests/corpus/ (plus, at run time only, the real BVH sample clips from
-# $MASKCTL_DATA, never committed). A crash, leak, timeout (> 1 s per input) or RSS over 2 GB
-# fails the script; crashing inputs land in build-fuzz/findings/TARGET/.
+# $MASKCTL_DATA, never committed). A crash, leak, undefined behaviour, timeout (> 1 s per input)
+# or RSS over 2 GB fails the script; crashing inputs land in build-fuzz/findings/TARGET/.
 #   tools/fuzz.sh [--seconds N] [--no-torch] [--tests] [-j N] [TARGET...]
 #   defaults: 30 s per target, every target, 2 at a time. --tests also builds the non-torch test
 #   suites in the same ASan + UBSan build and runs them first (what CI does).
@@ -53,7 +53,8 @@ run_one() {
     for f in "$data"/bandai-namco-research-motion/sample/*.bvh; do head -c 4096 "$f" > "$work/sample_$(basename "$f")"; done
   fi
   local log=$state/findings/$name/log.txt
-  if ASAN_OPTIONS=detect_leaks=1 "$build/tests/fuzz/$t" "$work" -dict="$root/tests/fuzz/dict/${dict[$t]}.dict" \
+  # UBSan halts, so undefined behaviour is a finding like a crash (by default it only prints).
+  if ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "$build/tests/fuzz/$t" "$work" -dict="$root/tests/fuzz/dict/${dict[$t]}.dict" \
       -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
       -artifact_prefix="$state/findings/$name/" >"$log" 2>&1; then
     echo "== $t ${secs}s ok: $(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}') runs," \

@@ -84,7 +84,8 @@ NpyArray parse_npy(const std::string& b, const std::string& name, const NpyLimit
                             std::to_string(n) + " (truncated?)");
   a.data.resize(size_t(n));
   if (f32) {
-    std::memcpy(a.data.data(), b.data() + data_off, size_t(n) * 4);
+    // An empty array has no buffer: memcpy with a null pointer is undefined even for 0 bytes.
+    if (n > 0) std::memcpy(a.data.data(), b.data() + data_off, size_t(n) * 4);
   } else {
     for (int64_t i = 0; i < n; ++i) {
       double d;

@@ -1,6 +1,7 @@
 #include "maskctl/skeleton/bvh.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <cstdlib>
 #include <iomanip>
@@ -166,8 +167,12 @@ BvhClip parse_bvh(const std::string& text, const std::string& name, const BvhLim
   double frames = lx.number("a frame count");
   if (frames < 0 || frames != std::floor(frames)) throw Error({name, lx.line()}, "frame count must be a non-negative integer");
   if (frames > double(lim.max_frames))
-    throw Error({name, lx.line()}, "Frames: " + std::to_string((long long)frames) + " exceeds the limit of " +
-                                       std::to_string(lim.max_frames));
+  {
+    // Printed from the double: a count beyond long long's range must not be cast to it.
+    char shown[64];
+    std::snprintf(shown, sizeof shown, "%.0f", frames);
+    throw Error({name, lx.line()}, std::string("Frames: ") + shown + " exceeds the limit of " + std::to_string(lim.max_frames));
+  }
   Token ft = lx.next("'Frame Time:'");
   if (ft.text != "Frame") lx.fail(ft, "expected 'Frame Time:'");
   Token ft2 = lx.next("'Time:'");
