@@ -10,6 +10,22 @@ using torch::autograd::variable_list;
 
 namespace {
 // Forward computes values and gradients in one pass; backward scales the stored gradient.
+// The point gradient of a field saved in forward ([n, 3]) times the incoming gradient ([...]).
+torch::Tensor scaled_point_gradient(AutogradContext* ctx, const torch::Tensor& incoming) {
+  torch::Tensor grad = ctx->get_saved_variables()[0];
+  auto shape = incoming.sizes().vec();
+  shape.push_back(3);
+  return (grad * incoming.reshape({-1, 1}).to(torch::kFloat)).view(shape).to(incoming.scalar_type());
+}
+
+// Values of a field at points [..., 3] -> [...], with the field's gradient saved for backward.
+torch::Tensor field_output(AutogradContext* ctx, const torch::Tensor& pts, const torch::Tensor& val, const torch::Tensor& grad) {
+  ctx->save_for_backward({grad});
+  auto shape = pts.sizes().vec();
+  shape.pop_back();
+  return val.view(shape).to(pts.scalar_type());
+}
+
 struct SdfFn : public torch::autograd::Function<SdfFn> {
   static torch::Tensor forward(AutogradContext* ctx, torch::Tensor pts, const scene::SignedDistanceGrid* grid, int64_t* outside) {
     torch::Tensor p = pts.to(torch::kFloat).contiguous();
@@ -26,17 +42,10 @@ struct SdfFn : public torch::autograd::Function<SdfFn> {
       out += local;
     });
     if (outside) *outside = out;
-    ctx->save_for_backward({grad});
-    auto shape = pts.sizes().vec();
-    shape.pop_back();
-    return val.view(shape).to(pts.scalar_type());
+    return field_output(ctx, pts, val, grad);
   }
   static variable_list backward(AutogradContext* ctx, variable_list g) {
-    torch::Tensor grad = ctx->get_saved_variables()[0];
-    torch::Tensor go = g[0].reshape({-1, 1}).to(torch::kFloat);
-    auto shape = g[0].sizes().vec();
-    shape.push_back(3);
-    return {(grad * go).view(shape).to(g[0].scalar_type()), torch::Tensor(), torch::Tensor()};
+    return {scaled_point_gradient(ctx, g[0]), torch::Tensor(), torch::Tensor()};
   }
 };
 
@@ -49,17 +58,9 @@ struct HeightFn : public torch::autograd::Function<HeightFn> {
     float* vv = val.data_ptr<float>();
     float* gg = grad.data_ptr<float>();
     for (int64_t i = 0; i < n; ++i) vv[i] = map->lookup(pp[3 * i], pp[3 * i + 2], gg + 3 * i, gg + 3 * i + 2);
-    ctx->save_for_backward({grad});
-    auto shape = pts.sizes().vec();
-    shape.pop_back();
-    return val.view(shape).to(pts.scalar_type());
+    return field_output(ctx, pts, val, grad);
   }
-  static variable_list backward(AutogradContext* ctx, variable_list g) {
-    torch::Tensor grad = ctx->get_saved_variables()[0];
-    auto shape = g[0].sizes().vec();
-    shape.push_back(3);
-    return {(grad * g[0].reshape({-1, 1}).to(torch::kFloat)).view(shape).to(g[0].scalar_type()), torch::Tensor()};
-  }
+  static variable_list backward(AutogradContext* ctx, variable_list g) { return {scaled_point_gradient(ctx, g[0]), torch::Tensor()}; }
 };
 }  // namespace
 
