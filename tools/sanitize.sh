@@ -25,10 +25,12 @@ run_tsan() {
   cmake -S "$root" -B "$b" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMASKCTL_WITH_TORCH=OFF -DMASKCTL_BUILD_BENCH=OFF \
     -DCMAKE_CXX_FLAGS="-fsanitize=thread -fno-omit-frame-pointer" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=thread" >/dev/null
   ninja -C "$b" test_geometry test_base
-  local filter='Sdf.*:Bake*:Dataset.*'
-  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 "$b/tests/test_geometry" --gtest_filter="$filter"
-  TSAN_OPTIONS=halt_on_error=1 "$b/tests/test_base" --gtest_filter="$filter"
-  results+=("tsan: test_geometry and test_base filtered to $filter clean")
+  # Sdf.*: the multi-threaded bake (EDT, sign) and height maps; DatasetBuild.*: data build's workers.
+  local filter='Sdf.*:DatasetBuild.*'
+  local supp=suppressions=$root/tests/tsan.supp
+  TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:$supp "$b/tests/test_geometry" --gtest_filter="$filter"
+  TSAN_OPTIONS=halt_on_error=1:$supp "$b/tests/test_base" --gtest_filter="$filter"
+  results+=("tsan: test_geometry and test_base filtered to $filter clean (suppressions: tests/tsan.supp, reports inside uninstrumented Embree/TBB only)")
 }
 case "$mode" in
   asan) run_asan ;;

@@ -137,8 +137,10 @@ static void check_header_counts(const fs::path& path, const std::string& ext, co
       if (ln == 2) {
         std::string f, v;
         ls >> f >> v;
-        if (w != "format" || (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian") || v.empty())
-          bad("'format ascii|binary_little_endian|binary_big_endian VERSION' expected");
+        // Version 1.0 is the only PLY version; OpenMesh loops forever on some others ("solid1.0").
+        std::string extra;
+        if (w != "format" || (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian") || v != "1.0" || (ls >> extra))
+          bad("'format ascii|binary_little_endian|binary_big_endian 1.0' expected");
         continue;
       }
       if (w == "end_header") {
