@@ -144,7 +144,7 @@ std::vector<Case> cases() {
   mesh("unsupported extension", "chair.fbx", "x", {"chair.fbx", "unsupported mesh format"});
   mesh("OFF vertex count beyond the file", "bomb.off", "OFF\n99999999 1 0\n0 0 0\n", {"bomb.off", "vertex count"});
   mesh("OFF face with a corrupt corner count", "corners.off",
-       "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n018888888888888 0 1 2\n" + std::string(64, ' '), {"corners.off:6", "corner count in 1..3"});
+       "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n018888888888888 0 1 2\n" + std::string(64, ' '), {"corners.off:6", "corner count in 3..3"});
   mesh("OBJ face corner without a vertex index", "corner.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf /1 2 3\n", {"corner.obj:4", "'/1'", "vertex index in 1..3"});
   mesh("OBJ face index past the vertices", "past.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 7\n", {"past.obj:4", "'7'"});
   mesh("PLY face count beyond the file", "bomb.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nelement face 999999999\nend_header\n", {"bomb.ply", "face count"});

@@ -64,15 +64,30 @@ static void check_header_counts(const fs::path& path, const std::string& ext, co
     // even past the line's end, so a corrupt count is a multi-gigabyte allocation: check every
     // face line's count first. Lines are counted as OpenMesh does: blank and '#' lines skipped.
     for (unsigned long long v = 0; v < nv && next_line(); ++v) {
+      std::istringstream vs(line);
+      double x, y, z;
+      if (!(vs >> x >> y >> z))
+        throw Error({path.string(), ln}, "OFF vertex: three coordinates expected, found '" + line + "'");
     }
+    // Each face: a corner count, then that many distinct vertex indices in 0..nv-1 (a colour may
+    // follow). OpenMesh hangs or reads out of range on faces that break this.
     const unsigned long long max_corners = std::max<unsigned long long>(3, std::min<unsigned long long>(nv, lim.max_face_vertices));
     for (unsigned long long f = 0; f < nf && next_line(); ++f) {
       std::istringstream fs(line);
       std::string count;
       fs >> count;
-      if (!digits(count) || std::stoull(count) < 1 || std::stoull(count) > max_corners)
-        throw Error({path.string(), ln}, "OFF face: a corner count in 1.." + std::to_string(max_corners) +
+      if (!digits(count) || std::stoull(count) < 3 || std::stoull(count) > max_corners)
+        throw Error({path.string(), ln}, "OFF face: a corner count in 3.." + std::to_string(max_corners) +
                                              " expected first (at most the vertex count and MeshLimits::max_face_vertices), found '" + count + "'");
+      std::vector<unsigned long long> corners;
+      for (unsigned long long k = 0, n = std::stoull(count); k < n; ++k) {
+        std::string t;
+        if (!(fs >> t) || !digits(t) || std::stoull(t) >= nv ||
+            std::find(corners.begin(), corners.end(), std::stoull(t)) != corners.end())
+          throw Error({path.string(), ln}, "OFF face: " + count + " distinct vertex indices in 0.." + std::to_string(nv ? nv - 1 : 0) +
+                                               " expected, found '" + line + "'");
+        corners.push_back(std::stoull(t));
+      }
     }
   } else if (ext == ".obj") {
     // OpenMesh's OBJ reader asserts (aborts) on a face corner without a vertex index ("f /1 2 3")
