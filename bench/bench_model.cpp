@@ -46,7 +46,7 @@ Generator& generator() {
 void set_threads(benchmark::State& st) { configure_runtime(int(st.range(0))); }
 
 // range(0) threads, range(1) prompts per call, range(2) 1 = let a one-prompt call cap itself
-// at one thread (the default), 0 = run on all threads.
+// at one thread, 0 = run on all threads (the default).
 void BM_Generate196(benchmark::State& st) {
   set_threads(st);
   auto& g = generator();

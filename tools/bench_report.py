@@ -53,13 +53,13 @@ for t in (2, 1):
     if v is not None:
         print(f"- SDF bake, 100k triangles, 2 cm voxels over 4 x 3 x 4 m, {t} thread(s): {v/1000:.2f} s"
               + (f" (target <= 2 s on 2 cores: {'met' if v <= 2000 else 'NOT met'})." if t == 2 else "."))
-for t, p, cap in ((2, 1, 1), (2, 1, 0), (1, 1, 1), (2, 16, 1), (1, 16, 1)):
+for t, p, cap in ((2, 1, 0), (2, 1, 1), (1, 1, 1), (2, 16, 1), (1, 16, 1)):
     v = ms(f"BM_Generate196/threads:{t}/prompts:{p}/cap:{cap}/real_time")
     if v is None:
         continue
-    how = "" if p > 1 or t == 1 else (", one-prompt calls capped at 1 intra-op thread (default)" if cap else ", uncapped")
+    how = "" if p > 1 or t == 1 else (", capped at 1 intra-op thread (GenerateOptions::single_thread_max_batch = 1)" if cap else ", all threads (default)")
     line = f"- Unconstrained 196-frame generation, {t} thread(s), {p} prompt(s) per call{how}: {v:.0f} ms per call, {v/p:.0f} ms per prompt"
-    if t == 2 and p == 1 and cap:
+    if t == 2 and p == 1 and not cap:
         line += f" (target <= 150 ms on 2 cores: {'met' if v <= 150 else 'NOT met'})"
     print(line + ".")
 for b_ in (1, 32):

@@ -57,9 +57,9 @@ run_one() {
   if ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "$build/tests/fuzz/$t" "$work" -dict="$root/tests/fuzz/dict/${dict[$t]}.dict" \
       -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
       -artifact_prefix="$state/findings/$name/" >"$log" 2>&1; then
-    echo "== $t ${secs}s ok: $(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}') runs," \
-      "$(grep -E '^stat::average_exec_per_sec' "$log" | awk '{print $2}')/s, $(grep -oE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)," \
-      "peak RSS $(grep -E '^stat::peak_rss_mb' "$log" | awk '{print $2}') MB"
+    echo "== $t ${secs}s ok: $(grep -aE '^stat::number_of_executed_units' "$log" | awk '{print $2}') runs," \
+      "$(grep -aE '^stat::average_exec_per_sec' "$log" | awk '{print $2}')/s, $(grep -aoE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)," \
+      "peak RSS $(grep -aE '^stat::peak_rss_mb' "$log" | awk '{print $2}') MB"
   else
     echo "!! $t failed; findings in $state/findings/$name/"; tail -40 "$log"; return 1
   fi
