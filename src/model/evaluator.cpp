@@ -110,8 +110,8 @@ torch::Tensor pad_caption_batch(const std::vector<std::vector<int64_t>>& ids) {
   return t;
 }
 
-static std::vector<std::vector<double>> rows_of(const torch::Tensor& e) {
-  torch::Tensor c = e.to(torch::kDouble).contiguous();
+std::vector<std::vector<double>> embedding_rows(const torch::Tensor& e) {
+  torch::Tensor c = e.detach().to(torch::kDouble).contiguous();
   std::vector<std::vector<double>> out(size_t(c.size(0)));
   for (int64_t i = 0; i < c.size(0); ++i) out[size_t(i)].assign(c[i].data_ptr<double>(), c[i].data_ptr<double>() + c.size(1));
   return out;
@@ -128,7 +128,7 @@ std::vector<std::vector<double>> LoadedEvaluator::embed_motions(const std::vecto
       in.push_back(x.narrow(0, 0, std::min<int64_t>(x.size(0), max_rows)));
     }
     auto [x, rows] = pad_motion_batch(in);
-    auto e = rows_of(model->motion->forward(x, rows));
+    auto e = embedding_rows(model->motion->forward(x, rows));
     out.insert(out.end(), e.begin(), e.end());
   }
   return out;
@@ -140,7 +140,7 @@ std::vector<std::vector<double>> LoadedEvaluator::embed_captions(const std::vect
   for (size_t b = 0; b < captions.size(); b += 64) {
     std::vector<std::vector<int64_t>> ids;
     for (size_t i = b; i < std::min(captions.size(), b + 64); ++i) ids.push_back(vocab.encode(captions[i]));
-    auto e = rows_of(model->text->forward(pad_caption_batch(ids)));
+    auto e = embedding_rows(model->text->forward(pad_caption_batch(ids)));
     out.insert(out.end(), e.begin(), e.end());
   }
   return out;

@@ -58,13 +58,6 @@ Forward evaluator_step(TextMotionEvaluator& m, const EvaluatorBatch& b, double m
   return {contrastive_loss(t, mo, neg, same, margin), t, mo};
 }
 
-std::vector<std::vector<double>> to_rows(const torch::Tensor& e) {
-  torch::Tensor c = e.detach().to(torch::kDouble).contiguous();
-  std::vector<std::vector<double>> r(size_t(c.size(0)));
-  for (int64_t i = 0; i < c.size(0); ++i) r[size_t(i)].assign(c[i].data_ptr<double>(), c[i].data_ptr<double>() + c.size(1));
-  return r;
-}
-
 }  // namespace
 
 TrainEvaluatorJob::Result TrainEvaluatorJob::Run() {
@@ -101,7 +94,7 @@ TrainEvaluatorJob::Result TrainEvaluatorJob::Run() {
       auto b = sample_evaluator_batch(d, vocab, val, 32, cfg.max_rows, rng);
       auto f = evaluator_step(model, b, margin, rng);
       loss += f.loss.item<double>() / reps;
-      auto rp = eval::r_precision(to_rows(f.text), to_rows(f.motion), 3);
+      auto rp = eval::r_precision(embedding_rows(f.text), embedding_rows(f.motion), 3);
       top1 += rp[0] / reps;
       top3 += rp[2] / reps;
     }

@@ -86,6 +86,9 @@ std::pair<torch::Tensor, torch::Tensor> pad_motion_batch(const std::vector<torch
 // Pads caption ids to [B, maxL].
 torch::Tensor pad_caption_batch(const std::vector<std::vector<int64_t>>& ids);
 
+// Embeddings [B, D] as rows of doubles, for the metrics in eval/text_motion_metrics.
+std::vector<std::vector<double>> embedding_rows(const torch::Tensor& e);
+
 struct LoadedEvaluator {
   TextMotionEvaluator model{nullptr};
   Vocabulary vocab;
