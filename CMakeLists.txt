@@ -74,16 +74,17 @@ endif()
 if(MASKCTL_WITH_TORCH)
   find_package(Torch REQUIRED)
   add_library(maskctl_torch STATIC
-    src/features/recover.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
+    src/features/recover.cpp src/features/joint_tensor.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
     src/model/motion_data.cpp src/model/training.cpp src/model/train_tokenizer.cpp src/model/vocabulary.cpp
     src/model/transformer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
     src/model/generator.cpp src/model/evaluate_tokenizer.cpp src/model/evaluate_generation.cpp
-    src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp src/model/evaluate_text_motion.cpp)
+    src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp src/model/evaluate_text_motion.cpp
+    src/control/joint_targets.cpp src/control/des.cpp src/control/objective.cpp src/control/controlled_generator.cpp)
   target_include_directories(maskctl_torch PUBLIC include)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})
   if(MASKCTL_WITH_GEOMETRY)
-    target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/objectives.cpp)
+    target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/objectives.cpp src/control/goal_objective.cpp)
     target_link_libraries(maskctl_torch PUBLIC maskctl_geometry)
   endif()
   list(APPEND MASKCTL_LIBS maskctl_torch)

@@ -10,62 +10,12 @@
 #include "maskctl/model/generator.hpp"
 #include "maskctl/model/train_transformer.hpp"
 #include "test_util.hpp"
+#include "tiny_model.hpp"
 
 using namespace maskctl;
 using namespace maskctl::model;
 
-namespace {
-
-TokenizerConfig tiny_tokenizer() {
-  TokenizerConfig c;
-  c.width = 16;
-  c.code_dim = 8;
-  c.codes = 16;
-  c.quantizers = 3;
-  c.dropout = 0.0;
-  return c;
-}
-
-TransformerConfig tiny_transformer(int vocab) {
-  TransformerConfig c;
-  c.codes = 16;
-  c.quantizers = 3;
-  c.d_model = 32;
-  c.heads = 2;
-  c.layers = 1;
-  c.ff = 64;
-  c.dropout = 0.0;
-  c.max_tokens = 12;
-  c.vocab = vocab;
-  c.word_dim = 16;
-  return c;
-}
-
-// Smooth, non-trivial motion features [B, T, 263].
-torch::Tensor smooth_features(int64_t B, int64_t T) {
-  torch::manual_seed(3);
-  torch::Tensor t = torch::linspace(0, 6.28, T).view({1, T, 1});
-  torch::Tensor f = torch::rand({B, 1, 263}) * 3 + 0.5, ph = torch::rand({B, 1, 263}) * 6.28;
-  return torch::sin(t * f + ph);
-}
-
-Generator tiny_generator() {
-  torch::manual_seed(11);
-  Generator g;
-  g.tokenizer.model = Tokenizer(tiny_tokenizer());
-  g.tokenizer.model->forward(smooth_features(4, 32));  // fills the EMA codebooks (zero until the first training pass)
-  g.tokenizer.norm = Normaliser::from_vectors(std::vector<float>(263, 0.f), std::vector<float>(263, 0.1f));
-  g.masked.vocab = Vocabulary({"a", "person", "walks", "forward", "runs"});
-  auto tc = tiny_transformer(g.masked.vocab.size());
-  g.masked.model = MaskTransformer(tc);
-  g.residual.model = ResidualTransformer(tc);
-  g.tokenizer.model->eval();
-  g.masked.model->eval();
-  g.residual.model->eval();
-  return g;
-}
-
-}  // namespace
+using namespace maskctl::test;
 
 TEST(Tokenizer, ShapesOfEncodeDecodeAndForward) {
   Tokenizer tok(tiny_tokenizer());

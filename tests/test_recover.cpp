@@ -1,6 +1,8 @@
 #include <gtest/gtest.h>
 
+#include "maskctl/core/error.hpp"
 #include "maskctl/features/humanml3d.hpp"
+#include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/features/recover.hpp"
 #include "maskctl/features/recover_cpu.hpp"
 #include "maskctl/skeleton/bvh_to_smpl.hpp"
@@ -70,4 +72,22 @@ TEST(Recover, GradientMatchesFiniteDifferences) {
   EXPECT_EQ(g.index({torch::indexing::Slice(), torch::indexing::Slice(), torch::indexing::Slice(67, 263)}).abs().max().item<double>(), 0.0);
   // Last frame's velocities do not affect positions.
   EXPECT_EQ(g.index({torch::indexing::Slice(), 11, torch::indexing::Slice(0, 3)}).abs().max().item<double>(), 0.0);
+}
+
+// The copy must keep (frame, joint, axis) order even from a transposed, non-float32 view.
+TEST(JointTensor, CopiesInFrameJointAxisOrder) {
+  // base[a][t][k] = a*8 + t*4 + k; permuted to [t][k][a] and cut to k < 2: a strided [2, 2, 3] view.
+  torch::Tensor base = torch::arange(3 * 2 * 4, torch::kFloat64).reshape({3, 2, 4});
+  torch::Tensor j = base.permute({1, 2, 0}).narrow(1, 0, 2);
+  ASSERT_FALSE(j.is_contiguous());
+  auto p = features::joints_from_tensor(j, 30.f);
+  ASSERT_EQ(p.frames, 2);
+  ASSERT_EQ(p.joints, 2);
+  EXPECT_EQ(p.fps, 30.f);
+  for (int t = 0; t < 2; ++t)
+    for (int k = 0; k < 2; ++k)
+      for (int a = 0; a < 3; ++a) EXPECT_EQ(p.at(t, k)[a], float(a * 8 + t * 4 + k)) << t << " " << k << " " << a;
+  EXPECT_THROW(features::joints_from_tensor(torch::zeros({4, 3})), Error);
+  EXPECT_THROW(features::joints_from_tensor(torch::zeros({4, 22, 2})), Error);
+  EXPECT_EQ(features::joints_from_tensor(torch::zeros({0, 22, 3})).frames, 0);
 }

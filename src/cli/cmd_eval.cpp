@@ -66,6 +66,47 @@ std::string text_motion_markdown(const model::EvalTextMotionJob& job, const mode
   return o.str();
 }
 
+std::string generation_markdown(const model::EvalGenerationJob& job, const model::EvalGenerationJob::Result& r, const std::string& cmd,
+                                const std::string& runtime) {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(4);
+  o << "# Unconstrained generation vs ground truth (" << job.split << " split)\n\nCommand: `" << cmd << "`\n\nMachine: " << runtime
+    << "\n\nThis project's model on this project's data (Bandai Namco Research Motion); FID_k / FID_g use the\n"
+    << "hand-crafted kinetic and geometric features of src/eval/motion_metrics.cpp, not a learned evaluator,\n"
+    << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most 196 frames).\n\n"
+    << "| metric | ground truth | generated |\n| --- | --- | --- |\n"
+    << "| samples | " << r.samples << " | " << r.samples << " |\n"
+    << "| FID_k (vs ground truth) | 0 | " << r.fid_k << " |\n| FID_g (vs ground truth) | 0 | " << r.fid_g << " |\n"
+    << "| foot skating ratio | " << r.foot_skate_gt << " | " << r.foot_skate_gen << " |\n"
+    << "| max acceleration (m/frame^2) | " << r.max_accel_gt << " | " << r.max_accel_gen << " |\n"
+    << "| generation latency (ms/sample, batch " << job.batch << ") | | " << std::setprecision(1) << r.ms_per_sample << " |\n";
+  return o.str();
+}
+
+// --out and --json, the same on every `eval` subcommand: JSON and table written whole (temporary
+// file, then rename), and one of them printed.
+struct Report {
+  std::string out;
+  bool json = false;
+};
+
+void add_report_options(CLI::App* c, Report& r) {
+  c->add_option("--out", r.out, "write OUT.json and OUT.md (e.g. bench/results/NAME)");
+  c->add_flag("--json", r.json, "print JSON instead of the table");
+}
+
+void emit_report(const Report& rep, nlohmann::json j, const std::string& cmd, const std::string& runtime, const char* note,
+                 const std::string& md) {
+  j["command"] = cmd;
+  j["machine"] = runtime;
+  j["note"] = note;
+  if (!rep.out.empty()) {
+    write_text_atomically(rep.out + ".json", j.dump(2) + "\n");
+    write_text_atomically(rep.out + ".md", md);
+  }
+  std::cout << (rep.json ? j.dump(2) + "\n" : md);
+}
+
 std::string command_line(int argc, char** argv) {
   std::string s = "maskctl";
   for (int i = 1; i < argc; ++i) s += std::string(" ") + argv[i];
@@ -78,35 +119,24 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   auto* e = app.add_subcommand("eval", "measure trained models on the held-out split");
   e->require_subcommand(1);
   auto job = std::make_shared<model::EvalTokenizerJob>();
-  auto out = std::make_shared<std::string>();
-  auto json = std::make_shared<bool>(false);
+  auto tok_report = std::make_shared<Report>();
   auto* t = e->add_subcommand("tokenizer", "reconstruction MPJPE (global, root-aligned, per joint), FID_k, FID_g, foot skating");
   t->add_option("--tokenizer", job->tokenizer, "tokenizer checkpoint")->required();
   t->add_option("--data", job->data, "built dataset folder")->required();
   t->add_option("--split", job->split, "train, val or test")->capture_default_str();
   t->add_option("--max-rows", job->max_rows, "rows per clip (multiple of 4)")->capture_default_str();
-  t->add_option("--out", *out, "write OUT.json and OUT.md (e.g. bench/results/tokenizer_quality)");
-  t->add_flag("--json", *json, "print JSON instead of the table");
+  add_report_options(t, *tok_report);
   std::string cmd = command_line(argc, argv);
-  t->callback([job, out, json, &g, cmd] {
+  t->callback([job, tok_report, &g, cmd] {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
     auto r = job->Run();
-    nlohmann::json j = r.to_json();
-    j["command"] = cmd;
-    j["machine"] = runtime;
-    j["note"] = "this project's tokenizer and data, not HumanML3D numbers";
-    std::string md = tokenizer_markdown(*job, r, cmd, runtime);
-    if (!out->empty()) {
-      write_text_atomically(*out + ".json", j.dump(2) + "\n");
-      write_text_atomically(*out + ".md", md);
-    }
-    std::cout << (*json ? j.dump(2) + "\n" : md);
+    emit_report(*tok_report, r.to_json(), cmd, runtime, "this project's tokenizer and data, not HumanML3D numbers",
+                tokenizer_markdown(*job, r, cmd, runtime));
   });
 
   auto gj = std::make_shared<model::EvalGenerationJob>();
-  auto gout = std::make_shared<std::string>();
-  auto gjson = std::make_shared<bool>(false);
+  auto gen_report = std::make_shared<Report>();
   auto* gc = e->add_subcommand("generate", "unconstrained generation vs ground truth: FID_k, FID_g, foot skating, max acceleration, latency");
   gc->add_option("--model", gj->model, "model folder (tokenizer.ckpt, t2m.ckpt, residual.ckpt)")->required();
   gc->add_option("--data", gj->data, "built dataset folder")->required();
@@ -115,38 +145,17 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   gc->add_option("--batch", gj->batch, "prompts per generation batch")->capture_default_str();
   gc->add_option("--seed", gj->seed, "random seed")->capture_default_str();
   gc->add_option("--cfg", gj->cfg, "classifier-free guidance scale")->capture_default_str();
-  gc->add_option("--out", *gout, "write OUT.json and OUT.md");
-  gc->add_flag("--json", *gjson, "print JSON instead of the table");
-  gc->callback([gj, gout, gjson, &g, cmd] {
+  add_report_options(gc, *gen_report);
+  gc->callback([gj, gen_report, &g, cmd] {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
     auto r = gj->Run();
-    nlohmann::json j = r.to_json();
-    j["command"] = cmd;
-    j["machine"] = runtime;
-    j["note"] = "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers";
-    std::ostringstream o;
-    o << std::fixed << std::setprecision(4);
-    o << "# Unconstrained generation vs ground truth (" << gj->split << " split)\n\nCommand: `" << cmd << "`\n\nMachine: " << runtime
-      << "\n\nThis project's model on this project's data (Bandai Namco Research Motion); FID_k / FID_g use the\n"
-      << "hand-crafted kinetic and geometric features of src/eval/motion_metrics.cpp, not a learned evaluator,\n"
-      << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most 196 frames).\n\n"
-      << "| metric | ground truth | generated |\n| --- | --- | --- |\n"
-      << "| samples | " << r.samples << " | " << r.samples << " |\n"
-      << "| FID_k (vs ground truth) | 0 | " << r.fid_k << " |\n| FID_g (vs ground truth) | 0 | " << r.fid_g << " |\n"
-      << "| foot skating ratio | " << r.foot_skate_gt << " | " << r.foot_skate_gen << " |\n"
-      << "| max acceleration (m/frame^2) | " << r.max_accel_gt << " | " << r.max_accel_gen << " |\n"
-      << "| generation latency (ms/sample, batch " << gj->batch << ") | | " << std::setprecision(1) << r.ms_per_sample << " |\n";
-    if (!gout->empty()) {
-      write_text_atomically(*gout + ".json", j.dump(2) + "\n");
-      write_text_atomically(*gout + ".md", o.str());
-    }
-    std::cout << (*gjson ? j.dump(2) + "\n" : o.str());
+    emit_report(*gen_report, r.to_json(), cmd, runtime, "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers",
+                generation_markdown(*gj, r, cmd, runtime));
   });
 
   auto tj = std::make_shared<model::EvalTextMotionJob>();
-  auto tout = std::make_shared<std::string>();
-  auto tjson = std::make_shared<bool>(false);
+  auto tm_report = std::make_shared<Report>();
   auto* tc = e->add_subcommand("text-motion", "learnt-evaluator metrics: R-precision top-1/2/3, FID, MM-Dist, diversity, ground truth vs generated");
   tc->add_option("--evaluator", tj->evaluator, "evaluator checkpoint (maskctl train evaluator)")->required();
   tc->add_option("--data", tj->data, "built dataset folder")->required();
@@ -159,23 +168,14 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   tc->add_option("--diversity-pairs", tj->diversity_pairs, "random pairs for diversity")->capture_default_str();
   tc->add_option("--seed", tj->seed, "random seed")->capture_default_str();
   tc->add_option("--cfg", tj->cfg, "classifier-free guidance scale")->capture_default_str();
-  tc->add_option("--out", *tout, "write OUT.json and OUT.md");
-  tc->add_flag("--json", *tjson, "print JSON instead of the table");
-  tc->callback([tj, tout, tjson, &g, cmd] {
+  add_report_options(tc, *tm_report);
+  tc->callback([tj, tm_report, &g, cmd] {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
     tj->progress = !g.quiet;
     auto r = tj->Run();
-    nlohmann::json j = r.to_json();
-    j["command"] = cmd;
-    j["machine"] = runtime;
-    j["note"] = "this project's evaluator trained on this project's data; not HumanML3D numbers";
-    std::string md = text_motion_markdown(*tj, r, cmd, runtime);
-    if (!tout->empty()) {
-      write_text_atomically(*tout + ".json", j.dump(2) + "\n");
-      write_text_atomically(*tout + ".md", md);
-    }
-    std::cout << (*tjson ? j.dump(2) + "\n" : md);
+    emit_report(*tm_report, r.to_json(), cmd, runtime, "this project's evaluator trained on this project's data; not HumanML3D numbers",
+                text_motion_markdown(*tj, r, cmd, runtime));
   });
 }
 

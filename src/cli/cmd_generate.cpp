@@ -4,11 +4,15 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/model/generator.hpp"
 #include "maskctl/model/runtime.hpp"
 #include "maskctl/skeleton/motion_export.hpp"
+#ifdef MASKCTL_HAVE_GEOMETRY
+#include "maskctl/control/goal_objective.hpp"
+#endif
 
 namespace maskctl::cli {
 
@@ -54,6 +58,12 @@ void add_generate(CLI::App& app, Globals& g) {
     double seconds = -1;
     model::GenerateOptions gen;
     bool json = false;
+    // control
+    std::vector<std::string> waypoints;
+    std::string goals, schedule = "fast";
+    double tolerance = 0.01;
+    control::ControlSchedule ctl = control::ControlSchedule::fast();
+    bool controlled() const { return !waypoints.empty() || !goals.empty(); }
   };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("generate", "text -> motion: writes OUT.npy [T,22,3], OUT.bvh and OUT.json per sample");
@@ -72,7 +82,30 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--out", o->out, "output stem (index appended for several samples)")->capture_default_str();
   c->add_option("--model", o->model, "model folder with tokenizer.ckpt, t2m.ckpt, residual.ckpt");
   c->add_flag("--json", o->json, "print a JSON summary");
-  c->callback([o, &g] {
+  c->add_option("--waypoint", o->waypoints, "joint target JOINT:FRAME:X,Y,Z (SMPL name or index, frame at 20 fps, metres; repeatable)");
+#ifdef MASKCTL_HAVE_GEOMETRY
+  c->add_option("--goals", o->goals, "goal spec YAML (docs/goals.md); its scene, prompt and length are used unless given here");
+#endif
+  c->add_option("--tolerance", o->tolerance, "waypoint tolerance in metres")->capture_default_str();
+  c->add_option("--schedule", o->schedule, "control schedule: fast (embeddings only) or reference (10 x 100 logits + 600 embedding iterations)")
+      ->check(CLI::IsMember({"fast", "reference"}))
+      ->capture_default_str();
+  c->add_option("--iterations-per-step", o->ctl.iterations_per_step, "logits iterations per unmasking step (overrides --schedule)");
+  c->add_option("--final-iterations", o->ctl.final_iterations, "embedding iterations (overrides --schedule)");
+  c->add_option("--lr", o->ctl.lr, "AdamW learning rate on the logits")->capture_default_str();
+  c->add_option("--final-lr", o->ctl.final_lr, "AdamW learning rate on the embeddings")->capture_default_str();
+  c->add_option("--tau", o->ctl.tau, "Gumbel-softmax temperature")->capture_default_str();
+  c->callback([o, &g, c] {
+#ifdef MASKCTL_HAVE_GEOMETRY
+    std::shared_ptr<goals::CompiledGoals> compiled;
+    if (!o->goals.empty()) {
+      int frames = o->length > 0 ? o->length : o->seconds > 0 ? int(std::lround(o->seconds * 20)) : 0;
+      compiled = std::make_shared<goals::CompiledGoals>(goals::compile_goals(o->goals, frames, g.threads));
+      if (o->prompt.empty() && o->prompts.empty()) o->prompt = compiled->spec().prompt;
+      o->length = compiled->spec().length;  // the spec's, or the one given (frame keywords resolved against it)
+      o->seconds = -1;
+    }
+#endif
     if (o->prompt.empty() && o->prompts.empty()) throw Error("generate: give --prompt TEXT or --prompts FILE");
     if (o->samples < 1 || o->samples > 1024) throw Error("--num-samples must be in 1..1024");
     std::string info = model::configure_runtime(g.threads);
@@ -90,16 +123,53 @@ void add_generate(CLI::App& app, Globals& g) {
       for (int s = 0; s < o->samples; ++s) all.push_back(r);
     auto gen = model::Generator::load(o->model.empty() ? default_model_dir() : o->model);
     auto t0 = std::chrono::steady_clock::now();
-    auto motions = gen.generate(all, o->gen);
+    std::vector<model::GeneratedMotion> motions;
+    std::vector<control::ControlReport> reports;
+    if (o->controlled()) {
+      if (!o->prompts.empty()) throw Error("generate: --waypoint and --goals take one --prompt (with --num-samples), not --prompts");
+      if (all[0].frames < 0) throw Error("generate: controlled generation needs a length: --length, --seconds or the goal spec's length");
+      control::ControlSchedule sched = o->schedule == "reference" ? control::ControlSchedule::reference() : control::ControlSchedule::fast();
+      if (c->count("--iterations-per-step")) sched.iterations_per_step = o->ctl.iterations_per_step;
+      if (c->count("--final-iterations")) sched.final_iterations = o->ctl.final_iterations;
+      sched.lr = o->ctl.lr;
+      sched.final_lr = o->ctl.final_lr;
+      sched.tau = o->ctl.tau;
+      std::vector<control::JointObjective> objectives;
+      if (!o->waypoints.empty()) {
+        std::vector<control::Waypoint> ws;
+        for (const auto& w : o->waypoints) ws.push_back(control::parse_waypoint(w));
+        auto t = control::targets_from_waypoints(ws, all[0].frames);
+        const int64_t B = int64_t(all.size());
+        t.position = t.position.expand({B, -1, -1, -1}).contiguous();
+        t.mask = t.mask.expand({B, -1, -1}).contiguous();
+        objectives.push_back(control::joint_control_objective(t, o->tolerance));
+      }
+#ifdef MASKCTL_HAVE_GEOMETRY
+      if (compiled)
+        for (auto& obj : control::goal_objectives(compiled)) objectives.push_back(std::move(obj));
+#endif
+      control::ControlledGenerator cg(gen);
+      for (auto& m : cg.generate(all, o->gen, sched, objectives)) {
+        motions.push_back(std::move(m.motion));
+        reports.push_back(std::move(m.report));
+      }
+    } else {
+      motions = gen.generate(all, o->gen);
+    }
     double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     nlohmann::json summary = nlohmann::json::array();
     for (size_t i = 0; i < motions.size(); ++i) {
       const auto& m = motions[i];
       for (const auto& w : m.unknown_words) std::cerr << "maskctl: warning: unknown word '" << w << "' in prompt '" << m.prompt << "' (ignored)\n";
       std::string stem = all.size() == 1 ? o->out : o->out + "_" + std::to_string(i);
-      auto paths = export_motion(stem, m.joints, {{"prompt", m.prompt}, {"seed", o->gen.seed}, {"tokens", m.tokens}, {"cfg", o->gen.cfg}});
-      summary.push_back({{"prompt", m.prompt}, {"frames", m.joints.frames}, {"npy", paths.npy.string()}, {"bvh", paths.bvh.string()}});
+      nlohmann::json meta{{"prompt", m.prompt}, {"seed", o->gen.seed}, {"tokens", m.tokens}, {"cfg", o->gen.cfg}};
+      if (!reports.empty()) meta["control"] = reports[i].to_json();
+      auto paths = export_motion(stem, m.joints, meta);
+      nlohmann::json row{{"prompt", m.prompt}, {"frames", m.joints.frames}, {"npy", paths.npy.string()}, {"bvh", paths.bvh.string()}};
+      if (!reports.empty()) row["control"] = reports[i].to_json();
+      summary.push_back(row);
       if (!g.quiet && !o->json) std::cout << paths.npy.string() << ": '" << m.prompt << "', " << m.joints.frames << " frames\n";
+      if (!reports.empty() && !o->json) std::cout << "  " << reports[i].one_line() << "\n";
     }
     if (o->json) std::cout << nlohmann::json{{"samples", summary}, {"seconds", secs}}.dump(2) << "\n";
     else if (!g.quiet) std::cout << "generated " << motions.size() << " motion(s) in " << secs << " s\n";

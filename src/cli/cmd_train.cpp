@@ -40,8 +40,7 @@ void add_train(CLI::App& app, Globals& g) {
     std::cerr << model::configure_runtime(g.threads) << "\n";
     job->opt.progress = !g.quiet;
     auto r = job->Run();
-    std::cout << "tokenizer: " << r.steps << " steps, last loss " << r.final_loss << ", best val MPJPE "
-              << r.best_val_mpjpe_mm << " mm, " << r.seconds << " s" << (r.interrupted ? " (interrupted, checkpoint saved)" : "") << "\n";
+    std::cout << r.summary() << "\n";
   });
   for (auto kind : {model::TrainTransformerJob::Kind::kMasked, model::TrainTransformerJob::Kind::kResidual}) {
     auto tj = std::make_shared<model::TrainTransformerJob>();
@@ -63,8 +62,7 @@ void add_train(CLI::App& app, Globals& g) {
       std::cerr << model::configure_runtime(g.threads) << "\n";
       tj->opt.progress = !g.quiet;
       auto r = tj->Run();
-      std::cout << tj->name() << ": " << r.steps << " steps, last loss " << r.final_loss << ", best val loss " << r.best_val_loss
-                << ", val accuracy " << r.val_accuracy << ", " << r.seconds << " s" << (r.interrupted ? " (interrupted, checkpoint saved)" : "") << "\n";
+      std::cout << r.summary() << "\n";
     });
   }
   auto ej = std::make_shared<model::TrainEvaluatorJob>();
@@ -79,8 +77,7 @@ void add_train(CLI::App& app, Globals& g) {
     std::cerr << model::configure_runtime(g.threads) << "\n";
     ej->opt.progress = !g.quiet;
     auto r = ej->Run();
-    std::cout << "evaluator: " << r.steps << " steps, last loss " << r.final_loss << ", best val loss " << r.best_val_loss
-              << ", val R-precision top-3 " << r.val_top3 << ", " << r.seconds << " s" << (r.interrupted ? " (interrupted, checkpoint saved)" : "") << "\n";
+    std::cout << r.summary() << "\n";
   });
 }
 

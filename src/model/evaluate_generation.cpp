@@ -1,12 +1,12 @@
 #include "maskctl/model/evaluate_generation.hpp"
 
 #include <chrono>
-#include <cstring>
 #include <random>
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/generator.hpp"
 #include "maskctl/model/motion_data.hpp"
 
@@ -60,9 +60,7 @@ EvalGenerationJob::Result EvalGenerationJob::Run() const {
     auto out = gen.generate(reqs, opt);
     gen_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count();
     for (size_t k = 0; k < out.size(); ++k) {
-      torch::Tensor jt = gts[k]->joints.narrow(0, 0, std::min<int64_t>(gts[k]->joints.size(0), out[k].joints.frames)).contiguous();
-      auto g = JointPositions::zeros(int(jt.size(0)), 22);
-      std::memcpy(g.xyz.data(), jt.data_ptr<float>(), g.xyz.size() * sizeof(float));
+      auto g = features::joints_from_tensor(gts[k]->joints.narrow(0, 0, std::min<int64_t>(gts[k]->joints.size(0), out[k].joints.frames)));
       const auto& q = out[k].joints;
       kg.push_back(eval::kinetic_features(g));
       kq.push_back(eval::kinetic_features(q));

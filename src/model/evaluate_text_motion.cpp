@@ -1,13 +1,13 @@
 #include "maskctl/model/evaluate_text_motion.hpp"
 
 #include <chrono>
-#include <cstring>
 #include <optional>
 #include <random>
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/evaluator.hpp"
 #include "maskctl/model/generator.hpp"
 #include "maskctl/model/model_files.hpp"
@@ -68,13 +68,6 @@ struct Values {
   }
 };
 
-JointPositions joints_of(const torch::Tensor& j) {
-  torch::Tensor c = j.contiguous();
-  auto out = JointPositions::zeros(int(c.size(0)), 22);
-  std::memcpy(out.xyz.data(), c.data_ptr<float>(), out.xyz.size() * sizeof(float));
-  return out;
-}
-
 }  // namespace
 
 EvalTextMotionJob::Result EvalTextMotionJob::Run() const {
@@ -112,7 +105,7 @@ EvalTextMotionJob::Result EvalTextMotionJob::Run() const {
       const auto& c = d.clips[size_t(i)];
       int f = std::min(196, int(c.joints.size(0))) / 4 * 4;
       captions.push_back(c.captions[rng() % c.captions.size()]);
-      truth.push_back(joints_of(c.joints.narrow(0, 0, f)));
+      truth.push_back(features::joints_from_tensor(c.joints.narrow(0, 0, f)));
       frames.push_back(f);
     }
     eval::Rows text = ev.embed_captions(captions), truth_emb = ev.embed_motions(truth);

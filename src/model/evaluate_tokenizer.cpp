@@ -2,11 +2,11 @@
 
 #include <chrono>
 #include <cmath>
-#include <cstring>
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/features/recover.hpp"
 #include "maskctl/model/model_files.hpp"
 #include "maskctl/model/motion_data.hpp"
@@ -34,13 +34,6 @@ static double mean_of(const std::vector<double>& sums, int64_t frames) {
 }
 double JointErrorSums::mean_mm() const { return mean_of(global, frames); }
 double JointErrorSums::root_aligned_mean_mm() const { return mean_of(root_aligned, frames); }
-
-static JointPositions to_joints(const torch::Tensor& j) {  // [T, 22, 3]
-  torch::Tensor c = j.contiguous();
-  auto out = JointPositions::zeros(int(c.size(0)), 22);
-  std::memcpy(out.xyz.data(), c.data_ptr<float>(), out.xyz.size() * sizeof(float));
-  return out;
-}
 
 nlohmann::json EvalTokenizerJob::Result::to_json() const {
   nlohmann::json pj = nlohmann::json::object(), pjr = nlohmann::json::object();
@@ -78,7 +71,7 @@ EvalTokenizerJob::Result EvalTokenizerJob::Run() const {
     torch::Tensor jg = features::recover_joints(raw).squeeze(0), jr = features::recover_joints(rec).squeeze(0);
     err.add(jg, jr);
     ++r.clips;
-    JointPositions g = to_joints(jg), q = to_joints(jr);
+    JointPositions g = features::joints_from_tensor(jg), q = features::joints_from_tensor(jr);
     kin_gt.push_back(eval::kinetic_features(g));
     kin_rec.push_back(eval::kinetic_features(q));
     geo_gt.push_back(eval::geometric_features(g));

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/features/recover.hpp"
 #include "maskctl/model/runtime.hpp"
 #include "maskctl/model/token_data.hpp"
@@ -33,10 +34,15 @@ torch::Tensor top_k_filter(const torch::Tensor& logits, int k) {
 
 torch::Tensor guided_logits(MaskTransformer& m, const torch::Tensor& ids, const torch::Tensor& text_c, const torch::Tensor& text_u,
                             const torch::Tensor& pad, double scale) {
+  return guided_logits_embedded(m, m->embed(ids), text_c, text_u, pad, scale);
+}
+
+torch::Tensor guided_logits_embedded(MaskTransformer& m, const torch::Tensor& emb, const torch::Tensor& text_c,
+                                     const torch::Tensor& text_u, const torch::Tensor& pad, double scale) {
   // Scale 1 is the conditional pass alone: skip the unconditional half of the work.
-  if (scale == 1.0) return m->forward(ids, text_c, pad);
-  const int64_t B = ids.size(0);
-  torch::Tensor both = m->forward(torch::cat({ids, ids}), torch::cat({text_c, text_u}), torch::cat({pad, pad}));
+  if (scale == 1.0) return m->forward_embedded(emb, text_c, pad);
+  const int64_t B = emb.size(0);
+  torch::Tensor both = m->forward_embedded(torch::cat({emb, emb}), torch::cat({text_c, text_u}), torch::cat({pad, pad}));
   torch::Tensor cond = both.narrow(0, 0, B), unc = both.narrow(0, B, B);
   return unc + scale * (cond - unc);
 }
@@ -46,8 +52,7 @@ int64_t masked_after(int s, int T, int64_t n) {
   return std::max<int64_t>(1, std::llround(std::cos(M_PI * t / 2) * double(n)));
 }
 
-static torch::Tensor sample(const torch::Tensor& logits, double temperature, at::Generator& gen) {
-  // logits [B, N, K] -> ids [B, N]
+torch::Tensor sample_tokens(const torch::Tensor& logits, double temperature, at::Generator& gen) {
   torch::Tensor p = torch::softmax(logits / std::max(temperature, 1e-6), -1);
   auto shape = p.sizes().vec();
   torch::Tensor flat = p.reshape({-1, shape.back()});
@@ -96,7 +101,7 @@ std::vector<GeneratedMotion> Generator::generate(const std::vector<GenerateReque
     torch::Tensor is_mask = (rank < n_mask.unsqueeze(1)) & ~pad;
     ids = torch::where(is_mask, torch::full_like(ids, c.mask_id()), ids);
     torch::Tensor logits = guided_logits(M, ids, text_c, text_u, pad, opt.cfg);
-    torch::Tensor pred = sample(top_k_filter(logits, k), opt.temperature, gen);
+    torch::Tensor pred = sample_tokens(top_k_filter(logits, k), opt.temperature, gen);
     ids = torch::where(is_mask, pred, ids);
     torch::Tensor prob = torch::softmax(logits, -1).gather(2, pred.unsqueeze(2)).squeeze(2);
     scores = torch::where(is_mask, prob, torch::full_like(prob, 1e5));
@@ -110,17 +115,15 @@ std::vector<GeneratedMotion> Generator::generate(const std::vector<GenerateReque
     torch::Tensor qq = torch::full({2 * B}, q, torch::kLong);
     torch::Tensor both = R->forward(torch::cat({codes, codes}), qq, rtext2, pad2);
     torch::Tensor logits = both.narrow(0, B, B) + opt.cfg_residual * (both.narrow(0, 0, B) - both.narrow(0, B, B));
-    torch::Tensor pred = sample(top_k_filter(logits, k), opt.temperature, gen);
+    torch::Tensor pred = sample_tokens(top_k_filter(logits, k), opt.temperature, gen);
     codes.index_put_({Slice(), Slice(), q}, pred.masked_fill(pad, 0));
   }
   for (int64_t b = 0; b < B; ++b) {
     torch::Tensor cb = codes[b].narrow(0, 0, n[size_t(b)]).unsqueeze(0);
     torch::Tensor feat = tokenizer.norm.denormalise(tokenizer.model->decode(cb));
-    torch::Tensor j = features::recover_joints(feat).squeeze(0).contiguous();
     auto& g = out[size_t(b)];
     g.codes = cb.squeeze(0);
-    g.joints = JointPositions::zeros(int(j.size(0)), 22);
-    std::memcpy(g.joints.xyz.data(), j.data_ptr<float>(), g.joints.xyz.size() * sizeof(float));
+    g.joints = features::joints_from_tensor(features::recover_joints(feat).squeeze(0));
   }
   return out;
 }

@@ -24,58 +24,51 @@ static auto guarded(const std::filesystem::path& p, F f) {
   }
 }
 
-LoadedTokenizer load_tokenizer(const std::filesystem::path& p) {
+// The shape every loader shares: configuration from the metadata, a module built from it, weights
+// checked against it, then the loader's own fields (`finish`); a missing field is an error naming p.
+template <class Loaded, class Config, class Finish>
+static Loaded load_module(const std::filesystem::path& p, const char* kind, Finish finish) {
   nlohmann::json meta = read_checkpoint_meta(p);
   return guarded(p, [&] {
-    LoadedTokenizer t;
+    Loaded t;
     nlohmann::json cfg = config_of(p, meta);
-    t.model = Tokenizer(TokenizerConfig::from_json(cfg));
-    t.meta = load_checkpoint(p, "tokenizer", cfg, *t.model).meta;
-    t.norm = Normaliser::from_vectors(t.meta.at("mean").get<std::vector<float>>(), t.meta.at("std").get<std::vector<float>>());
+    t.model = decltype(t.model)(Config::from_json(cfg));
+    t.meta = load_checkpoint(p, kind, cfg, *t.model).meta;
+    finish(t);
     t.model->eval();
     return t;
   });
+}
+
+static Normaliser normaliser_of(const nlohmann::json& meta) {
+  return Normaliser::from_vectors(meta.at("mean").get<std::vector<float>>(), meta.at("std").get<std::vector<float>>());
+}
+
+static Vocabulary vocabulary_of(const std::filesystem::path& p, const nlohmann::json& meta, int model_vocab) {
+  Vocabulary v(meta.at("vocabulary").get<std::vector<std::string>>());
+  if (v.size() != model_vocab)
+    throw Error({p.string(), 0, 0, "vocabulary"},
+                "the vocabulary has " + std::to_string(v.size()) + " ids but the model " + std::to_string(model_vocab));
+  return v;
+}
+
+LoadedTokenizer load_tokenizer(const std::filesystem::path& p) {
+  return load_module<LoadedTokenizer, TokenizerConfig>(p, "tokenizer", [](LoadedTokenizer& t) { t.norm = normaliser_of(t.meta); });
 }
 
 LoadedMaskTransformer load_mask_transformer(const std::filesystem::path& p) {
-  nlohmann::json meta = read_checkpoint_meta(p);
-  return guarded(p, [&] {
-    LoadedMaskTransformer t;
-    nlohmann::json cfg = config_of(p, meta);
-    t.model = MaskTransformer(TransformerConfig::from_json(cfg));
-    t.meta = load_checkpoint(p, "t2m", cfg, *t.model).meta;
-    t.vocab = Vocabulary(t.meta.at("vocabulary").get<std::vector<std::string>>());
-    t.model->eval();
-    return t;
-  });
+  return load_module<LoadedMaskTransformer, TransformerConfig>(
+      p, "t2m", [&](LoadedMaskTransformer& t) { t.vocab = vocabulary_of(p, t.meta, t.model->config().vocab); });
 }
 
 LoadedResidualTransformer load_residual_transformer(const std::filesystem::path& p) {
-  nlohmann::json meta = read_checkpoint_meta(p);
-  return guarded(p, [&] {
-    LoadedResidualTransformer t;
-    nlohmann::json cfg = config_of(p, meta);
-    t.model = ResidualTransformer(TransformerConfig::from_json(cfg));
-    t.meta = load_checkpoint(p, "residual", cfg, *t.model).meta;
-    t.model->eval();
-    return t;
-  });
+  return load_module<LoadedResidualTransformer, TransformerConfig>(p, "residual", [](LoadedResidualTransformer&) {});
 }
 
 LoadedEvaluator load_evaluator(const std::filesystem::path& p) {
-  nlohmann::json meta = read_checkpoint_meta(p);
-  return guarded(p, [&] {
-    LoadedEvaluator t;
-    nlohmann::json cfg = config_of(p, meta);
-    t.model = TextMotionEvaluator(EvaluatorConfig::from_json(cfg));
-    t.meta = load_checkpoint(p, "evaluator", cfg, *t.model).meta;
-    t.vocab = Vocabulary(t.meta.at("vocabulary").get<std::vector<std::string>>());
-    if (t.vocab.size() != t.model->config().vocab)
-      throw Error({p.string(), 0, 0, "vocabulary"}, "the vocabulary has " + std::to_string(t.vocab.size()) + " ids but the model " +
-                                                       std::to_string(t.model->config().vocab));
-    t.norm = Normaliser::from_vectors(t.meta.at("mean").get<std::vector<float>>(), t.meta.at("std").get<std::vector<float>>());
-    t.model->eval();
-    return t;
+  return load_module<LoadedEvaluator, EvaluatorConfig>(p, "evaluator", [&](LoadedEvaluator& t) {
+    t.vocab = vocabulary_of(p, t.meta, t.model->config().vocab);
+    t.norm = normaliser_of(t.meta);
   });
 }
 

@@ -60,7 +60,7 @@ Forward evaluator_step(TextMotionEvaluator& m, const EvaluatorBatch& b, double m
 
 }  // namespace
 
-TrainEvaluatorJob::Result TrainEvaluatorJob::Run() {
+TrainingResult TrainEvaluatorJob::Run() {
   if (auto e = Validate(); !e.empty()) throw Error("train evaluator: " + e);
   auto t0 = std::chrono::steady_clock::now();
   std::filesystem::create_directories(opt.out);
@@ -103,15 +103,7 @@ TrainEvaluatorJob::Result TrainEvaluatorJob::Run() {
   loop.meta = [&] {
     return nlohmann::json{{"vocabulary", vocab.words()}, {"margin", margin}, {"mean", d.norm.mean_vector()}, {"std", d.norm.std_vector()}};
   };
-  auto l = run_training_loop(opt, cfg.to_json(), *model, adam, loop, t0);
-  Result r;
-  r.steps = l.steps;
-  r.final_loss = l.final_loss;
-  r.best_val_loss = l.best_val;
-  r.val_top3 = l.last_val.size() > 2 ? l.last_val[2] : 0;
-  r.seconds = l.seconds;
-  r.interrupted = l.interrupted;
-  return r;
+  return run_training_loop(opt, cfg.to_json(), *model, adam, loop, t0);
 }
 
 }  // namespace maskctl::model

@@ -47,7 +47,7 @@ double tokenizer_mpjpe_mm(Tokenizer& tok, const MotionData& d, int split, int ma
   return err.mean_mm();
 }
 
-TrainTokenizerJob::Result TrainTokenizerJob::Run() {
+TrainingResult TrainTokenizerJob::Run() {
   std::string err = Validate();
   if (!err.empty()) throw Error("train tokenizer: " + err);
   auto t0 = std::chrono::steady_clock::now();
@@ -92,14 +92,7 @@ TrainTokenizerJob::Result TrainTokenizerJob::Run() {
   loop.meta = [&] {
     return nlohmann::json{{"window", window}, {"joint_weight", joint_weight}, {"mean", d.norm.mean_vector()}, {"std", d.norm.std_vector()}};
   };
-  auto l = run_training_loop(opt, cfg.to_json(), *tok, adam, loop, t0);
-  Result r;
-  r.steps = l.steps;
-  r.final_loss = l.final_loss;
-  r.best_val_mpjpe_mm = l.best_val;
-  r.seconds = l.seconds;
-  r.interrupted = l.interrupted;
-  return r;
+  return run_training_loop(opt, cfg.to_json(), *tok, adam, loop, t0);
 }
 
 }  // namespace maskctl::model

@@ -95,7 +95,7 @@ StepOut residual_step(ResidualTransformer& m, const TokenBatch& b, double cond_d
 
 }  // namespace
 
-TrainTransformerJob::Result TrainTransformerJob::Run() {
+TrainingResult TrainTransformerJob::Run() {
   std::string err = Validate();
   if (!err.empty()) throw Error("train " + name() + ": " + err);
   auto t0 = std::chrono::steady_clock::now();
@@ -154,15 +154,7 @@ TrainTransformerJob::Result TrainTransformerJob::Run() {
   loop.meta = [&] {
     return nlohmann::json{{"vocabulary", vocab.words()}, {"cond_drop", drop}, {"tokenizer", tokenizer.filename().string()}};
   };
-  auto l = run_training_loop(opt, cfg.to_json(), *module, adam, loop, t0);
-  Result r;
-  r.steps = l.steps;
-  r.final_loss = l.final_loss;
-  r.best_val_loss = l.best_val;
-  r.val_accuracy = l.last_val.size() > 1 ? l.last_val[1] : 0;
-  r.seconds = l.seconds;
-  r.interrupted = l.interrupted;
-  return r;
+  return run_training_loop(opt, cfg.to_json(), *module, adam, loop, t0);
 }
 
 }  // namespace maskctl::model

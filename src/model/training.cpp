@@ -3,6 +3,7 @@
 #include <csignal>
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 namespace maskctl::model {
 
@@ -24,6 +25,22 @@ double learning_rate(const TrainOptions& o, int64_t step) {
   double t = double(step - o.warmup) / double(std::max<int64_t>(1, o.iterations - o.warmup));
   t = std::min(1.0, t);
   return o.lr * (0.1 + 0.9 * 0.5 * (1 + std::cos(3.14159265358979 * t)));
+}
+
+double TrainingResult::last(const std::string& column) const {
+  for (size_t k = 0; k < val_columns.size() && k < last_val.size(); ++k)
+    if (val_columns[k] == column) return last_val[k];
+  return 0;
+}
+
+std::string TrainingResult::summary() const {
+  std::ostringstream s;
+  s << name << ": " << steps << " steps, last loss " << final_loss;
+  if (!val_columns.empty()) s << ", best " << val_columns[0] << " " << best_val;
+  for (size_t k = 1; k < val_columns.size() && k < last_val.size(); ++k) s << ", " << val_columns[k] << " " << last_val[k];
+  s << ", " << seconds << " s";
+  if (interrupted) s << " (interrupted, checkpoint saved)";
+  return s.str();
 }
 
 std::atomic<bool>& stop_requested() {

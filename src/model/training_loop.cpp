@@ -19,7 +19,7 @@ std::string join_columns(const std::vector<std::string>& a) {
 
 }  // namespace
 
-LoopResult run_training_loop(const TrainOptions& opt, const nlohmann::json& config, torch::nn::Module& module,
+TrainingResult run_training_loop(const TrainOptions& opt, const nlohmann::json& config, torch::nn::Module& module,
                              torch::optim::Optimizer& optimizer, const TrainingLoop& loop,
                              std::chrono::steady_clock::time_point started) {
   if (loop.val_columns.empty()) throw Error("training loop " + loop.name + ": no validation column");
@@ -50,7 +50,9 @@ LoopResult run_training_loop(const TrainOptions& opt, const nlohmann::json& conf
   module.train();
   Progress bar("train " + loop.name, opt.iterations, opt.progress);
   bar.resume_at(step);
-  LoopResult r;
+  TrainingResult r;
+  r.name = loop.name;
+  r.val_columns = loop.val_columns;
   double ema = 0;
   int64_t steps_this_run = 0;
   install_stop_handler();

@@ -28,11 +28,11 @@ class CompiledGoals {
   CompiledGoals(GoalSpec spec, std::shared_ptr<const scene::BakedScene> scene);
   std::vector<GoalEval> evaluate(const torch::Tensor& joints) const;
   torch::Tensor total_loss(const torch::Tensor& joints) const;  // weighted sum, [B]
+  GoalEval evaluate_one(const Goal& g, const torch::Tensor& joints) const;  // g: one of spec().goals
   const GoalSpec& spec() const { return spec_; }
   const scene::BakedScene* scene() const { return scene_.get(); }
 
  private:
-  GoalEval evaluate_one(const Goal& g, const torch::Tensor& joints) const;
   GoalSpec spec_;
   std::shared_ptr<const scene::BakedScene> scene_;
 };

@@ -2,6 +2,8 @@
 // Text -> motion with the trained core: MaskGIT unmasking of layer-0 codes with CFG,
 // temperature and top-k (METHOD.md 3.2), one pass per residual layer, decoding, R.
 // Batched over prompts; the same seed gives bit-identical joints on the same machine.
+#include <ATen/core/Generator.h>
+
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -53,6 +55,11 @@ torch::Tensor top_k_filter(const torch::Tensor& logits, int k);
 // Classifier-free guidance: unc + scale * (cond - unc), the two passes batched together.
 torch::Tensor guided_logits(MaskTransformer& m, const torch::Tensor& ids, const torch::Tensor& text_c,
                             const torch::Tensor& text_u, const torch::Tensor& pad, double scale);
+// The same from token embeddings [B, N, d] (MaskControl feeds soft embeddings).
+torch::Tensor guided_logits_embedded(MaskTransformer& m, const torch::Tensor& emb, const torch::Tensor& text_c,
+                                     const torch::Tensor& text_u, const torch::Tensor& pad, double scale);
+// Draws one id per position from softmax(logits / temperature): logits [B, N, K] -> [B, N].
+torch::Tensor sample_tokens(const torch::Tensor& logits, double temperature, at::Generator& gen);
 // The MaskGIT cosine schedule: tokens (re-)masked in the input of step s of T, for a sequence of
 // n tokens: n at s = 0, falling as cos(pi/2 * s/(T-1)), at least 1 (the last step re-predicts the
 // least confident token).

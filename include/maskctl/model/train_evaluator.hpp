@@ -20,12 +20,7 @@ struct TrainEvaluatorJob {
   EvaluatorConfig cfg;
   double margin = 10.0;
   std::string Validate() const;
-  struct Result {
-    int64_t steps = 0;
-    double final_loss = 0, best_val_loss = 0, val_top3 = 0, seconds = 0;
-    bool interrupted = false;
-  };
-  Result Run();
+  TrainingResult Run();
 };
 
 // One training or validation batch: a random clip of `pool` per row, a random caption of it, and a

@@ -15,12 +15,7 @@ struct TrainTokenizerJob {
   int window = 64;
   double joint_weight = 1.0;  // weight of the L1 loss on recovered global joints (metres)
   std::string Validate() const;
-  struct Result {
-    int64_t steps = 0;
-    double final_loss = 0, best_val_mpjpe_mm = 0, seconds = 0;
-    bool interrupted = false;
-  };
-  Result Run();
+  TrainingResult Run();
 };
 
 // Mean per-joint position error (mm) of reconstructions of up to `max_clips` clips of `split`.

@@ -19,12 +19,7 @@ struct TrainTransformerJob {
   double cond_drop = -1;            // default: 0.1 masked, 0.2 residual
   double ce_all_weight = 0.0;       // MaskControl's base: CE on unmasked positions too
   std::string Validate() const;
-  struct Result {
-    int64_t steps = 0;
-    double final_loss = 0, best_val_loss = 0, val_accuracy = 0, seconds = 0;
-    bool interrupted = false;
-  };
-  Result Run();
+  TrainingResult Run();
   std::string name() const { return kind == Kind::kMasked ? "t2m" : "residual"; }
 };
 

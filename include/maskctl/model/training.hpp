@@ -3,6 +3,7 @@
 #include <atomic>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 namespace maskctl::model {
 
@@ -21,6 +22,18 @@ struct TrainOptions {
   bool resume = true;
   bool progress = true;
   std::string Validate() const;    // "" when fine
+};
+
+// What every training job returns: steps, losses and the last validation, by column name.
+struct TrainingResult {
+  std::string name;                      // checkpoint kind, e.g. "tokenizer"
+  int64_t steps = 0;
+  double final_loss = 0, best_val = 0, seconds = 0;
+  std::vector<std::string> val_columns;  // the first one selects the best checkpoint
+  std::vector<double> last_val;          // empty when no validation ran this run
+  bool interrupted = false;
+  double last(const std::string& column) const;  // 0 when that column was not validated
+  std::string summary() const;                   // the one line `maskctl train` prints
 };
 
 // Linear warm-up, then cosine decay to 10% of the peak.

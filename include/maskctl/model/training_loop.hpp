@@ -32,14 +32,7 @@ struct TrainingLoop {
   std::function<nlohmann::json()> meta;           // job-specific metadata stored in each checkpoint
 };
 
-struct LoopResult {
-  int64_t steps = 0;
-  double final_loss = 0, best_val = 0, seconds = 0;
-  std::vector<double> last_val;
-  bool interrupted = false;
-};
-
-LoopResult run_training_loop(const TrainOptions& opt, const nlohmann::json& config, torch::nn::Module& module,
+TrainingResult run_training_loop(const TrainOptions& opt, const nlohmann::json& config, torch::nn::Module& module,
                              torch::optim::Optimizer& optimizer, const TrainingLoop& loop,
                              std::chrono::steady_clock::time_point started);
 

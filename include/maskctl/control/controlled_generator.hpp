@@ -1,0 +1,64 @@
+#pragma once
+// MaskControl's Logits Optimization (METHOD.md 5): MaskGIT unmasking where, at every step, the
+// step's logits of all positions are optimised through DES against the objectives before
+// sampling, then a final stage optimises the code embeddings themselves and decodes them. The
+// weights stay frozen; only logits and embeddings move. Batched: each sample's objectives see its
+// own row, and the optimiser stops early once every objective of every sample is met.
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "maskctl/control/objective.hpp"
+#include "maskctl/model/generator.hpp"
+
+namespace maskctl::control {
+
+struct ControlSchedule {
+  int iterations_per_step = 0;  // logits iterations at each unmasking step (reference 100)
+  int final_iterations = 80;    // embedding iterations (reference 600)
+  double lr = 6e-2;             // AdamW on the logits, betas (0.5, 0.9), weight decay 1e-6
+  double final_lr = 6e-2;       // AdamW on the embeddings
+  double tau = 1.0;             // Gumbel-softmax temperature
+  bool early_stop = true;       // stop a stage once every objective is met
+  // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
+  static ControlSchedule reference();
+  // maskctl's default: embeddings only, 80 passes at most (bench/results/control.md).
+  static ControlSchedule fast() { return {}; }
+  std::string Validate() const;
+};
+
+struct ObjectiveReport {
+  std::string name;
+  double loss = 0, error = 0;  // error: metres where the objective defines it, else the loss
+  bool met = false;
+};
+
+struct ControlReport {
+  std::vector<ObjectiveReport> objectives;  // on the output motion
+  bool all_met = false;
+  int logits_iterations = 0, final_iterations = 0;  // run for the whole batch
+  int decoder_passes = 0;                           // forward+backward decoder passes
+  double seconds_unmasking = 0, seconds_final = 0;
+  std::string one_line() const;                     // what `maskctl generate` prints
+  nlohmann::json to_json() const;                   // the same, for the JSON summary
+};
+
+struct ControlledMotion {
+  model::GeneratedMotion motion;  // joints cropped to the requested length
+  ControlReport report;
+};
+
+class ControlledGenerator {
+ public:
+  // Freezes the generator's weights (they take no gradient from here on).
+  explicit ControlledGenerator(model::Generator& generator);
+  // Every request needs the same frames > 0 (objectives are defined on that many frames): each
+  // objective sees joints [B, frames, 22, 3], B = reqs.size(), rows in request order.
+  std::vector<ControlledMotion> generate(const std::vector<model::GenerateRequest>& reqs, const model::GenerateOptions& opt,
+                                         const ControlSchedule& schedule, const std::vector<JointObjective>& objectives);
+
+ private:
+  model::Generator& g_;
+};
+
+}  // namespace maskctl::control

@@ -1,0 +1,203 @@
+#include "maskctl/control/controlled_generator.hpp"
+
+#include <ATen/CPUGeneratorImpl.h>
+
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "maskctl/control/des.hpp"
+#include "maskctl/core/error.hpp"
+#include "maskctl/features/joint_tensor.hpp"
+#include "maskctl/model/token_data.hpp"
+
+namespace maskctl::control {
+using torch::indexing::Slice;
+using Clock = std::chrono::steady_clock;
+
+ControlSchedule ControlSchedule::reference() {
+  ControlSchedule s;
+  s.iterations_per_step = 100;
+  s.final_iterations = 600;
+  return s;
+}
+
+std::string ControlSchedule::Validate() const {
+  if (iterations_per_step < 0 || iterations_per_step > 100000) return "iterations per step must be in 0..100000";
+  if (final_iterations < 0 || final_iterations > 100000) return "final iterations must be in 0..100000";
+  if (!(lr > 0 && std::isfinite(lr)) || !(final_lr > 0 && std::isfinite(final_lr))) return "learning rates must be positive";
+  if (!(tau > 0 && std::isfinite(tau))) return "tau must be positive";
+  return "";
+}
+
+std::string ControlReport::one_line() const {
+  std::ostringstream s;
+  s << (all_met ? "all goals met" : "NOT all goals met") << ";";
+  for (const auto& o : objectives) s << " " << o.name << ": " << (o.met ? "pass" : "FAIL") << " (error " << o.error << ");";
+  s << " " << logits_iterations << " logits + " << final_iterations << " embedding iterations, " << decoder_passes << " decoder passes, "
+    << seconds_unmasking << " s unmasking + " << seconds_final << " s final";
+  return s.str();
+}
+
+nlohmann::json ControlReport::to_json() const {
+  nlohmann::json goals = nlohmann::json::array();
+  for (const auto& o : objectives) goals.push_back({{"name", o.name}, {"loss", o.loss}, {"error", o.error}, {"met", o.met}});
+  return {{"objectives", goals},
+          {"all_met", all_met},
+          {"logits_iterations", logits_iterations},
+          {"final_iterations", final_iterations},
+          {"decoder_passes", decoder_passes},
+          {"seconds_unmasking", seconds_unmasking},
+          {"seconds_final", seconds_final}};
+}
+
+ControlledGenerator::ControlledGenerator(model::Generator& generator) : g_(generator) {
+  for (auto* m : std::initializer_list<torch::nn::Module*>{g_.tokenizer.model.get(), g_.masked.model.get(), g_.residual.model.get()})
+    for (auto& p : m->parameters()) p.set_requires_grad(false);
+}
+
+namespace {
+
+struct Stage {
+  int iterations = 0, passes = 0;
+};
+
+// AdamW on `x` (betas 0.5, 0.9 as the reference) against the objectives of the joints that
+// `joints_of(x, iteration)` decodes; stops early once every objective of every row is met.
+template <class Decode>
+Stage optimise(torch::Tensor& x, double lr, int iterations, bool early_stop, const std::vector<JointObjective>& objectives,
+               Decode joints_of) {
+  Stage st;
+  if (iterations == 0 || objectives.empty()) return st;
+  torch::AutoGradMode grad(true);
+  x = x.detach().clone().requires_grad_(true);
+  torch::optim::AdamW adam({x}, torch::optim::AdamWOptions(lr).betas({0.5, 0.9}).weight_decay(1e-6));
+  for (int it = 0; it < iterations; ++it) {
+    torch::Tensor j = joints_of(x);
+    if (early_stop && all_met(objectives, j).all().item<bool>()) break;
+    adam.zero_grad();
+    total_loss(objectives, j).sum().backward();
+    adam.step();
+    ++st.iterations;
+    ++st.passes;
+  }
+  x = x.detach();
+  return st;
+}
+
+}  // namespace
+
+std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<model::GenerateRequest>& reqs, const model::GenerateOptions& opt,
+                                                            const ControlSchedule& schedule, const std::vector<JointObjective>& objectives) {
+  if (auto why = schedule.Validate(); !why.empty()) throw Error("control schedule: " + why);
+  if (reqs.empty()) return {};
+  const int F = reqs[0].frames;
+  for (const auto& r : reqs)
+    if (r.frames != F || F < 4 || F > 196) throw Error("controlled generation: every request needs the same length, 4..196 frames");
+  torch::NoGradGuard ng;
+  auto t0 = Clock::now();
+  auto& M = g_.masked.model;
+  auto& R = g_.residual.model;
+  auto& tok = g_.tokenizer;
+  const auto& c = M->config();
+  const int64_t B = int64_t(reqs.size()), K = c.codes, Q = c.quantizers;
+  const int64_t N = std::min<int64_t>((F + 3) / 4, c.max_tokens);  // enough tokens to cover F frames
+  if (4 * N < F) throw Error("controlled generation: " + std::to_string(F) + " frames exceed the model's " + std::to_string(4 * c.max_tokens));
+  at::Generator gen = at::detail::createCPUGenerator(opt.seed);
+  std::vector<ControlledMotion> out(reqs.size());
+  std::vector<std::vector<int64_t>> words;
+  for (size_t i = 0; i < reqs.size(); ++i) {
+    out[i].motion.prompt = reqs[i].prompt;
+    out[i].motion.tokens = int(N);
+    words.push_back(g_.masked.vocab.encode(reqs[i].prompt, &out[i].motion.unknown_words));
+  }
+  torch::Tensor w = model::pad_words(words);
+  torch::Tensor keep = torch::zeros({B}, torch::kBool), dropall = torch::ones({B}, torch::kBool);
+  torch::Tensor text_c = M->text_feature(w, keep), text_u = M->text_feature(w, dropall);
+  torch::Tensor pad = torch::zeros({B, N}, torch::kBool);
+  torch::Tensor ids = torch::full({B, N}, c.mask_id(), torch::kLong);
+  torch::Tensor scores = torch::zeros({B, N});
+  const int k = std::max(1, int(std::ceil((1.0 - opt.topk_ratio) * double(K))));
+  const torch::Tensor C0 = tok.model->quantizer->codebook(0);
+  const torch::Tensor code_rows = M->token_emb->weight.narrow(0, 0, K);  // [K, d]
+  auto crop = [F](const torch::Tensor& j) { return j.narrow(1, 0, F); };
+  Stage logits_stage;
+  torch::Tensor soft, logits;
+  for (int s = 0; s < opt.steps; ++s) {
+    torch::Tensor n_mask = torch::full({B}, model::masked_after(s, opt.steps, N), torch::kLong);
+    torch::Tensor rank = scores.argsort(int64_t(1)).argsort(int64_t(1));
+    torch::Tensor is_mask = rank < n_mask.unsqueeze(1);
+    ids = torch::where(is_mask, torch::full_like(ids, c.mask_id()), ids);
+    // Kept positions enter softly, as the last optimised distribution over the codes (5.1).
+    torch::Tensor emb = M->embed(ids);
+    if (soft.defined()) emb = torch::where(is_mask.unsqueeze(-1), emb, torch::matmul(soft, code_rows));
+    logits = model::guided_logits_embedded(M, emb, text_c, text_u, pad, opt.cfg);
+    if (schedule.iterations_per_step > 0) {
+      Stage st = optimise(logits, schedule.lr, schedule.iterations_per_step, schedule.early_stop, objectives, [&](const torch::Tensor& l) {
+        return crop(decode_joints(tok, expected_embedding(l, C0, schedule.tau, gumbel_like(l, gen), pad)));
+      });
+      logits_stage.iterations += st.iterations;
+      logits_stage.passes += st.passes;
+    }
+    torch::Tensor pred = model::sample_tokens(model::top_k_filter(logits, k), opt.temperature, gen);
+    ids = torch::where(is_mask, pred, ids);
+    torch::Tensor prob = torch::softmax(logits, -1).gather(2, pred.unsqueeze(2)).squeeze(2);
+    scores = torch::where(is_mask, prob, torch::full_like(prob, 1e5));
+    soft = torch::softmax(logits / schedule.tau + gumbel_like(logits, gen), -1);
+  }
+  auto t1 = Clock::now();
+  // Residual layers on the base codes: with a final stage, the argmax of the optimised logits and
+  // argmax residual codes (5.2); without one, the sampled codes as in plain generation.
+  const bool final_stage = schedule.final_iterations > 0 && !objectives.empty();
+  torch::Tensor codes = torch::zeros({B, N, Q}, torch::kLong);
+  codes.index_put_({Slice(), Slice(), 0}, final_stage ? logits.argmax(-1) : ids);
+  torch::Tensor rtext = torch::cat({R->text_feature(w, keep), R->text_feature(w, dropall)});
+  torch::Tensor pad2 = torch::cat({pad, pad});
+  for (int64_t q = 1; q < Q; ++q) {
+    torch::Tensor both = R->forward(torch::cat({codes, codes}), torch::full({2 * B}, q, torch::kLong), rtext, pad2);
+    torch::Tensor rl = both.narrow(0, B, B) + opt.cfg_residual * (both.narrow(0, 0, B) - both.narrow(0, B, B));
+    torch::Tensor pred = final_stage ? rl.argmax(-1) : model::sample_tokens(model::top_k_filter(rl, k), opt.temperature, gen);
+    codes.index_put_({Slice(), Slice(), q}, pred);
+  }
+  torch::Tensor latent;
+  Stage final_st;
+  if (final_stage) {
+    torch::Tensor residual_codes = codes.clone();
+    residual_codes.index_put_({Slice(), Slice(), 0}, -1);  // -1 contributes nothing
+    torch::Tensor rest = tok.model->quantizer->embed(residual_codes).transpose(1, 2);
+    latent = expected_embedding(logits, C0, 1.0, torch::Tensor(), pad) + rest;
+    final_st = optimise(latent, schedule.final_lr, schedule.final_iterations, schedule.early_stop, objectives,
+                        [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); });
+  } else {
+    latent = tok.model->quantizer->embed(codes).transpose(1, 2);
+  }
+  torch::Tensor joints = crop(decode_joints(tok, latent)).contiguous();
+  auto t2 = Clock::now();
+  ControlReport shared;
+  shared.logits_iterations = logits_stage.iterations;
+  shared.final_iterations = final_st.iterations;
+  shared.decoder_passes = logits_stage.passes + final_st.passes;
+  shared.seconds_unmasking = std::chrono::duration<double>(t1 - t0).count();
+  shared.seconds_final = std::chrono::duration<double>(t2 - t1).count();
+  std::vector<torch::Tensor> loss, err, met;
+  for (const auto& o : objectives) {
+    loss.push_back(o.loss(joints));
+    err.push_back(o.error ? o.error(joints) : loss.back());
+    met.push_back(o.met_by(joints));
+  }
+  for (int64_t b = 0; b < B; ++b) {
+    auto& m = out[size_t(b)];
+    m.motion.codes = codes[b];
+    m.motion.joints = features::joints_from_tensor(joints[b]);
+    m.report = shared;
+    m.report.all_met = true;
+    for (size_t o = 0; o < objectives.size(); ++o) {
+      ObjectiveReport r{objectives[o].name, loss[o][b].item<double>(), err[o][b].item<double>(), met[o][b].item<bool>()};
+      m.report.all_met = m.report.all_met && r.met;
+      m.report.objectives.push_back(r);
+    }
+  }
+  return out;
+}
+
+}  // namespace maskctl::control

@@ -1,0 +1,168 @@
+// MaskControl's inference side at tiny sizes: DES gradients against finite differences, the
+// expectation against a hand computation, explicit masks, waypoint parsing, and the optimiser
+// driving a single waypoint to its tolerance with the report saying so.
+#include <ATen/CPUGeneratorImpl.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "maskctl/control/controlled_generator.hpp"
+#include "maskctl/control/des.hpp"
+#include "maskctl/control/joint_targets.hpp"
+#include "maskctl/core/error.hpp"
+#include "tiny_model.hpp"
+
+using namespace maskctl;
+using namespace maskctl::control;
+
+TEST(Des, ExpectationMatchesHandComputationAndPadIsZero) {
+  // Two codes, no noise, tau 0.5: p = softmax([1, 0] / 0.5) = [e^2, 1] / (e^2 + 1).
+  torch::Tensor logits = torch::tensor({1.0, 0.0}, torch::kFloat64).view({1, 1, 2}).repeat({1, 2, 1});
+  torch::Tensor book = torch::tensor({{1.0, 2.0}, {3.0, -1.0}}, torch::kFloat64);
+  torch::Tensor pad = torch::tensor({false, true}).view({1, 2});
+  torch::Tensor e = expected_embedding(logits, book, 0.5, torch::Tensor(), pad);
+  const double p0 = std::exp(2.0) / (std::exp(2.0) + 1.0), p1 = 1.0 - p0;
+  EXPECT_NEAR(e[0][0][0].item<double>(), p0 * 1 + p1 * 3, 1e-12);
+  EXPECT_NEAR(e[0][0][1].item<double>(), p0 * 2 - p1 * 1, 1e-12);
+  EXPECT_EQ(e[0][1].abs().sum().item<double>(), 0.0);
+}
+
+TEST(Des, GumbelNoiseHasTheGumbelMeanAndIsSeeded) {
+  at::Generator a = at::detail::createCPUGenerator(5), b = at::detail::createCPUGenerator(5);
+  torch::Tensor ga = gumbel_like(torch::zeros({200000}), a), gb = gumbel_like(torch::zeros({200000}), b);
+  EXPECT_TRUE(torch::equal(ga, gb));
+  EXPECT_NEAR(ga.mean().item<double>(), 0.5772156649, 0.01);  // Euler-Mascheroni constant
+  EXPECT_TRUE(torch::isfinite(ga).all().item<bool>());
+}
+
+// The whole chain logits -> Gumbel-softmax -> codebook expectation -> decoder -> de-normalise -> R,
+// in double precision, against central differences.
+TEST(Des, GradientOfTheChainMatchesFiniteDifferences) {
+  auto g = test::tiny_generator();
+  g.tokenizer.model->to(torch::kFloat64);
+  g.tokenizer.norm.mean = g.tokenizer.norm.mean.to(torch::kFloat64);
+  g.tokenizer.norm.std = g.tokenizer.norm.std.to(torch::kFloat64);
+  torch::manual_seed(4);
+  const int64_t N = 3, K = 16;
+  torch::Tensor C0 = g.tokenizer.model->quantizer->codebook(0).to(torch::kFloat64);
+  torch::Tensor noise = torch::randn({1, N, K}, torch::kFloat64);
+  torch::Tensor weights = torch::randn({1, 4 * N, 22, 3}, torch::kFloat64);
+  auto f = [&](const torch::Tensor& l) { return (decode_joints(g.tokenizer, expected_embedding(l, C0, 0.7, noise, torch::Tensor())) * weights).sum(); };
+  torch::Tensor l = torch::randn({1, N, K}, torch::kFloat64).requires_grad_(true);
+  f(l).backward();
+  torch::Tensor grad = l.grad().clone();
+  torch::NoGradGuard ng;
+  const double h = 1e-6;
+  for (int probe = 0; probe < 12; ++probe) {
+    int64_t n = probe % N, k = (probe * 5) % K;
+    torch::Tensor lp = l.detach().clone(), lm = l.detach().clone();
+    lp[0][n][k] += h;
+    lm[0][n][k] -= h;
+    double fd = (f(lp).item<double>() - f(lm).item<double>()) / (2 * h);
+    double an = grad[0][n][k].item<double>();
+    EXPECT_NEAR(an, fd, 1e-5 * std::max(1.0, std::abs(fd))) << "position " << n << " code " << k;
+  }
+}
+
+TEST(JointControl, MasksAreExplicitAndTheOriginIsARealTarget) {
+  torch::Tensor joints = torch::zeros({1, 4, 22, 3});
+  joints[0][1][0] = torch::tensor({3.0f, 4.0f, 0.0f});  // pelvis at frame 1: 5 m from the origin
+  joints[0][2][15] = torch::tensor({1.0f, 1.0f, 1.0f});
+  JointTargets t{torch::zeros({1, 4, 22, 3}), torch::zeros({1, 4, 22}, torch::kBool)};
+  t.mask[0][1][0] = true;                                  // target: the origin, a real target
+  t.position[0][2][15] = torch::tensor({9.f, 9.f, 9.f});  // set but not masked: free
+  ASSERT_EQ(t.Validate(), "");
+  EXPECT_NEAR(joint_control_loss(joints, t)[0].item<double>(), 25.0, 1e-5);
+  t.mask[0][3][20] = true;  // a second controlled entry, met exactly (wrist at the origin)
+  EXPECT_NEAR(joint_control_loss(joints, t)[0].item<double>(), 12.5, 1e-5);
+  auto err = joint_control_error(joints, t);
+  EXPECT_NEAR(err.mean[0].item<double>(), 2.5, 1e-5);
+  EXPECT_NEAR(err.max[0].item<double>(), 5.0, 1e-5);
+  JointTargets none{torch::zeros({1, 4, 22, 3}), torch::zeros({1, 4, 22}, torch::kBool)};
+  EXPECT_EQ(joint_control_loss(joints, none)[0].item<double>(), 0.0);
+  JointTargets bad{torch::zeros({1, 4, 22, 3}), torch::zeros({1, 4, 21}, torch::kBool)};
+  EXPECT_NE(bad.Validate(), "");
+}
+
+TEST(JointControl, WaypointsParseByNameOrIndexAndBadOnesSayWhy) {
+  Waypoint w = parse_waypoint("pelvis:40:1.5,0.9,-2");
+  EXPECT_EQ(w.joint, 0);
+  EXPECT_EQ(w.frame, 40);
+  EXPECT_FLOAT_EQ(w.xyz[2], -2.f);
+  EXPECT_EQ(parse_waypoint("15:0:0,0,0").joint, 15);
+  auto message = [](const std::string& text) {
+    try {
+      parse_waypoint(text);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(message("hed:1:0,0,0").find("unknown joint 'hed'"), std::string::npos);
+  EXPECT_NE(message("22:1:0,0,0").find("0..21"), std::string::npos);
+  EXPECT_NE(message("pelvis:x:0,0,0").find("FRAME"), std::string::npos);
+  EXPECT_NE(message("pelvis:1:0,0").find("three coordinates"), std::string::npos);
+  EXPECT_NE(message("pelvis:1:0,a,0").find("coordinate Y"), std::string::npos);
+  EXPECT_NE(message("pelvis").find("JOINT:FRAME:X,Y,Z"), std::string::npos);
+  auto t = targets_from_waypoints({w}, 60);
+  EXPECT_EQ(t.mask.sum().item<int64_t>(), 1);
+  EXPECT_TRUE(t.mask[0][40][0].item<bool>());
+  EXPECT_THROW(targets_from_waypoints({w}, 40), Error);
+}
+
+TEST(ControlledGenerator, FinalStageDrivesOneWaypointWithinToleranceAndStopsEarly) {
+  auto g = test::tiny_generator();
+  ControlledGenerator cg(g);
+  model::GenerateOptions opt;
+  opt.seed = 3;
+  std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};
+  // Where the unconstrained motion puts the pelvis at frame 12, then a target 0.2 m away.
+  ControlSchedule none;
+  none.final_iterations = 0;
+  auto free = cg.generate(reqs, opt, none, {});
+  ASSERT_EQ(free[0].motion.joints.frames, 30);
+  const float* p = free[0].motion.joints.at(12, 0);
+  Waypoint w{0, 12, {p[0] + 0.12f, p[1] + 0.1f, p[2] - 0.12f}};
+  auto targets = targets_from_waypoints({w}, 30);
+  ControlSchedule s;
+  s.final_iterations = 400;
+  auto out = cg.generate(reqs, opt, s, {joint_control_objective(targets, 0.01)});
+  const auto& r = out[0].report;
+  ASSERT_EQ(r.objectives.size(), 1u);
+  EXPECT_TRUE(r.all_met) << r.one_line();
+  EXPECT_LE(r.objectives[0].error, 0.01);
+  EXPECT_GT(r.final_iterations, 0);
+  EXPECT_LT(r.final_iterations, 400) << "should stop once met";
+  EXPECT_EQ(r.decoder_passes, r.logits_iterations + r.final_iterations);
+  const float* q = out[0].motion.joints.at(12, 0);  // the written motion itself, not the report
+  double d = std::sqrt(std::pow(q[0] - w.xyz[0], 2) + std::pow(q[1] - w.xyz[1], 2) + std::pow(q[2] - w.xyz[2], 2));
+  EXPECT_LE(d, 0.01);
+  EXPECT_NE(r.one_line().find("joint targets: pass"), std::string::npos) << r.one_line();
+}
+
+TEST(ControlledGenerator, LogitsStageCountsItsPassesAndIsDeterministic) {
+  auto g = test::tiny_generator();
+  ControlledGenerator cg(g);
+  model::GenerateOptions opt;
+  opt.seed = 8;
+  opt.steps = 4;
+  std::vector<model::GenerateRequest> reqs{{"a person runs", 24}, {"a person walks", 24}};
+  JointTargets t{torch::zeros({2, 24, 22, 3}), torch::zeros({2, 24, 22}, torch::kBool)};
+  t.mask.select(2, 0).fill_(true);  // pelvis at the origin on every frame: not reachable by a random model
+  ControlSchedule s;
+  s.iterations_per_step = 3;
+  s.final_iterations = 5;
+  auto a = cg.generate(reqs, opt, s, {joint_control_objective(t, 1e-4)});
+  auto b = cg.generate(reqs, opt, s, {joint_control_objective(t, 1e-4)});
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(a[0].report.logits_iterations, 12);
+  EXPECT_EQ(a[0].report.final_iterations, 5);
+  EXPECT_EQ(a[0].report.decoder_passes, 17);
+  EXPECT_FALSE(a[0].report.all_met);
+  EXPECT_NE(a[0].report.one_line().find("FAIL"), std::string::npos);
+  for (size_t i = 0; i < 2; ++i) EXPECT_EQ(a[i].motion.joints.xyz, b[i].motion.joints.xyz);
+  ControlSchedule bad;
+  bad.tau = 0;
+  EXPECT_THROW(cg.generate(reqs, opt, bad, {}), Error);
+  EXPECT_THROW(cg.generate({{"a person runs", 24}, {"a person walks", 30}}, opt, s, {}), Error);
+}

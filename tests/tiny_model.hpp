@@ -1,0 +1,15 @@
+#pragma once
+// The masked motion core at tiny sizes with random weights, for tests that need a whole model
+// (tokenizer, masked and residual transformer) in milliseconds.
+#include "maskctl/model/generator.hpp"
+
+namespace maskctl::test {
+
+model::TokenizerConfig tiny_tokenizer();
+model::TransformerConfig tiny_transformer(int vocab);
+// Smooth, non-trivial motion features [B, T, 263].
+torch::Tensor smooth_features(int64_t B, int64_t T);
+// Vocabulary "a person walks forward runs"; codebooks filled by one pass over smooth features.
+model::Generator tiny_generator();
+
+}  // namespace maskctl::test
