@@ -92,9 +92,9 @@ void add_generate(CLI::App& app, Globals& g) {
       ->capture_default_str();
   c->add_option("--iterations-per-step", o->ctl.iterations_per_step, "logits iterations per unmasking step (overrides --schedule)");
   c->add_option("--final-iterations", o->ctl.final_iterations, "embedding iterations (overrides --schedule)");
-  c->add_option("--lr", o->ctl.lr, "AdamW learning rate on the logits")->capture_default_str();
-  c->add_option("--final-lr", o->ctl.final_lr, "AdamW learning rate on the embeddings")->capture_default_str();
-  c->add_option("--tau", o->ctl.tau, "Gumbel-softmax temperature")->capture_default_str();
+  c->add_option("--lr", o->ctl.lr, "AdamW learning rate on the logits (overrides --schedule)");
+  c->add_option("--final-lr", o->ctl.final_lr, "AdamW learning rate on the embeddings (overrides --schedule)");
+  c->add_option("--tau", o->ctl.tau, "Gumbel-softmax temperature (overrides --schedule)");
   c->callback([o, &g, c] {
 #ifdef MASKCTL_HAVE_GEOMETRY
     std::shared_ptr<goals::CompiledGoals> compiled;
@@ -131,9 +131,9 @@ void add_generate(CLI::App& app, Globals& g) {
       control::ControlSchedule sched = o->schedule == "reference" ? control::ControlSchedule::reference() : control::ControlSchedule::fast();
       if (c->count("--iterations-per-step")) sched.iterations_per_step = o->ctl.iterations_per_step;
       if (c->count("--final-iterations")) sched.final_iterations = o->ctl.final_iterations;
-      sched.lr = o->ctl.lr;
-      sched.final_lr = o->ctl.final_lr;
-      sched.tau = o->ctl.tau;
+      if (c->count("--lr")) sched.lr = o->ctl.lr;
+      if (c->count("--final-lr")) sched.final_lr = o->ctl.final_lr;
+      if (c->count("--tau")) sched.tau = o->ctl.tau;
       std::vector<control::JointObjective> objectives;
       if (!o->waypoints.empty()) {
         std::vector<control::Waypoint> ws;

@@ -19,6 +19,8 @@ ControlSchedule ControlSchedule::reference() {
   ControlSchedule s;
   s.iterations_per_step = 100;
   s.final_iterations = 600;
+  s.lr = 6e-2;
+  s.final_lr = 6e-2;
   return s;
 }
 

@@ -15,14 +15,15 @@ namespace maskctl::control {
 
 struct ControlSchedule {
   int iterations_per_step = 0;  // logits iterations at each unmasking step (reference 100)
-  int final_iterations = 80;    // embedding iterations (reference 600)
+  int final_iterations = 150;   // embedding iterations (reference 600)
   double lr = 6e-2;             // AdamW on the logits, betas (0.5, 0.9), weight decay 1e-6
-  double final_lr = 6e-2;       // AdamW on the embeddings
+  double final_lr = 0.2;        // AdamW on the embeddings (reference 6e-2)
   double tau = 1.0;             // Gumbel-softmax temperature
   bool early_stop = true;       // stop a stage once every objective is met
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
-  // maskctl's default: embeddings only, 80 passes at most (bench/results/control.md).
+  // maskctl's provisional default: embeddings only, at most 150 passes (about 1 s at 196 frames on
+  // 2 cores) at a higher learning rate; to be tuned with the joint-control benchmark.
   static ControlSchedule fast() { return {}; }
   std::string Validate() const;
 };
