@@ -110,23 +110,31 @@ TEST(JointControl, WaypointsParseByNameOrIndexAndBadOnesSayWhy) {
   EXPECT_THROW(targets_from_waypoints({w}, 40), Error);
 }
 
-TEST(ControlledGenerator, FinalStageDrivesOneWaypointWithinToleranceAndStopsEarly) {
-  auto g = test::tiny_generator();
-  ControlledGenerator cg(g);
+// The tiny model, its controlled generator, and what it makes without objectives or a final stage.
+struct TinyControl {
+  model::Generator g = test::tiny_generator();
+  ControlledGenerator cg{g};
   model::GenerateOptions opt;
-  opt.seed = 3;
+  explicit TinyControl(uint64_t seed) { opt.seed = seed; }
+  model::GeneratedMotion unconstrained(const std::vector<model::GenerateRequest>& reqs) {
+    ControlSchedule none;
+    none.final_iterations = 0;
+    return cg.generate(reqs, opt, none, {})[0].motion;
+  }
+};
+
+TEST(ControlledGenerator, FinalStageDrivesOneWaypointWithinToleranceAndStopsEarly) {
+  TinyControl tc(3);
   std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};
   // Where the unconstrained motion puts the pelvis at frame 12, then a target 0.2 m away.
-  ControlSchedule none;
-  none.final_iterations = 0;
-  auto free = cg.generate(reqs, opt, none, {});
-  ASSERT_EQ(free[0].motion.joints.frames, 30);
-  const float* p = free[0].motion.joints.at(12, 0);
+  auto free = tc.unconstrained(reqs);
+  ASSERT_EQ(free.joints.frames, 30);
+  const float* p = free.joints.at(12, 0);
   Waypoint w{0, 12, {p[0] + 0.12f, p[1] + 0.1f, p[2] - 0.12f}};
   auto targets = targets_from_waypoints({w}, 30);
   ControlSchedule s;
   s.final_iterations = 400;
-  auto out = cg.generate(reqs, opt, s, {joint_control_objective(targets, 0.01)});
+  auto out = tc.cg.generate(reqs, tc.opt, s, {joint_control_objective(targets, 0.01)});
   const auto& r = out[0].report;
   ASSERT_EQ(r.objectives.size(), 1u);
   EXPECT_TRUE(r.all_met) << r.one_line();
@@ -141,10 +149,9 @@ TEST(ControlledGenerator, FinalStageDrivesOneWaypointWithinToleranceAndStopsEarl
 }
 
 TEST(ControlledGenerator, LogitsStageCountsItsPassesAndIsDeterministic) {
-  auto g = test::tiny_generator();
-  ControlledGenerator cg(g);
-  model::GenerateOptions opt;
-  opt.seed = 8;
+  TinyControl tc(8);
+  auto& cg = tc.cg;
+  auto& opt = tc.opt;
   opt.steps = 4;
   std::vector<model::GenerateRequest> reqs{{"a person runs", 24}, {"a person walks", 24}};
   JointTargets t{torch::zeros({2, 24, 22, 3}), torch::zeros({2, 24, 22}, torch::kBool)};
@@ -165,4 +172,21 @@ TEST(ControlledGenerator, LogitsStageCountsItsPassesAndIsDeterministic) {
   bad.tau = 0;
   EXPECT_THROW(cg.generate(reqs, opt, bad, {}), Error);
   EXPECT_THROW(cg.generate({{"a person runs", 24}, {"a person walks", 30}}, opt, s, {}), Error);
+}
+
+// The docs/control.md example: a user's own hinge loss, no `met` (met when the loss is 0).
+TEST(ControlledGenerator, UserHingeLossPlugsInAndIsMetAtZero) {
+  TinyControl tc(5);
+  std::vector<model::GenerateRequest> reqs{{"a person walks", 20}};
+  auto free = tc.unconstrained(reqs);
+  float top = -1e9f;
+  for (int t = 0; t < 20; ++t) top = std::max(top, free.joints.at(t, 15)[1]);
+  const double limit = top - 0.03;  // the free motion's head goes above this
+  JointObjective head_low{"head low", [limit](const torch::Tensor& j) { return torch::relu(j.select(2, 15).select(-1, 1) - limit).mean(1); }};
+  ControlSchedule s;
+  s.final_iterations = 300;
+  auto out = tc.cg.generate(reqs, tc.opt, s, {head_low});
+  EXPECT_TRUE(out[0].report.all_met) << out[0].report.one_line();
+  EXPECT_EQ(out[0].report.objectives[0].loss, 0.0);
+  for (int t = 0; t < 20; ++t) EXPECT_LE(out[0].motion.joints.at(t, 15)[1], limit + 1e-6) << "frame " << t;
 }

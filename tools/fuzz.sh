@@ -3,12 +3,14 @@
 # corpora in tests/corpus/ (plus, at run time only, the real BVH sample clips from
 # $MASKCTL_DATA, never committed). A crash, leak, undefined behaviour, timeout (> 1 s per input)
 # or RSS over 2 GB fails the script; crashing inputs land in build-fuzz/findings/TARGET/.
-#   tools/fuzz.sh [--seconds N] [--no-torch] [--tests] [-j N] [TARGET...]
-#   defaults: 30 s per target, every target, 2 at a time. --tests also builds the non-torch test
+#   tools/fuzz.sh [--seconds N] [--seed S] [--no-torch] [--tests] [-j N] [TARGET...]
+#   defaults: 30 s per target, every target, 2 at a time, a random libFuzzer seed. --seed fixes
+#   it, so a CI finding replays from the same corpus. --tests also builds the non-torch test
 #   suites in the same ASan + UBSan build and runs them first (what CI does).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 secs=30
+seed=0
 torch=ON
 tests=0
 jobs=2
@@ -16,10 +18,11 @@ targets=()
 while [ $# -gt 0 ]; do
   case "$1" in
     --seconds) secs=$2; shift 2 ;;
+    --seed) seed=$2; shift 2 ;;
     --no-torch) torch=OFF; shift ;;
     --tests) tests=1; shift ;;
     -j) jobs=$2; shift 2 ;;
-    -h|--help) sed -n 2,7p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
     *) targets+=("$1"); shift ;;
   esac
 done
@@ -55,7 +58,7 @@ run_one() {
   local log=$state/findings/$name/log.txt
   # UBSan halts, so undefined behaviour is a finding like a crash (by default it only prints).
   if ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 "$build/tests/fuzz/$t" "$work" -dict="$root/tests/fuzz/dict/${dict[$t]}.dict" \
-      -max_total_time="$secs" -timeout=1 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+      -max_total_time="$secs" -seed="$seed" -timeout=1 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
       -artifact_prefix="$state/findings/$name/" >"$log" 2>&1; then
     echo "== $t ${secs}s ok: $(grep -aE '^stat::number_of_executed_units' "$log" | awk '{print $2}') runs," \
       "$(grep -aE '^stat::average_exec_per_sec' "$log" | awk '{print $2}')/s, $(grep -aoE 'cov: [0-9]+ ft: [0-9]+' "$log" | tail -1)," \
@@ -65,7 +68,7 @@ run_one() {
   fi
 }
 export -f run_one
-export build state root data secs
+export build state root data secs seed
 export dict_decl="$(declare -p dict)"
 status=0
 printf '%s\n' "${targets[@]}" | xargs -P "$jobs" -I{} bash -c 'eval "$dict_decl"; run_one {}' || status=1

@@ -7,10 +7,13 @@ OUT=${MASKCTL_OUT:-out}
 mkdir -p "$OUT"
 if [ -f models/default/manifest.json ]; then
   ./build/maskctl generate --prompt "a person walks forward" --seconds 8 --out "$OUT/walk"
-  # The goal layer scores the generated motion (the control optimiser that enforces goals is the
-  # next issue, so goals may fail here; the scores are real).
+  # The same goal spec without and with control: unconstrained generation scored by the goal
+  # layer, then generation that optimises the goals (fast schedule) and reports each one.
   ./build/maskctl goals eval --goals objectives/waypoint_path.yaml --motion "$OUT/walk.npy" ||
-    echo "main job: some goals are not met by unconstrained generation (see above)"
+    echo "main job: unconstrained generation does not meet every goal (expected; see above)"
+  ./build/maskctl generate --goals objectives/waypoint_path.yaml --out "$OUT/path"
+  ./build/maskctl goals eval --goals objectives/waypoint_path.yaml --motion "$OUT/path.npy" ||
+    echo "main job: the fast control schedule did not meet every goal (see the report above)"
 else
   # No shipped weights yet: convert a real mocap clip and export it (npy, BVH, JSON).
   DATA=${MASKCTL_DATA:-../shared/data}
