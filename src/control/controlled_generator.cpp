@@ -60,17 +60,14 @@ ControlledGenerator::ControlledGenerator(model::Generator& generator) : g_(gener
 
 namespace {
 
-struct Stage {
-  int iterations = 0, passes = 0;
-};
-
 // AdamW on `x` (betas 0.5, 0.9 as the reference) against the objectives of the joints that
-// `joints_of(x, iteration)` decodes; stops early once every objective of every row is met.
+// `joints_of(x)` decodes (one decoder pass forward and backward per iteration); stops early once
+// every objective of every row is met. Returns the iterations run.
 template <class Decode>
-Stage optimise(torch::Tensor& x, double lr, int iterations, bool early_stop, const std::vector<JointObjective>& objectives,
+int optimise(torch::Tensor& x, double lr, int iterations, bool early_stop, const std::vector<JointObjective>& objectives,
                Decode joints_of) {
-  Stage st;
-  if (iterations == 0 || objectives.empty()) return st;
+  int done = 0;
+  if (iterations == 0 || objectives.empty()) return done;
   torch::AutoGradMode grad(true);
   x = x.detach().clone().requires_grad_(true);
   torch::optim::AdamW adam({x}, torch::optim::AdamWOptions(lr).betas({0.5, 0.9}).weight_decay(1e-6));
@@ -80,11 +77,10 @@ Stage optimise(torch::Tensor& x, double lr, int iterations, bool early_stop, con
     adam.zero_grad();
     total_loss(objectives, j).sum().backward();
     adam.step();
-    ++st.iterations;
-    ++st.passes;
+    ++done;
   }
   x = x.detach();
-  return st;
+  return done;
 }
 
 }  // namespace
@@ -123,7 +119,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   const torch::Tensor C0 = tok.model->quantizer->codebook(0);
   const torch::Tensor code_rows = M->token_emb->weight.narrow(0, 0, K);  // [K, d]
   auto crop = [F](const torch::Tensor& j) { return j.narrow(1, 0, F); };
-  Stage logits_stage;
+  int logits_iterations = 0;
   torch::Tensor soft, logits;
   for (int s = 0; s < opt.steps; ++s) {
     torch::Tensor n_mask = torch::full({B}, model::masked_after(s, opt.steps, N), torch::kLong);
@@ -135,11 +131,9 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     if (soft.defined()) emb = torch::where(is_mask.unsqueeze(-1), emb, torch::matmul(soft, code_rows));
     logits = model::guided_logits_embedded(M, emb, text_c, text_u, pad, opt.cfg);
     if (schedule.iterations_per_step > 0) {
-      Stage st = optimise(logits, schedule.lr, schedule.iterations_per_step, schedule.early_stop, objectives, [&](const torch::Tensor& l) {
+      logits_iterations += optimise(logits, schedule.lr, schedule.iterations_per_step, schedule.early_stop, objectives, [&](const torch::Tensor& l) {
         return crop(decode_joints(tok, expected_embedding(l, C0, schedule.tau, gumbel_like(l, gen), pad)));
       });
-      logits_stage.iterations += st.iterations;
-      logits_stage.passes += st.passes;
     }
     torch::Tensor pred = model::sample_tokens(model::top_k_filter(logits, k), opt.temperature, gen);
     ids = torch::where(is_mask, pred, ids);
@@ -153,22 +147,17 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   const bool final_stage = schedule.final_iterations > 0 && !objectives.empty();
   torch::Tensor codes = torch::zeros({B, N, Q}, torch::kLong);
   codes.index_put_({Slice(), Slice(), 0}, final_stage ? logits.argmax(-1) : ids);
-  torch::Tensor rtext = torch::cat({R->text_feature(w, keep), R->text_feature(w, dropall)});
-  torch::Tensor pad2 = torch::cat({pad, pad});
-  for (int64_t q = 1; q < Q; ++q) {
-    torch::Tensor both = R->forward(torch::cat({codes, codes}), torch::full({2 * B}, q, torch::kLong), rtext, pad2);
-    torch::Tensor rl = both.narrow(0, B, B) + opt.cfg_residual * (both.narrow(0, 0, B) - both.narrow(0, B, B));
-    torch::Tensor pred = final_stage ? rl.argmax(-1) : model::sample_tokens(model::top_k_filter(rl, k), opt.temperature, gen);
-    codes.index_put_({Slice(), Slice(), q}, pred);
-  }
+  model::fill_residual_layers(R, codes, w, pad, opt.cfg_residual, [&](const torch::Tensor& l) {
+    return final_stage ? l.argmax(-1) : model::sample_tokens(model::top_k_filter(l, k), opt.temperature, gen);
+  });
   torch::Tensor latent;
-  Stage final_st;
+  int final_iterations = 0;
   if (final_stage) {
     torch::Tensor residual_codes = codes.clone();
     residual_codes.index_put_({Slice(), Slice(), 0}, -1);  // -1 contributes nothing
     torch::Tensor rest = tok.model->quantizer->embed(residual_codes).transpose(1, 2);
     latent = expected_embedding(logits, C0, 1.0, torch::Tensor(), pad) + rest;
-    final_st = optimise(latent, schedule.final_lr, schedule.final_iterations, schedule.early_stop, objectives,
+    final_iterations = optimise(latent, schedule.final_lr, schedule.final_iterations, schedule.early_stop, objectives,
                         [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); });
   } else {
     latent = tok.model->quantizer->embed(codes).transpose(1, 2);
@@ -176,9 +165,9 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   torch::Tensor joints = crop(decode_joints(tok, latent)).contiguous();
   auto t2 = Clock::now();
   ControlReport shared;
-  shared.logits_iterations = logits_stage.iterations;
-  shared.final_iterations = final_st.iterations;
-  shared.decoder_passes = logits_stage.passes + final_st.passes;
+  shared.logits_iterations = logits_iterations;
+  shared.final_iterations = final_iterations;
+  shared.decoder_passes = logits_iterations + final_iterations;
   shared.seconds_unmasking = std::chrono::duration<double>(t1 - t0).count();
   shared.seconds_final = std::chrono::duration<double>(t2 - t1).count();
   std::vector<torch::Tensor> loss, err, met;

@@ -47,6 +47,19 @@ torch::Tensor guided_logits_embedded(MaskTransformer& m, const torch::Tensor& em
   return unc + scale * (cond - unc);
 }
 
+void fill_residual_layers(ResidualTransformer& r, torch::Tensor& codes, const torch::Tensor& words, const torch::Tensor& pad,
+                          double scale, const std::function<torch::Tensor(const torch::Tensor&)>& pick) {
+  const int64_t B = codes.size(0), Q = codes.size(2);
+  torch::Tensor keep = torch::zeros({B}, torch::kBool), dropall = torch::ones({B}, torch::kBool);
+  torch::Tensor text2 = torch::cat({r->text_feature(words, keep), r->text_feature(words, dropall)});
+  torch::Tensor pad2 = torch::cat({pad, pad});
+  for (int64_t q = 1; q < Q; ++q) {
+    torch::Tensor both = r->forward(torch::cat({codes, codes}), torch::full({2 * B}, q, torch::kLong), text2, pad2);
+    torch::Tensor logits = both.narrow(0, B, B) + scale * (both.narrow(0, 0, B) - both.narrow(0, B, B));
+    codes.index_put_({Slice(), Slice(), q}, pick(logits).masked_fill(pad, 0));
+  }
+}
+
 int64_t masked_after(int s, int T, int64_t n) {
   double t = T > 1 ? double(s) / double(T - 1) : 1.0;
   return std::max<int64_t>(1, std::llround(std::cos(M_PI * t / 2) * double(n)));
@@ -92,7 +105,6 @@ std::vector<GeneratedMotion> Generator::generate(const std::vector<GenerateReque
   torch::Tensor scores = torch::zeros({B, Mx});
   torch::Tensor lens = torch::tensor(n);
   const int k = std::max(1, int(std::ceil((1.0 - opt.topk_ratio) * double(K))));
-  torch::Tensor pad2 = torch::cat({pad, pad});
   for (int s = 0; s < opt.steps; ++s) {
     // Re-mask the lowest-scoring positions (kept tokens score +inf and stay).
     torch::Tensor n_mask = torch::zeros({B}, torch::kLong);
@@ -109,15 +121,8 @@ std::vector<GeneratedMotion> Generator::generate(const std::vector<GenerateReque
   // Residual layers, one pass each, with CFG.
   torch::Tensor codes = torch::zeros({B, Mx, Q}, torch::kLong);
   codes.index_put_({Slice(), Slice(), 0}, ids.masked_fill(pad, 0));
-  torch::Tensor rt_c = R->text_feature(w, keep), rt_u = R->text_feature(w, dropall);
-  torch::Tensor rtext2 = torch::cat({rt_c, rt_u});
-  for (int64_t q = 1; q < Q; ++q) {
-    torch::Tensor qq = torch::full({2 * B}, q, torch::kLong);
-    torch::Tensor both = R->forward(torch::cat({codes, codes}), qq, rtext2, pad2);
-    torch::Tensor logits = both.narrow(0, B, B) + opt.cfg_residual * (both.narrow(0, 0, B) - both.narrow(0, B, B));
-    torch::Tensor pred = sample_tokens(top_k_filter(logits, k), opt.temperature, gen);
-    codes.index_put_({Slice(), Slice(), q}, pred.masked_fill(pad, 0));
-  }
+  fill_residual_layers(R, codes, w, pad, opt.cfg_residual,
+                       [&](const torch::Tensor& l) { return sample_tokens(top_k_filter(l, k), opt.temperature, gen); });
   for (int64_t b = 0; b < B; ++b) {
     torch::Tensor cb = codes[b].narrow(0, 0, n[size_t(b)]).unsqueeze(0);
     torch::Tensor feat = tokenizer.norm.denormalise(tokenizer.model->decode(cb));
