@@ -13,6 +13,12 @@ option(MASKCTL_WITH_GEOMETRY "Build scene and goal layer (Embree, CGAL, OpenMesh
 option(MASKCTL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(MASKCTL_BUILD_BENCH "Build Google Benchmark targets" ON)
 option(MASKCTL_FUZZ "Build libFuzzer targets (clang only)" OFF)
+# Unity build: libtorch's headers take ~25 s to parse, and ~40 of our files include them; six
+# files per translation unit parse them once (a fresh build: 1,620 -> 710 CPU-s). Off for a
+# compile database per file (tools/tidy.sh) or when one file's errors must stand alone.
+option(MASKCTL_UNITY_BUILD "Compile sources in batches of six per translation unit" ON)
+set(CMAKE_UNITY_BUILD ${MASKCTL_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 6)
 
 set(MASKCTL_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
 if(MASKCTL_SANITIZE)
@@ -96,8 +102,9 @@ target_link_libraries(maskctl INTERFACE ${MASKCTL_LIBS})
 
 if(MASKCTL_WITH_TORCH)
   find_package(CLI11 REQUIRED)
-  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp src/cli/cmd_train.cpp src/cli/cmd_generate.cpp src/cli/cmd_eval.cpp)
+  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp src/cli/cmd_train.cpp src/cli/cmd_generate.cpp src/cli/cmd_eval.cpp src/cli/shipped_path.cpp)
   set_target_properties(maskctl_cli PROPERTIES OUTPUT_NAME maskctl)
+  target_compile_definitions(maskctl_cli PRIVATE MASKCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_compile_options(maskctl_cli PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_cli PRIVATE maskctl CLI11::CLI11)
   if(MASKCTL_WITH_GEOMETRY)

@@ -5,7 +5,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 b=$root/build-tidy
-cmake -S "$root" -B "$b" -G Ninja -DMASKCTL_WITH_TORCH=OFF -DMASKCTL_BUILD_BENCH=OFF >/dev/null
+cmake -S "$root" -B "$b" -G Ninja -DMASKCTL_WITH_TORCH=OFF -DMASKCTL_BUILD_BENCH=OFF -DMASKCTL_UNITY_BUILD=OFF >/dev/null
 ninja -C "$b" generated/bandai_map.cpp >/dev/null 2>&1 || true
 files=("$@")
 if [ ${#files[@]} -eq 0 ]; then

@@ -11,17 +11,6 @@
 
 namespace maskctl::cli {
 
-std::string default_phrases_path() {
-  // In the working folder, or in the source tree above the binary (build/maskctl -> ../data).
-  std::error_code ec;
-  auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  std::vector<std::filesystem::path> tries = {"data/captions/bandai_namco.yaml", "../data/captions/bandai_namco.yaml"};
-  if (!ec) tries.push_back(exe.parent_path().parent_path() / "data/captions/bandai_namco.yaml");
-  for (const auto& p : tries)
-    if (std::filesystem::exists(p)) return p.string();
-  return "data/captions/bandai_namco.yaml";
-}
-
 void add_data(CLI::App& app, Globals& g) {
   auto* d = app.add_subcommand("data", "dataset tools");
   d->require_subcommand(1);
@@ -29,7 +18,7 @@ void add_data(CLI::App& app, Globals& g) {
   auto* b = d->add_subcommand("build", "a BVH tree or a HumanML3D tree -> 20 fps features, captions, split, mean/std");
   b->add_option("--source", o->source, "bvh:DIR or humanml3d:DIR")->required();
   b->add_option("--out", o->out, "output folder")->required();
-  b->add_option("--phrases", o->phrases, "caption phrasing table (YAML)")->default_str(default_phrases_path());
+  b->add_option("--phrases", o->phrases, "caption phrasing table (YAML)")->default_str(shipped_path("data/captions/bandai_namco.yaml"));
   b->add_option("--map", o->retarget_map, "retarget map YAML (default: built-in Bandai Namco map)");
   b->add_option("--captions-per-clip", o->captions_per_clip, "captions generated per clip")->capture_default_str();
   b->add_option("--min-frames", o->min_frames, "skip clips shorter than this (20 fps)")->capture_default_str();
@@ -37,7 +26,7 @@ void add_data(CLI::App& app, Globals& g) {
   auto json = std::make_shared<bool>(false);
   b->add_flag("--json", *json, "print the report as JSON");
   b->callback([o, json, &g] {
-    if (o->phrases.empty()) o->phrases = default_phrases_path();
+    if (o->phrases.empty()) o->phrases = shipped_path("data/captions/bandai_namco.yaml");
     o->threads = g.threads;
     o->progress = !g.quiet;
     auto rep = data::build_dataset(*o);

@@ -16,12 +16,6 @@
 
 namespace maskctl::cli {
 
-std::string default_model_dir() {
-  for (const char* p : {"models/default", "../models/default"})
-    if (std::filesystem::exists(std::string(p) + "/t2m.ckpt")) return p;
-  return "models/default";
-}
-
 // `text#length` lines (length in frames, or NA for the model's choice).
 static std::vector<model::GenerateRequest> read_prompts(const std::string& path) {
   std::istringstream in(read_text_file(path));
@@ -121,7 +115,7 @@ void add_generate(CLI::App& app, Globals& g) {
     std::vector<model::GenerateRequest> all;
     for (const auto& r : reqs)
       for (int s = 0; s < o->samples; ++s) all.push_back(r);
-    auto gen = model::Generator::load(o->model.empty() ? default_model_dir() : o->model);
+    auto gen = model::Generator::load(o->model.empty() ? shipped_path("models/default") : o->model);
     auto t0 = std::chrono::steady_clock::now();
     std::vector<model::GeneratedMotion> motions;
     std::vector<control::ControlReport> reports;

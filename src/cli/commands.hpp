@@ -2,7 +2,12 @@
 // Each CLI subcommand registers itself on the app; the library does the work.
 #include <CLI/CLI.hpp>
 
+#include <string>
+
 namespace maskctl::cli {
+
+// A file shipped with maskctl (models/default, data/captions/...), wherever maskctl runs from.
+std::string shipped_path(const std::string& relative);
 
 struct Globals {
   int threads = 0;

@@ -31,8 +31,15 @@ void write_file_atomically(const fs::path& path, const std::function<void(std::o
     fs::create_directories(dir, ec);
     if (ec) throw Error({path.string()}, "cannot create folder " + dir.string() + ": " + ec.message());
   }
-  fs::path tmp = dir / ("." + path.filename().string() + "." + std::to_string(::getpid()) + "." +
-                        std::to_string(counter++) + ".tmp");
+  // Appended, not `"." + string&&`: gcc 12 inlines that into a false -Wrestrict (its bug 105329).
+  std::string name = ".";
+  name += path.filename().string();
+  for (unsigned part : {static_cast<unsigned>(::getpid()), counter++}) {
+    name += '.';
+    name += std::to_string(part);
+  }
+  name += ".tmp";
+  fs::path tmp = dir / name;
   try {
     {
       std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
