@@ -49,7 +49,7 @@ add_library(maskctl_base STATIC
   src/skeleton/bvh_to_smpl.cpp src/skeleton/motion_export.cpp src/features/recover_cpu.cpp
   src/features/humanml3d.cpp
   src/data/captions.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
-  src/data/humanml3d_source.cpp src/eval/motion_metrics.cpp src/eval/text_motion_metrics.cpp
+  src/data/humanml3d_source.cpp src/eval/motion_metrics.cpp src/eval/text_motion_metrics.cpp src/eval/control_metrics.cpp
   ${CMAKE_BINARY_DIR}/generated/bandai_map.cpp)
 target_include_directories(maskctl_base PUBLIC include)
 target_compile_options(maskctl_base PRIVATE ${MASKCTL_WARNINGS})
@@ -85,7 +85,7 @@ if(MASKCTL_WITH_TORCH)
     src/model/transformer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
     src/model/generator.cpp src/model/evaluate_tokenizer.cpp src/model/evaluate_generation.cpp
     src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp src/model/evaluate_text_motion.cpp
-    src/control/joint_targets.cpp src/control/des.cpp src/control/objective.cpp src/control/controlled_generator.cpp)
+    src/control/joint_targets.cpp src/control/des.cpp src/control/objective.cpp src/control/controlled_generator.cpp src/control/evaluate_control.cpp)
   target_include_directories(maskctl_torch PUBLIC include)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})
@@ -102,7 +102,7 @@ target_link_libraries(maskctl INTERFACE ${MASKCTL_LIBS})
 
 if(MASKCTL_WITH_TORCH)
   find_package(CLI11 REQUIRED)
-  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp src/cli/cmd_train.cpp src/cli/cmd_generate.cpp src/cli/cmd_eval.cpp src/cli/shipped_path.cpp)
+  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp src/cli/cmd_train.cpp src/cli/cmd_generate.cpp src/cli/cmd_eval.cpp src/cli/shipped_path.cpp src/cli/schedule_options.cpp)
   set_target_properties(maskctl_cli PROPERTIES OUTPUT_NAME maskctl)
   target_compile_definitions(maskctl_cli PRIVATE MASKCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_compile_options(maskctl_cli PRIVATE ${MASKCTL_WARNINGS})

@@ -8,6 +8,7 @@
 
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/des.hpp"
+#include "maskctl/control/evaluate_control.hpp"
 #include "maskctl/control/joint_targets.hpp"
 #include "maskctl/core/error.hpp"
 #include "tiny_model.hpp"
@@ -182,11 +183,26 @@ TEST(ControlledGenerator, UserHingeLossPlugsInAndIsMetAtZero) {
   float top = -1e9f;
   for (int t = 0; t < 20; ++t) top = std::max(top, free.joints.at(t, 15)[1]);
   const double limit = top - 0.03;  // the free motion's head goes above this
-  JointObjective head_low{"head low", [limit](const torch::Tensor& j) { return torch::relu(j.select(2, 15).select(-1, 1) - limit).mean(1); }};
+  JointObjective head_low = loss_objective("head low", [limit](const torch::Tensor& j) { return torch::relu(j.select(2, 15).select(-1, 1) - limit).mean(1); });
   ControlSchedule s;
   s.final_iterations = 300;
   auto out = tc.cg.generate(reqs, tc.opt, s, {head_low});
   EXPECT_TRUE(out[0].report.all_met) << out[0].report.one_line();
   EXPECT_EQ(out[0].report.objectives[0].loss, 0.0);
   for (int t = 0; t < 20; ++t) EXPECT_LE(out[0].motion.joints.at(t, 15)[1], limit + 1e-6) << "frame " << t;
+}
+
+TEST(EvalControl, DensitiesAndJointsAreCheckedBeforeAnyWork) {
+  EvalControlJob job;
+  EXPECT_EQ(job.Validate(), "");  // the protocol's five densities, pelvis
+  for (const char* bad : {"0", "-2", "abc", "5x", "0%", "101%", "%"}) {
+    job.densities = {"1", bad};
+    EXPECT_NE(job.Validate().find(std::string("'") + bad + "'"), std::string::npos) << bad << ": " << job.Validate();
+  }
+  job.densities = {"3", "12.5%"};
+  EXPECT_EQ(job.Validate(), "");
+  job.joints = "neck";  // a real joint, but not one of the protocol's six
+  EXPECT_NE(job.Validate().find("'neck'"), std::string::npos);
+  job.joints = "cross";
+  EXPECT_EQ(job.Validate(), "");
 }

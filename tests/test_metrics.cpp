@@ -3,6 +3,8 @@
 
 #include <random>
 
+#include "maskctl/core/error.hpp"
+#include "maskctl/eval/control_metrics.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
@@ -88,4 +90,22 @@ TEST(FrechetDistance, MatchesTheClosedFormForGaussians) {
   }
   EXPECT_NEAR(eval::frechet_distance(a, b), 8.5, 0.15);
   EXPECT_NEAR(eval::frechet_distance(a, a), 0.0, 1e-6);
+}
+
+TEST(ControlErrors, HandComputedFromDistances) {
+  // Four entries: 0.1, 0.3, 0.6 and 0.0 m -> mean 0.25, one of four beyond 0.5 m.
+  auto c = eval::control_errors({0.1, 0.3, 0.6, 0.0});
+  EXPECT_NEAR(c.avg, 0.25, 1e-12);
+  EXPECT_NEAR(c.loc, 0.25, 1e-12);
+  EXPECT_EQ(c.traj, 1);
+  EXPECT_EQ(c.traj_20cm, 1);
+  // Exactly 0.5 m is not beyond 0.5 m; 0.3 m is beyond 0.2 m only.
+  auto d = eval::control_errors({0.5, 0.3});
+  EXPECT_EQ(d.loc, 0);
+  EXPECT_EQ(d.traj, 0);
+  EXPECT_EQ(d.traj_20cm, 1);
+  auto m = eval::mean_control_errors({c, d});
+  EXPECT_NEAR(m.avg, (0.25 + 0.4) / 2, 1e-12);
+  EXPECT_NEAR(m.traj, 0.5, 1e-12);
+  EXPECT_THROW(eval::control_errors({}), Error);
 }

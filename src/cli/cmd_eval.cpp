@@ -3,6 +3,8 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "maskctl/control/evaluate_control.hpp"
+#include "schedule_options.hpp"
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/model/evaluate_generation.hpp"
 #include "maskctl/model/evaluate_text_motion.hpp"
@@ -80,6 +82,33 @@ std::string generation_markdown(const model::EvalGenerationJob& job, const model
     << "| foot skating ratio | " << r.foot_skate_gt << " | " << r.foot_skate_gen << " |\n"
     << "| max acceleration (m/frame^2) | " << r.max_accel_gt << " | " << r.max_accel_gen << " |\n"
     << "| generation latency (ms/sample, batch " << job.batch << ") | | " << std::setprecision(1) << r.ms_per_sample << " |\n";
+  return o.str();
+}
+
+std::string control_markdown(const control::EvalControlJob& job, const control::EvalControlJob::Result& r, const std::string& cmd,
+                             const std::string& runtime) {
+  const auto& s = job.schedule;
+  std::ostringstream o;
+  o << "# Joint control (" << job.joints << ", " << job.split << " split)\n\nCommand: `" << cmd << "`\n\nMachine: " << runtime << "\n\n"
+    << "The OmniControl protocol as MaskControl uses it (METHOD.md 6.1) on this project's model and data (Bandai Namco\n"
+    << "Research Motion), not HumanML3D numbers: targets are each test clip's own global joints at frames drawn\n"
+    << "uniformly inside its length (at most 196 frames), one of its captions the prompt. Schedule: " << s.iterations_per_step
+    << " logits iterations per step at lr " << s.lr << ", " << s.final_iterations << " embedding iterations at lr " << s.final_lr
+    << ", early stop at " << job.tolerance << " m (batch: every motion of it).\nNo Logits Regularizer (not trained yet). Uncontrolled: the same prompt and "
+    << "seed without control, scored against the same targets. The densities of one clip run as one batch; seconds per\n"
+    << "motion = the batch's time / its size.\n\n"
+    << "| density | motions | Avg. err (cm) | Loc. err | Traj. err (0.5 m) | Traj. err (0.2 m) | within tolerance | foot skate |"
+    << " decoder passes | s/motion | uncontrolled Avg. err (cm) | uncontrolled Traj. err |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n" << std::fixed;
+  auto row = [&](const control::EvalControlJob::Row& w) {
+    o << "| " << w.density << " | " << w.motions << " | " << std::setprecision(2) << 100 * w.controlled.avg << " ± " << 100 * w.avg_err_half_width
+      << " | " << std::setprecision(4) << w.controlled.loc << " | " << w.controlled.traj << " | " << w.controlled.traj_20cm << " | "
+      << std::setprecision(3) << w.met_fraction << " | " << std::setprecision(4) << w.foot_skate << " (" << w.foot_skate_uncontrolled
+      << " uncontrolled) | " << std::setprecision(0) << w.decoder_passes << " | " << std::setprecision(2) << w.seconds_per_motion << " | "
+      << 100 * w.uncontrolled.avg << " | " << std::setprecision(4) << w.uncontrolled.traj << " |\n";
+  };
+  for (const auto& w : r.rows) row(w);
+  row(r.mean);
   return o.str();
 }
 
@@ -176,6 +205,31 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
     auto r = tj->Run();
     emit_report(*tm_report, r.to_json(), cmd, runtime, "this project's evaluator trained on this project's data; not HumanML3D numbers",
                 text_motion_markdown(*tj, r, cmd, runtime));
+  });
+  auto cj = std::make_shared<control::EvalControlJob>();
+  auto ctl_report = std::make_shared<Report>();
+  auto ctl_sched = std::make_shared<ScheduleOptions>();
+  auto* cc = e->add_subcommand("control", "joint control on held-out clips (OmniControl protocol): Avg./Loc./Traj. err per density, foot skating, time");
+  cc->add_option("--model", cj->model, "model folder (default: the shipped models/default)");
+  cc->add_option("--data", cj->data, "built dataset folder")->required();
+  cc->add_option("--split", cj->split, "train, val or test")->capture_default_str();
+  cc->add_option("--samples", cj->samples, "clips (0 = all)")->capture_default_str();
+  cc->add_option("--joints", cj->joints, "pelvis, left_foot, right_foot, head, left_wrist, right_wrist or cross")->capture_default_str();
+  cc->add_option("--densities", cj->densities, "keyframe counts N or percentages P%, comma-separated")->delimiter(',')->capture_default_str();
+  cc->add_option("--tolerance", cj->tolerance, "early stop once every target is this close (metres)")->capture_default_str();
+  cc->add_option("--seed", cj->seed, "random seed")->capture_default_str();
+  cc->add_option("--cfg", cj->cfg, "classifier-free guidance scale")->capture_default_str();
+  add_schedule_options(cc, *ctl_sched);
+  add_report_options(cc, *ctl_report);
+  cc->callback([cj, ctl_report, ctl_sched, cc, &g, cmd] {
+    std::string runtime = model::configure_runtime(g.threads);
+    std::cerr << runtime << "\n";
+    if (cj->model.empty()) cj->model = shipped_path("models/default");
+    cj->schedule = resolve_schedule(cc, *ctl_sched);
+    cj->progress = !g.quiet;
+    auto r = cj->Run();
+    emit_report(*ctl_report, r.to_json(), cmd, runtime, "this project's model and data, no Logits Regularizer; not HumanML3D numbers",
+                control_markdown(*cj, r, cmd, runtime));
   });
 }
 

@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "schedule_options.hpp"
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
@@ -54,9 +55,9 @@ void add_generate(CLI::App& app, Globals& g) {
     bool json = false;
     // control
     std::vector<std::string> waypoints;
-    std::string goals, schedule = "fast";
+    std::string goals;
     double tolerance = 0.01;
-    control::ControlSchedule ctl = control::ControlSchedule::fast();
+    ScheduleOptions schedule;
     bool controlled() const { return !waypoints.empty() || !goals.empty(); }
   };
   auto o = std::make_shared<Opts>();
@@ -81,14 +82,7 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--goals", o->goals, "goal spec YAML (docs/goals.md); its scene, prompt and length are used unless given here");
 #endif
   c->add_option("--tolerance", o->tolerance, "waypoint tolerance in metres")->capture_default_str();
-  c->add_option("--schedule", o->schedule, "control schedule: fast (embeddings only) or reference (10 x 100 logits + 600 embedding iterations)")
-      ->check(CLI::IsMember({"fast", "reference"}))
-      ->capture_default_str();
-  c->add_option("--iterations-per-step", o->ctl.iterations_per_step, "logits iterations per unmasking step (overrides --schedule)");
-  c->add_option("--final-iterations", o->ctl.final_iterations, "embedding iterations (overrides --schedule)");
-  c->add_option("--lr", o->ctl.lr, "AdamW learning rate on the logits (overrides --schedule)");
-  c->add_option("--final-lr", o->ctl.final_lr, "AdamW learning rate on the embeddings (overrides --schedule)");
-  c->add_option("--tau", o->ctl.tau, "Gumbel-softmax temperature (overrides --schedule)");
+  add_schedule_options(c, o->schedule);
   c->callback([o, &g, c] {
 #ifdef MASKCTL_HAVE_GEOMETRY
     std::shared_ptr<goals::CompiledGoals> compiled;
@@ -122,12 +116,7 @@ void add_generate(CLI::App& app, Globals& g) {
     if (o->controlled()) {
       if (!o->prompts.empty()) throw Error("generate: --waypoint and --goals take one --prompt (with --num-samples), not --prompts");
       if (all[0].frames < 0) throw Error("generate: controlled generation needs a length: --length, --seconds or the goal spec's length");
-      control::ControlSchedule sched = o->schedule == "reference" ? control::ControlSchedule::reference() : control::ControlSchedule::fast();
-      if (c->count("--iterations-per-step")) sched.iterations_per_step = o->ctl.iterations_per_step;
-      if (c->count("--final-iterations")) sched.final_iterations = o->ctl.final_iterations;
-      if (c->count("--lr")) sched.lr = o->ctl.lr;
-      if (c->count("--final-lr")) sched.final_lr = o->ctl.final_lr;
-      if (c->count("--tau")) sched.tau = o->ctl.tau;
+      control::ControlSchedule sched = resolve_schedule(c, o->schedule);
       std::vector<control::JointObjective> objectives;
       if (!o->waypoints.empty()) {
         std::vector<control::Waypoint> ws;

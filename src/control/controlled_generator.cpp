@@ -9,6 +9,7 @@
 #include "maskctl/control/des.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/features/joint_tensor.hpp"
+#include "maskctl/model/runtime.hpp"
 #include "maskctl/model/token_data.hpp"
 
 namespace maskctl::control {
@@ -72,10 +73,10 @@ int optimise(torch::Tensor& x, double lr, int iterations, bool early_stop, const
   x = x.detach().clone().requires_grad_(true);
   torch::optim::AdamW adam({x}, torch::optim::AdamWOptions(lr).betas({0.5, 0.9}).weight_decay(1e-6));
   for (int it = 0; it < iterations; ++it) {
-    torch::Tensor j = joints_of(x);
-    if (early_stop && all_met(objectives, j).all().item<bool>()) break;
+    CombinedValue v = evaluate_all(objectives, joints_of(x));
+    if (early_stop && v.met.all().item<bool>()) break;
     adam.zero_grad();
-    total_loss(objectives, j).sum().backward();
+    v.loss.sum().backward();
     adam.step();
     ++done;
   }
@@ -93,6 +94,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   for (const auto& r : reqs)
     if (r.frames != F || F < 4 || F > 196) throw Error("controlled generation: every request needs the same length, 4..196 frames");
   torch::NoGradGuard ng;
+  model::ScopedThreadCap cap(int(reqs.size()) <= opt.single_thread_max_batch ? 1 : 0);
   auto t0 = Clock::now();
   auto& M = g_.masked.model;
   auto& R = g_.residual.model;
@@ -170,12 +172,8 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   shared.decoder_passes = logits_iterations + final_iterations;
   shared.seconds_unmasking = std::chrono::duration<double>(t1 - t0).count();
   shared.seconds_final = std::chrono::duration<double>(t2 - t1).count();
-  std::vector<torch::Tensor> loss, err, met;
-  for (const auto& o : objectives) {
-    loss.push_back(o.loss(joints));
-    err.push_back(o.error ? o.error(joints) : loss.back());
-    met.push_back(o.met_by(joints));
-  }
+  std::vector<ObjectiveValue> values;
+  for (const auto& o : objectives) values.push_back(o.evaluate(joints));
   for (int64_t b = 0; b < B; ++b) {
     auto& m = out[size_t(b)];
     m.motion.codes = codes[b];
@@ -183,7 +181,8 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     m.report = shared;
     m.report.all_met = true;
     for (size_t o = 0; o < objectives.size(); ++o) {
-      ObjectiveReport r{objectives[o].name, loss[o][b].item<double>(), err[o][b].item<double>(), met[o][b].item<bool>()};
+      const ObjectiveValue& v = values[o];
+      ObjectiveReport r{objectives[o].name, v.loss[b].item<double>(), v.error[b].item<double>(), v.met[b].item<bool>()};
       m.report.all_met = m.report.all_met && r.met;
       m.report.objectives.push_back(r);
     }

@@ -9,9 +9,10 @@ std::vector<JointObjective> goal_objectives(std::shared_ptr<const goals::Compile
     JointObjective o;
     o.name = goal.name.empty() ? goals::type_name(goal.type) : goal.name;
     o.weight = goal.weight;
-    o.loss = [compiled, g](const torch::Tensor& j) { return compiled->evaluate_one(*g, j).loss; };
-    o.error = [compiled, g](const torch::Tensor& j) { return compiled->evaluate_one(*g, j).error; };
-    o.met = [compiled, g](const torch::Tensor& j) { return compiled->evaluate_one(*g, j).pass; };
+    o.evaluate = [compiled, g](const torch::Tensor& j) {
+      goals::GoalEval e = compiled->evaluate_one(*g, j);
+      return ObjectiveValue{e.loss, e.pass.detach(), e.error};
+    };
     out.push_back(std::move(o));
   }
   return out;

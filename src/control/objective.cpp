@@ -4,31 +4,44 @@
 
 namespace maskctl::control {
 
-torch::Tensor JointObjective::met_by(const torch::Tensor& joints) const {
-  torch::NoGradGuard ng;
-  return met ? met(joints) : loss(joints) <= 0;
+JointObjective loss_objective(std::string name, JointFunction loss, JointFunction met, JointFunction error) {
+  if (!loss) throw Error("objective '" + name + "': no loss function");
+  JointObjective o;
+  o.name = std::move(name);
+  o.evaluate = [loss = std::move(loss), met = std::move(met), error = std::move(error)](const torch::Tensor& j) {
+    ObjectiveValue v;
+    v.loss = loss(j);
+    torch::NoGradGuard ng;
+    v.met = met ? met(j) : v.loss.detach() <= 0;
+    v.error = error ? error(j) : v.loss.detach();
+    return v;
+  };
+  return o;
 }
 
 JointObjective joint_control_objective(JointTargets targets, double tolerance_m) {
   if (auto why = targets.Validate(); !why.empty()) throw Error(why);
   JointObjective o;
   o.name = "joint targets";
-  o.loss = [targets](const torch::Tensor& j) { return joint_control_loss(j, targets); };
-  o.met = [targets, tolerance_m](const torch::Tensor& j) { return joint_control_error(j, targets).max <= tolerance_m; };
-  o.error = [targets](const torch::Tensor& j) { return joint_control_error(j, targets).max; };
+  o.evaluate = [targets = std::move(targets), tolerance_m](const torch::Tensor& j) {
+    ObjectiveValue v;
+    v.loss = joint_control_loss(j, targets);
+    torch::NoGradGuard ng;
+    v.error = joint_control_error(j, targets).max;
+    v.met = v.error <= tolerance_m;
+    return v;
+  };
   return o;
 }
 
-torch::Tensor total_loss(const std::vector<JointObjective>& objectives, const torch::Tensor& joints) {
-  torch::Tensor sum = torch::zeros({joints.size(0)}, joints.options());
-  for (const auto& o : objectives) sum = sum + o.weight * o.loss(joints);
-  return sum;
-}
-
-torch::Tensor all_met(const std::vector<JointObjective>& objectives, const torch::Tensor& joints) {
-  torch::Tensor ok = torch::ones({joints.size(0)}, torch::kBool);
-  for (const auto& o : objectives) ok = ok & o.met_by(joints);
-  return ok;
+CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints) {
+  CombinedValue c{torch::zeros({joints.size(0)}, joints.options()), torch::ones({joints.size(0)}, torch::kBool)};
+  for (const auto& o : objectives) {
+    ObjectiveValue v = o.evaluate(joints);
+    c.loss = c.loss + o.weight * v.loss;
+    c.met = c.met & v.met;
+  }
+  return c;
 }
 
 }  // namespace maskctl::control

@@ -1,0 +1,54 @@
+#pragma once
+// `maskctl eval control`: joint control on held-out clips, the OmniControl protocol as
+// MaskControl uses it (METHOD.md 6.1). For each sampled test clip and each density, targets are
+// the clip's own global joints at frames drawn uniformly without replacement inside its length
+// (at most 196 frames); one of its captions is the prompt. Reports Avg. err, Loc. err, Traj. err
+// (0.5 m, and 0.2 m), foot skating and seconds per motion for the controlled motions, and the same
+// errors for motions generated from the same prompt and seed without control (the baseline that
+// says how much the control did).
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "maskctl/control/controlled_generator.hpp"
+#include "maskctl/eval/control_metrics.hpp"
+
+namespace maskctl::control {
+
+struct EvalControlJob {
+  std::filesystem::path model;  // folder with tokenizer.ckpt, t2m.ckpt, residual.ckpt
+  std::filesystem::path data;   // built dataset folder
+  std::string split = "test";
+  int samples = 32;             // clips (0 = all of the split)
+  // pelvis, left_foot, right_foot, head, left_wrist, right_wrist, or cross (a random non-empty
+  // subset of those six per motion).
+  std::string joints = "pelvis";
+  // "N" keyframes or "P%" of the frames (at least one).
+  std::vector<std::string> densities = {"1", "2", "5", "25%", "100%"};
+  ControlSchedule schedule = ControlSchedule::fast();
+  double tolerance = 0.01;      // early stop once every target is this close (metres)
+  uint64_t seed = 1;
+  double cfg = 4.0;
+  bool progress = true;
+  std::string Validate() const;
+
+  struct Row {
+    std::string density;
+    int motions = 0;
+    eval::ControlErrors controlled, uncontrolled;
+    double avg_err_half_width = 0;  // 95% interval of the controlled Avg. err over motions
+    double met_fraction = 0;        // motions whose every target ended within the tolerance
+    double foot_skate = 0, foot_skate_uncontrolled = 0;
+    double seconds_per_motion = 0, decoder_passes = 0;
+  };
+  struct Result {
+    std::vector<Row> rows;  // one per density
+    Row mean;               // the mean over densities (what the tables report)
+    nlohmann::json to_json() const;
+  };
+  Result Run() const;
+};
+
+}  // namespace maskctl::control

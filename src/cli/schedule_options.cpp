@@ -1,0 +1,26 @@
+#include "schedule_options.hpp"
+
+namespace maskctl::cli {
+
+void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
+  c->add_option("--schedule", s.name, "control schedule: fast (embeddings only) or reference (10 x 100 logits + 600 embedding iterations)")
+      ->check(CLI::IsMember({"fast", "reference"}))
+      ->capture_default_str();
+  c->add_option("--iterations-per-step", s.given.iterations_per_step, "logits iterations per unmasking step (overrides --schedule)");
+  c->add_option("--final-iterations", s.given.final_iterations, "embedding iterations (overrides --schedule)");
+  c->add_option("--lr", s.given.lr, "AdamW learning rate on the logits (overrides --schedule)");
+  c->add_option("--final-lr", s.given.final_lr, "AdamW learning rate on the embeddings (overrides --schedule)");
+  c->add_option("--tau", s.given.tau, "Gumbel-softmax temperature (overrides --schedule)");
+}
+
+control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptions& s) {
+  control::ControlSchedule sched = s.name == "reference" ? control::ControlSchedule::reference() : control::ControlSchedule::fast();
+  if (c->count("--iterations-per-step")) sched.iterations_per_step = s.given.iterations_per_step;
+  if (c->count("--final-iterations")) sched.final_iterations = s.given.final_iterations;
+  if (c->count("--lr")) sched.lr = s.given.lr;
+  if (c->count("--final-lr")) sched.final_lr = s.given.final_lr;
+  if (c->count("--tau")) sched.tau = s.given.tau;
+  return sched;
+}
+
+}  // namespace maskctl::cli

@@ -1,0 +1,20 @@
+#pragma once
+// The control-schedule options, the same on `generate` and `eval control`.
+#include <CLI/CLI.hpp>
+
+#include <string>
+
+#include "maskctl/control/controlled_generator.hpp"
+
+namespace maskctl::cli {
+
+struct ScheduleOptions {
+  std::string name = "fast";
+  control::ControlSchedule given;  // the values of the override flags
+};
+
+void add_schedule_options(CLI::App* c, ScheduleOptions& s);
+// The named schedule with every override flag that was given applied.
+control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptions& s);
+
+}  // namespace maskctl::cli

@@ -1,0 +1,200 @@
+#include "maskctl/control/evaluate_control.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <random>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/core/progress.hpp"
+#include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/eval/text_motion_metrics.hpp"
+#include "maskctl/model/motion_data.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
+
+namespace maskctl::control {
+
+namespace {
+
+constexpr std::array<int, 6> kProtocolJoints = {0, 10, 11, 15, 20, 21};  // METHOD.md 6.1
+
+// Controlled frames for a density: "N" keyframes or "P%" of `frames` (at least 1), capped at
+// `frames`; -1 when the text is neither.
+int frames_for_density(const std::string& d, int frames) {
+  try {
+    size_t used = 0;
+    if (!d.empty() && d.back() == '%') {
+      double p = std::stod(d.substr(0, d.size() - 1), &used);
+      if (used != d.size() - 1 || !(p > 0 && p <= 100)) return -1;
+      return std::clamp(int(std::lround(p / 100.0 * frames)), 1, frames);
+    }
+    int n = std::stoi(d, &used);
+    if (used != d.size() || n < 1) return -1;
+    return std::min(n, frames);
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+std::vector<int> joint_set(const std::string& joints, std::mt19937_64& rng) {
+  if (joints != "cross") return {smpl22::index_of(joints)};
+  // A random non-empty subset of the six (63 in all), uniformly.
+  const int bits = 1 + int(rng() % 63);
+  std::vector<int> out;
+  for (int k = 0; k < 6; ++k)
+    if (bits & (1 << k)) out.push_back(kProtocolJoints[size_t(k)]);
+  return out;
+}
+
+struct Selection {
+  std::vector<int> frames, joints;
+};
+
+// Distances (metres) from the motion to the ground truth at the selected entries.
+std::vector<double> distances(const JointPositions& q, const torch::Tensor& gt, const Selection& s) {
+  auto g = gt.accessor<float, 3>();
+  std::vector<double> e;
+  for (int t : s.frames)
+    for (int j : s.joints) {
+      const float* p = q.at(t, j);
+      double d2 = 0;
+      for (int a = 0; a < 3; ++a) d2 += std::pow(double(p[a]) - double(g[t][j][a]), 2);
+      e.push_back(std::sqrt(d2));
+    }
+  return e;
+}
+
+}  // namespace
+
+std::string EvalControlJob::Validate() const {
+  if (split != "train" && split != "val" && split != "test") return "--split must be train, val or test";
+  if (samples < 0) return "--samples must be >= 0";
+  if (joints != "cross" && std::find(kProtocolJoints.begin(), kProtocolJoints.end(), smpl22::index_of(joints)) == kProtocolJoints.end())
+    return "--joints must be pelvis, left_foot, right_foot, head, left_wrist, right_wrist or cross, not '" + joints + "'";
+  if (densities.empty()) return "--densities needs at least one density";
+  for (const auto& d : densities)
+    if (frames_for_density(d, 196) < 0) return "density '" + d + "' is neither a keyframe count N >= 1 nor a percentage P% in (0, 100]";
+  if (!(tolerance >= 0 && std::isfinite(tolerance))) return "--tolerance must be >= 0 metres";
+  if (auto why = schedule.Validate(); !why.empty()) return why;
+  return "";
+}
+
+nlohmann::json EvalControlJob::Result::to_json() const {
+  auto errors = [](const eval::ControlErrors& c) {
+    return nlohmann::json{{"avg_err_m", c.avg}, {"loc_err", c.loc}, {"traj_err", c.traj}, {"traj_err_20cm", c.traj_20cm}};
+  };
+  auto row = [&](const Row& r) {
+    return nlohmann::json{{"density", r.density},
+                          {"motions", r.motions},
+                          {"controlled", errors(r.controlled)},
+                          {"uncontrolled", errors(r.uncontrolled)},
+                          {"avg_err_half_width_m", r.avg_err_half_width},
+                          {"met_fraction", r.met_fraction},
+                          {"foot_skate", r.foot_skate},
+                          {"foot_skate_uncontrolled", r.foot_skate_uncontrolled},
+                          {"seconds_per_motion", r.seconds_per_motion},
+                          {"decoder_passes", r.decoder_passes}};
+  };
+  nlohmann::json rs = nlohmann::json::array();
+  for (const auto& r : rows) rs.push_back(row(r));
+  return {{"densities", rs}, {"mean", row(mean)}};
+}
+
+EvalControlJob::Result EvalControlJob::Run() const {
+  if (auto e = Validate(); !e.empty()) throw Error("eval control: " + e);
+  model::Generator gen = model::Generator::load(model);
+  ControlledGenerator cg(gen);
+  model::MotionData d = model::MotionData::load(data);
+  const auto want = split == "train" ? data::Split::kTrain : split == "val" ? data::Split::kVal : data::Split::kTest;
+  auto idx = d.indices(want, 24);
+  // Mirrored copies are the same takes: originals only, in a seeded order.
+  idx.erase(std::remove_if(idx.begin(), idx.end(), [&](int i) { return d.clips[size_t(i)].name.find("#mirror") != std::string::npos; }), idx.end());
+  std::mt19937_64 rng(seed);
+  std::shuffle(idx.begin(), idx.end(), rng);
+  if (samples > 0 && int(idx.size()) > samples) idx.resize(size_t(samples));
+  if (idx.empty()) throw Error({data.string()}, "no clip of 24 rows or more in the " + split + " split");
+
+  const size_t D = densities.size();
+  std::vector<std::vector<eval::ControlErrors>> ctl(D), free(D);
+  std::vector<std::vector<double>> avg(D);
+  std::vector<double> met(D, 0), skate(D, 0), seconds(D, 0), passes(D, 0);
+  double skate_free = 0;
+  Progress bar("eval control", int64_t(idx.size()), progress);
+  for (size_t k = 0; k < idx.size(); ++k) {
+    const auto& clip = d.clips[size_t(idx[k])];
+    const int F = int(std::min<int64_t>(196, clip.joints.size(0)));
+    torch::Tensor gt = clip.joints.narrow(0, 0, F).to(torch::kFloat).contiguous();
+    const std::string prompt = clip.captions[rng() % clip.captions.size()];
+    model::GenerateOptions opt;
+    opt.seed = seed + k;
+    opt.cfg = cfg;
+    // One batch: the uncontrolled motion's row is the baseline, then one row per density.
+    std::vector<Selection> sel(D);
+    JointTargets targets{torch::zeros({int64_t(D), F, 22, 3}), torch::zeros({int64_t(D), F, 22}, torch::kBool)};
+    for (size_t r = 0; r < D; ++r) {
+      std::vector<int> frames(static_cast<size_t>(F));
+      std::iota(frames.begin(), frames.end(), 0);
+      std::shuffle(frames.begin(), frames.end(), rng);
+      frames.resize(static_cast<size_t>(frames_for_density(densities[r], F)));
+      std::sort(frames.begin(), frames.end());
+      sel[r] = {frames, joint_set(joints, rng)};
+      targets.position[int64_t(r)] = gt;
+      for (int t : sel[r].frames)
+        for (int j : sel[r].joints) targets.mask[int64_t(r)][t][j] = true;
+    }
+    auto uncontrolled = cg.generate({{prompt, F}}, opt, schedule, {});
+    std::vector<model::GenerateRequest> reqs(D, {prompt, F});
+    auto t0 = std::chrono::steady_clock::now();
+    auto out = cg.generate(reqs, opt, schedule, {joint_control_objective(targets, tolerance)});
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    skate_free += eval::foot_skating_ratio(uncontrolled[0].motion.joints);
+    for (size_t r = 0; r < D; ++r) {
+      auto c = eval::control_errors(distances(out[r].motion.joints, gt, sel[r]));
+      ctl[r].push_back(c);
+      avg[r].push_back(c.avg);
+      free[r].push_back(eval::control_errors(distances(uncontrolled[0].motion.joints, gt, sel[r])));
+      met[r] += out[r].report.all_met ? 1 : 0;
+      skate[r] += eval::foot_skating_ratio(out[r].motion.joints);
+      seconds[r] += secs / double(D);
+      passes[r] += out[r].report.decoder_passes;
+    }
+    bar.advance(1, prompt.substr(0, 40));
+  }
+  bar.finish();
+  Result res;
+  const double n = double(idx.size());
+  for (size_t r = 0; r < D; ++r) {
+    Row row;
+    row.density = densities[r];
+    row.motions = int(idx.size());
+    row.controlled = eval::mean_control_errors(ctl[r]);
+    row.uncontrolled = eval::mean_control_errors(free[r]);
+    row.avg_err_half_width = eval::mean_ci95(avg[r]).half_width;
+    row.met_fraction = met[r] / n;
+    row.foot_skate = skate[r] / n;
+    row.foot_skate_uncontrolled = skate_free / n;
+    row.seconds_per_motion = seconds[r] / n;
+    row.decoder_passes = passes[r] / n;
+    res.rows.push_back(row);
+  }
+  // The tables' figure: the plain mean over densities of each column.
+  Row& m = res.mean;
+  m.density = "mean";
+  m.motions = int(idx.size());
+  std::vector<eval::ControlErrors> c, u;
+  for (const auto& r : res.rows) {
+    c.push_back(r.controlled), u.push_back(r.uncontrolled);
+    m.avg_err_half_width += r.avg_err_half_width / double(D);
+    m.met_fraction += r.met_fraction / double(D);
+    m.foot_skate += r.foot_skate / double(D);
+    m.foot_skate_uncontrolled = r.foot_skate_uncontrolled;
+    m.seconds_per_motion += r.seconds_per_motion / double(D);
+    m.decoder_passes += r.decoder_passes / double(D);
+  }
+  m.controlled = eval::mean_control_errors(c);
+  m.uncontrolled = eval::mean_control_errors(u);
+  return res;
+}
+
+}  // namespace maskctl::control
