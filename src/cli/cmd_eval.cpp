@@ -94,6 +94,7 @@ std::string control_markdown(const control::EvalControlJob& job, const control::
     << "Research Motion), not HumanML3D numbers: targets are each test clip's own global joints at frames drawn\n"
     << "uniformly inside its length (at most 196 frames), one of its captions the prompt. Schedule: " << s.iterations_per_step
     << " logits iterations per step at lr " << s.lr << ", " << s.final_iterations << " embedding iterations at lr " << s.final_lr
+    << (s.lr_end_ratio < 1 ? " (each cosine-decayed to " + std::to_string(s.lr_end_ratio).substr(0, 4) + "x)" : std::string(" (constant)"))
     << ", early stop at " << job.tolerance << " m (batch: every motion of it).\nNo Logits Regularizer (not trained yet). Uncontrolled: the same prompt and "
     << "seed without control, scored against the same targets. The densities of one clip run as one batch; seconds per\n"
     << "motion = the batch's time / its size.\n\n"

@@ -11,6 +11,7 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
   c->add_option("--lr", s.given.lr, "AdamW learning rate on the logits (overrides --schedule)");
   c->add_option("--final-lr", s.given.final_lr, "AdamW learning rate on the embeddings (overrides --schedule)");
   c->add_option("--tau", s.given.tau, "Gumbel-softmax temperature (overrides --schedule)");
+  c->add_option("--lr-end-ratio", s.given.lr_end_ratio, "cosine decay of each stage's learning rate to this fraction (1 = constant; overrides --schedule)");
 }
 
 control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptions& s) {
@@ -20,6 +21,7 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (c->count("--lr")) sched.lr = s.given.lr;
   if (c->count("--final-lr")) sched.final_lr = s.given.final_lr;
   if (c->count("--tau")) sched.tau = s.given.tau;
+  if (c->count("--lr-end-ratio")) sched.lr_end_ratio = s.given.lr_end_ratio;
   return sched;
 }
 

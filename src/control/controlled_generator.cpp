@@ -22,6 +22,7 @@ ControlSchedule ControlSchedule::reference() {
   s.final_iterations = 600;
   s.lr = 6e-2;
   s.final_lr = 6e-2;
+  s.lr_end_ratio = 1.0;
   return s;
 }
 
@@ -30,6 +31,7 @@ std::string ControlSchedule::Validate() const {
   if (final_iterations < 0 || final_iterations > 100000) return "final iterations must be in 0..100000";
   if (!(lr > 0 && std::isfinite(lr)) || !(final_lr > 0 && std::isfinite(final_lr))) return "learning rates must be positive";
   if (!(tau > 0 && std::isfinite(tau))) return "tau must be positive";
+  if (!(lr_end_ratio > 0 && lr_end_ratio <= 1)) return "the learning-rate end ratio must be in (0, 1]";
   return "";
 }
 
@@ -65,14 +67,17 @@ namespace {
 // `joints_of(x)` decodes (one decoder pass forward and backward per iteration); stops early once
 // every objective of every row is met. Returns the iterations run.
 template <class Decode>
-int optimise(torch::Tensor& x, double lr, int iterations, bool early_stop, const std::vector<JointObjective>& objectives,
-               Decode joints_of) {
+int optimise(torch::Tensor& x, double lr, double lr_end_ratio, int iterations, bool early_stop, const std::vector<JointObjective>& objectives,
+             Decode joints_of) {
   int done = 0;
   if (iterations == 0 || objectives.empty()) return done;
   torch::AutoGradMode grad(true);
   x = x.detach().clone().requires_grad_(true);
   torch::optim::AdamW adam({x}, torch::optim::AdamWOptions(lr).betas({0.5, 0.9}).weight_decay(1e-6));
+  auto& group_lr = static_cast<torch::optim::AdamWOptions&>(adam.param_groups()[0].options());
   for (int it = 0; it < iterations; ++it) {
+    const double progress = iterations > 1 ? double(it) / double(iterations - 1) : 0.0;
+    group_lr.lr(lr * (lr_end_ratio + (1 - lr_end_ratio) * 0.5 * (1 + std::cos(M_PI * progress))));
     CombinedValue v = evaluate_all(objectives, joints_of(x));
     if (early_stop && v.met.all().item<bool>()) break;
     adam.zero_grad();
@@ -133,7 +138,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     if (soft.defined()) emb = torch::where(is_mask.unsqueeze(-1), emb, torch::matmul(soft, code_rows));
     logits = model::guided_logits_embedded(M, emb, text_c, text_u, pad, opt.cfg);
     if (schedule.iterations_per_step > 0) {
-      logits_iterations += optimise(logits, schedule.lr, schedule.iterations_per_step, schedule.early_stop, objectives, [&](const torch::Tensor& l) {
+      logits_iterations += optimise(logits, schedule.lr, schedule.lr_end_ratio, schedule.iterations_per_step, schedule.early_stop, objectives, [&](const torch::Tensor& l) {
         return crop(decode_joints(tok, expected_embedding(l, C0, schedule.tau, gumbel_like(l, gen), pad)));
       });
     }
@@ -159,7 +164,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     residual_codes.index_put_({Slice(), Slice(), 0}, -1);  // -1 contributes nothing
     torch::Tensor rest = tok.model->quantizer->embed(residual_codes).transpose(1, 2);
     latent = expected_embedding(logits, C0, 1.0, torch::Tensor(), pad) + rest;
-    final_iterations = optimise(latent, schedule.final_lr, schedule.final_iterations, schedule.early_stop, objectives,
+    final_iterations = optimise(latent, schedule.final_lr, schedule.lr_end_ratio, schedule.final_iterations, schedule.early_stop, objectives,
                         [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); });
   } else {
     latent = tok.model->quantizer->embed(codes).transpose(1, 2);

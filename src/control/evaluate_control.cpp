@@ -106,13 +106,9 @@ EvalControlJob::Result EvalControlJob::Run() const {
   model::Generator gen = model::Generator::load(model);
   ControlledGenerator cg(gen);
   model::MotionData d = model::MotionData::load(data);
-  const auto want = split == "train" ? data::Split::kTrain : split == "val" ? data::Split::kVal : data::Split::kTest;
-  auto idx = d.indices(want, 24);
-  // Mirrored copies are the same takes: originals only, in a seeded order.
-  idx.erase(std::remove_if(idx.begin(), idx.end(), [&](int i) { return d.clips[size_t(i)].name.find("#mirror") != std::string::npos; }), idx.end());
+  const auto want = data::split_from_name(split);
   std::mt19937_64 rng(seed);
-  std::shuffle(idx.begin(), idx.end(), rng);
-  if (samples > 0 && int(idx.size()) > samples) idx.resize(size_t(samples));
+  auto idx = d.evaluation_clips(want, 24, samples, rng);
   if (idx.empty()) throw Error({data.string()}, "no clip of 24 rows or more in the " + split + " split");
 
   const size_t D = densities.size();

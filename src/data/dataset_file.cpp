@@ -18,6 +18,12 @@ const char* split_name(Split s) {
   return "?";
 }
 
+Split split_from_name(const std::string& name) {
+  for (Split s : {Split::kTrain, Split::kVal, Split::kTest})
+    if (name == split_name(s)) return s;
+  throw Error("split must be train, val or test, not '" + name + "'");
+}
+
 namespace {
 constexpr char kMagic[8] = {'M', 'S', 'K', 'C', 'T', 'L', 'D', 'S'};
 

@@ -32,13 +32,9 @@ EvalGenerationJob::Result EvalGenerationJob::Run() const {
   auto t0 = std::chrono::steady_clock::now();
   Generator gen = Generator::load(model);
   MotionData d = MotionData::load(data);
-  const auto want = split == "train" ? data::Split::kTrain : split == "val" ? data::Split::kVal : data::Split::kTest;
-  auto idx = d.indices(want, 24);
-  // Mirrored copies are the same takes: keep originals only, in a seeded order.
-  idx.erase(std::remove_if(idx.begin(), idx.end(), [&](int i) { return d.clips[size_t(i)].name.find("#mirror") != std::string::npos; }), idx.end());
+  const auto want = data::split_from_name(split);
   std::mt19937_64 rng(seed);
-  std::shuffle(idx.begin(), idx.end(), rng);
-  if (samples > 0 && int(idx.size()) > samples) idx.resize(size_t(samples));
+  auto idx = d.evaluation_clips(want, 24, samples, rng);
   if (idx.size() < 2) throw Error({data.string()}, "fewer than 2 clips in the " + split + " split");
   Result r;
   std::vector<std::vector<double>> kg, kq, gg, gq;

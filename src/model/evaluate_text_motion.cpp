@@ -78,7 +78,7 @@ EvalTextMotionJob::Result EvalTextMotionJob::Run() const {
   std::optional<Generator> generator;
   if (gen) generator = Generator::load(model);
   MotionData d = MotionData::load(data);
-  const auto want = split == "train" ? data::Split::kTrain : split == "val" ? data::Split::kVal : data::Split::kTest;
+  const auto want = data::split_from_name(split);
   auto idx = d.indices(want, 24);
   size_t n = idx.size() / size_t(batch) * size_t(batch);
   if (max_samples > 0) n = std::min(n, size_t(max_samples) / size_t(batch) * size_t(batch));

@@ -53,7 +53,7 @@ EvalTokenizerJob::Result EvalTokenizerJob::Run() const {
   LoadedTokenizer tok = load_tokenizer(tokenizer);
   tok.model->eval();
   MotionData d = MotionData::load(data);
-  const auto want = split == "train" ? data::Split::kTrain : split == "val" ? data::Split::kVal : data::Split::kTest;
+  const auto want = data::split_from_name(split);
   auto idx = d.indices(want, 8);
   if (idx.empty()) throw Error({data.string()}, "no clips of at least 8 rows in the " + split + " split");
   torch::NoGradGuard ng;

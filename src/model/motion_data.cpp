@@ -1,5 +1,7 @@
 #include "maskctl/model/motion_data.hpp"
 
+#include <algorithm>
+
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/npy.hpp"
 
@@ -54,6 +56,14 @@ std::vector<int> MotionData::indices(data::Split s, int min_rows) const {
   for (size_t i = 0; i < clips.size(); ++i)
     if (clips[i].split == s && clips[i].rows() >= min_rows) v.push_back(int(i));
   return v;
+}
+
+std::vector<int> MotionData::evaluation_clips(data::Split s, int min_rows, int samples, std::mt19937_64& rng) const {
+  auto idx = indices(s, min_rows);
+  idx.erase(std::remove_if(idx.begin(), idx.end(), [&](int i) { return clips[size_t(i)].name.find("#mirror") != std::string::npos; }), idx.end());
+  std::shuffle(idx.begin(), idx.end(), rng);
+  if (samples > 0 && int(idx.size()) > samples) idx.resize(size_t(samples));
+  return idx;
 }
 
 torch::Tensor sample_windows(const MotionData& d, const std::vector<int>& pool, int batch, int window, std::mt19937_64& rng) {

@@ -10,6 +10,8 @@ namespace maskctl::data {
 
 enum class Split : uint8_t { kTrain = 0, kVal = 1, kTest = 2 };
 const char* split_name(Split s);
+// "train", "val" or "test"; anything else is an Error naming what was given.
+Split split_from_name(const std::string& name);
 
 struct Clip {
   std::string name;  // take name (mirrored copies end in "#mirror")

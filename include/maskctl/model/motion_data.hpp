@@ -35,6 +35,9 @@ struct MotionData {
   Normaliser norm;
   std::vector<MotionClip> clips;
   std::vector<int> indices(data::Split s, int min_rows = 0) const;
+  // Clips to evaluate on: originals only (a mirrored copy is the same take), in an order shuffled
+  // by `rng`, at most `samples` of them (0 = all).
+  std::vector<int> evaluation_clips(data::Split s, int min_rows, int samples, std::mt19937_64& rng) const;
   static MotionData load(const std::filesystem::path& dir);
 };
 

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# Control schedules compared on the same clips with `maskctl eval control` (pelvis, the five
+# densities): writes bench/results/control_schedules.json and .md. Every row runs on one machine
+# in one go, so the seconds compare as ratios.
+#   tools/control_schedules.sh [--data DIR] [--samples N]   (defaults: /work/data/built, 8)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+data=/work/data/built
+samples=8
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --data) data=$2; shift 2 ;;
+    --samples) samples=$2; shift 2 ;;
+    -h|--help) sed -n 2,6p "$0"; exit 0 ;;
+    *) echo "control_schedules.sh: unknown argument $1" >&2; exit 2 ;;
+  esac
+done
+m=$root/build/maskctl
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+# name | flags
+schedules=(
+  "fast (default): 150 embedding iterations, lr 0.2 cosine to 0.01|"
+  "150 embedding iterations, constant lr 0.2|--lr-end-ratio 1"
+  "300 embedding iterations, constant lr 0.1|--lr-end-ratio 1 --final-lr 0.1 --final-iterations 300"
+  "300 embedding iterations, lr 0.2 cosine|--final-iterations 300"
+  "5 logits iterations per step + fast|--iterations-per-step 5"
+  "10 logits iterations per step + fast|--iterations-per-step 10"
+  "reference: 10 x 100 logits + 600 embedding, constant 6e-2|--schedule reference"
+)
+i=0
+for s in "${schedules[@]}"; do
+  name=${s%%|*}
+  flags=${s#*|}
+  echo "== $name" >&2
+  # shellcheck disable=SC2086
+  "$m" -q eval control --data "$data" --samples "$samples" --joints pelvis $flags --json > "$work/$i.json"
+  printf '%s\n%s\n' "$name" "maskctl eval control --data $data --samples $samples --joints pelvis $flags" > "$work/$i.txt"
+  i=$((i + 1))
+done
+python3 - "$work" "$i" "$root/bench/results/control_schedules" "$samples" <<'PY'
+import json, os, sys
+work, n, out, samples = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+rows = []
+for k in range(n):
+    name, cmd = open(os.path.join(work, f"{k}.txt")).read().splitlines()
+    j = json.load(open(os.path.join(work, f"{k}.json")))
+    rows.append({"schedule": name, "command": cmd, "result": j})
+machine = rows[0]["result"]["machine"]
+md = ["# Control schedules on the same clips (pelvis, five densities)", "",
+      "Command: `tools/control_schedules.sh --samples " + samples + "`", "", "Machine: " + machine + " (2 cores)", "",
+      "This project's model and data (Bandai Namco Research Motion), no Logits Regularizer; not HumanML3D",
+      "numbers. Each clip's five densities run as one batch; seconds per motion = batch time / 5. Foot skating",
+      "of the same prompts without control: %.4f." % rows[0]["result"]["mean"]["foot_skate_uncontrolled"], "",
+      "| schedule | Avg. err (cm) | Traj. err (0.2 m) | within 1 cm | foot skate | decoder passes | s/motion | Avg. err per density 1 / 2 / 5 / 25% / 100% (cm) |",
+      "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+for r in rows:
+    m = r["result"]["mean"]
+    per = " / ".join("%.2f" % (100 * d["controlled"]["avg_err_m"]) for d in r["result"]["densities"])
+    md.append("| %s | %.2f | %.3f | %.2f | %.4f | %.0f | %.2f | %s |" % (r["schedule"], 100 * m["controlled"]["avg_err_m"],
+              m["controlled"]["traj_err_20cm"], m["met_fraction"], m["foot_skate"], m["decoder_passes"], m["seconds_per_motion"], per))
+md += ["", "Uncontrolled Avg. err on these targets: %.2f cm." % (100 * rows[0]["result"]["mean"]["uncontrolled"]["avg_err_m"]), "",
+       "Commands, one per row:", ""] + ["- `%s`" % r["command"] for r in rows]
+for path, text in ((out + ".md", "\n".join(md) + "\n"), (out + ".json", json.dumps({"machine": machine, "rows": rows}, indent=2) + "\n")):
+    tmp = path + ".tmp"
+    open(tmp, "w").write(text)
+    os.replace(tmp, path)
+print("\n".join(md))
+PY
