@@ -46,6 +46,7 @@ TEST(Goals, RegionBoxIsHsi3Definition) {
   double sum = 0;
   for (int t = 0; t < 10; ++t) sum += std::max(0.0, 0.5 + 0.1 * t - 1.0) + 0.5;  // four hinges, two non-zero at most
   EXPECT_NEAR(ev[0].error.item<float>(), sum / 10 / 4, 1e-5);
+  EXPECT_NEAR(ev[0].worst.item<float>(), 0.5f, 1e-5);  // z is 0.5 out everywhere, x at most 0.4 (t = 9)
 }
 
 TEST(Goals, PolygonDistanceMatchesCgal) {
@@ -66,6 +67,7 @@ TEST(Goals, WaypointAndTrajectoryByHand) {
   EXPECT_NEAR(ev[0].error.item<float>(), std::sqrt(1.09f), 1e-5);
   // Trajectory walks 0..1 in x over 11 frames exactly as the pelvis: only the z offset 0.3 remains.
   EXPECT_NEAR(ev[1].error.item<float>(), 0.3f, 1e-5);
+  EXPECT_NEAR(ev[1].worst.item<float>(), 0.3f, 1e-5);
 }
 
 TEST(Goals, ObstacleCeilingAndFloorWithAScene) {

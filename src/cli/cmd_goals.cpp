@@ -30,16 +30,17 @@ void add_goals(CLI::App& app, Globals& g) {
     for (const auto& r : ev) {
       bool pass = r.pass[0].item<bool>();
       all = all && pass;
-      out.push_back({{"name", r.name}, {"type", r.type}, {"error_m", r.error[0].item<double>()}, {"tolerance_m", r.tolerance},
+      out.push_back({{"name", r.name}, {"type", r.type}, {"error_m", r.error[0].item<double>()}, {"worst_m", r.worst[0].item<double>()}, {"tolerance_m", r.tolerance},
                      {"pass", pass}, {"outside_grid", r.outside_grid}});
     }
     if (o->json) {
       std::cout << nlohmann::json{{"goals", out}, {"all_pass", all}, {"frames", j.frames}}.dump(2) << "\n";
     } else {
-      std::cout << std::left << std::setw(28) << "goal" << std::setw(16) << "type" << std::setw(12) << "error (m)" << std::setw(10) << "tol" << "result\n";
+      std::cout << std::left << std::setw(28) << "goal" << std::setw(16) << "type" << std::setw(12) << "error (m)" << std::setw(12) << "worst (m)" << std::setw(10) << "tol" << "result\n";
       for (const auto& r : out)
         std::cout << std::setw(28) << r["name"].get<std::string>() << std::setw(16) << r["type"].get<std::string>() << std::setw(12)
-                  << std::setprecision(4) << r["error_m"].get<double>() << std::setw(10) << r["tolerance_m"].get<double>()
+                  << std::setprecision(4) << r["error_m"].get<double>() << std::setw(12) << r["worst_m"].get<double>() << std::setw(10)
+                  << r["tolerance_m"].get<double>()
                   << (r["pass"].get<bool>() ? "pass" : "FAIL") << "\n";
       std::cout << (all ? "all goals met\n" : "some goals not met\n");
     }

@@ -38,7 +38,11 @@ std::string ControlSchedule::Validate() const {
 std::string ControlReport::one_line() const {
   std::ostringstream s;
   s << (all_met ? "all goals met" : "NOT all goals met") << ";";
-  for (const auto& o : objectives) s << " " << o.name << ": " << (o.met ? "pass" : "FAIL") << " (error " << o.error << ");";
+  for (const auto& o : objectives) {
+    s << " " << o.name << ": " << (o.met ? "pass" : "FAIL") << " (error " << o.error;
+    if (o.worst != o.error) s << ", worst " << o.worst;
+    s << ");";
+  }
   s << " " << logits_iterations << " logits + " << final_iterations << " embedding iterations, " << decoder_passes << " decoder passes, "
     << seconds_unmasking << " s unmasking + " << seconds_final << " s final";
   return s.str();
@@ -46,7 +50,7 @@ std::string ControlReport::one_line() const {
 
 nlohmann::json ControlReport::to_json() const {
   nlohmann::json goals = nlohmann::json::array();
-  for (const auto& o : objectives) goals.push_back({{"name", o.name}, {"loss", o.loss}, {"error", o.error}, {"met", o.met}});
+  for (const auto& o : objectives) goals.push_back({{"name", o.name}, {"loss", o.loss}, {"error", o.error}, {"worst", o.worst}, {"met", o.met}});
   return {{"objectives", goals},
           {"all_met", all_met},
           {"logits_iterations", logits_iterations},
@@ -187,7 +191,9 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     m.report.all_met = true;
     for (size_t o = 0; o < objectives.size(); ++o) {
       const ObjectiveValue& v = values[o];
-      ObjectiveReport r{objectives[o].name, v.loss[b].item<double>(), v.error[b].item<double>(), v.met[b].item<bool>()};
+      const double error = v.error[b].item<double>();
+      ObjectiveReport r{objectives[o].name, v.loss[b].item<double>(), error, v.worst.defined() ? v.worst[b].item<double>() : error,
+                        v.met[b].item<bool>()};
       m.report.all_met = m.report.all_met && r.met;
       m.report.objectives.push_back(r);
     }

@@ -126,9 +126,9 @@ GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints)
   r.loss = (flat * flat).mean(1);
   torch::NoGradGuard ng;
   torch::Tensor worst = flat.amax(1);
-  r.error = deepest ? worst : flat.mean(1);
+  r.worst = worst.detach();
+  r.error = deepest ? r.worst : flat.mean(1).detach();
   r.pass = worst <= g.tolerance + 1e-9;
-  r.error = r.error.detach();
   return r;
 }
 

@@ -35,6 +35,7 @@ struct ControlSchedule {
 struct ObjectiveReport {
   std::string name;
   double loss = 0, error = 0;  // error: metres where the objective defines it, else the loss
+  double worst = 0;            // the largest violation (= error where the objective gives none)
   bool met = false;
 };
 

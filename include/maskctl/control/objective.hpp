@@ -20,6 +20,7 @@ struct ObjectiveValue {
   torch::Tensor loss;   // [B], differentiable, >= 0
   torch::Tensor met;    // [B] bool: the optimiser stops early once every objective of every row is
   torch::Tensor error;  // [B], metres where the objective defines them (else the loss), for reports
+  torch::Tensor worst;  // optional [B]: the largest violation, where `met` compares it and `error` is a mean
 };
 
 // One call yields loss, met and error together, because the optimiser needs all of them at each

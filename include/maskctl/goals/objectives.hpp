@@ -17,7 +17,8 @@ namespace maskctl::goals {
 struct GoalEval {
   std::string name, type;
   torch::Tensor loss;   // [B], differentiable
-  torch::Tensor error;  // [B], metres, detached
+  torch::Tensor error;  // [B], metres, detached: the mean violation, or the deepest (docs/goals.md)
+  torch::Tensor worst;  // [B], metres, detached: the largest violation, what `pass` compares
   torch::Tensor pass;   // [B], bool
   double tolerance = 0;
   int64_t outside_grid = 0;  // SDF queries that fell outside the baked grid
