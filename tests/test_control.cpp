@@ -206,3 +206,18 @@ TEST(EvalControl, DensitiesAndJointsAreCheckedBeforeAnyWork) {
   job.joints = "cross";
   EXPECT_EQ(job.Validate(), "");
 }
+
+TEST(ControlSchedule, LearningRateFollowsACosineToItsEndRatio) {
+  ControlSchedule s;  // fast: ends at 0.05 x
+  EXPECT_DOUBLE_EQ(s.lr_at(0.2, 0, 150), 0.2);
+  EXPECT_NEAR(s.lr_at(0.2, 149, 150), 0.01, 1e-12);
+  EXPECT_NEAR(s.lr_at(0.2, 50, 101), 0.2 * (0.05 + 0.95 * 0.5), 1e-12);   // half way: cos(pi/2) = 0
+  EXPECT_NEAR(s.lr_at(0.2, 25, 101), 0.2 * (0.05 + 0.95 * (0.5 + 0.5 * std::sqrt(0.5))), 1e-12);  // a quarter: cos(pi/4)
+  EXPECT_DOUBLE_EQ(s.lr_at(0.2, 0, 1), 0.2);
+  ControlSchedule r = ControlSchedule::reference();  // constant
+  EXPECT_DOUBLE_EQ(r.lr_at(6e-2, 77, 100), 6e-2);
+  for (double bad : {0.0, -0.5, 1.5}) {
+    s.lr_end_ratio = bad;
+    EXPECT_NE(s.Validate(), "") << bad;
+  }
+}

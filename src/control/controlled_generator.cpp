@@ -35,6 +35,11 @@ std::string ControlSchedule::Validate() const {
   return "";
 }
 
+double ControlSchedule::lr_at(double base, int it, int iterations) const {
+  const double progress = iterations > 1 ? double(it) / double(iterations - 1) : 0.0;
+  return base * (lr_end_ratio + (1 - lr_end_ratio) * 0.5 * (1 + std::cos(M_PI * progress)));
+}
+
 std::string ControlReport::one_line() const {
   std::ostringstream s;
   s << (all_met ? "all goals met" : "NOT all goals met") << ";";
@@ -71,7 +76,7 @@ namespace {
 // `joints_of(x)` decodes (one decoder pass forward and backward per iteration); stops early once
 // every objective of every row is met. Returns the iterations run.
 template <class Decode>
-int optimise(torch::Tensor& x, double lr, double lr_end_ratio, int iterations, bool early_stop, const std::vector<JointObjective>& objectives,
+int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int iterations, const std::vector<JointObjective>& objectives,
              Decode joints_of) {
   int done = 0;
   if (iterations == 0 || objectives.empty()) return done;
@@ -80,10 +85,9 @@ int optimise(torch::Tensor& x, double lr, double lr_end_ratio, int iterations, b
   torch::optim::AdamW adam({x}, torch::optim::AdamWOptions(lr).betas({0.5, 0.9}).weight_decay(1e-6));
   auto& group_lr = static_cast<torch::optim::AdamWOptions&>(adam.param_groups()[0].options());
   for (int it = 0; it < iterations; ++it) {
-    const double progress = iterations > 1 ? double(it) / double(iterations - 1) : 0.0;
-    group_lr.lr(lr * (lr_end_ratio + (1 - lr_end_ratio) * 0.5 * (1 + std::cos(M_PI * progress))));
+    group_lr.lr(schedule.lr_at(lr, it, iterations));
     CombinedValue v = evaluate_all(objectives, joints_of(x));
-    if (early_stop && v.met.all().item<bool>()) break;
+    if (schedule.early_stop && v.met.all().item<bool>()) break;
     adam.zero_grad();
     v.loss.sum().backward();
     adam.step();
@@ -142,7 +146,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     if (soft.defined()) emb = torch::where(is_mask.unsqueeze(-1), emb, torch::matmul(soft, code_rows));
     logits = model::guided_logits_embedded(M, emb, text_c, text_u, pad, opt.cfg);
     if (schedule.iterations_per_step > 0) {
-      logits_iterations += optimise(logits, schedule.lr, schedule.lr_end_ratio, schedule.iterations_per_step, schedule.early_stop, objectives, [&](const torch::Tensor& l) {
+      logits_iterations += optimise(logits, schedule.lr, schedule, schedule.iterations_per_step, objectives, [&](const torch::Tensor& l) {
         return crop(decode_joints(tok, expected_embedding(l, C0, schedule.tau, gumbel_like(l, gen), pad)));
       });
     }
@@ -168,7 +172,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     residual_codes.index_put_({Slice(), Slice(), 0}, -1);  // -1 contributes nothing
     torch::Tensor rest = tok.model->quantizer->embed(residual_codes).transpose(1, 2);
     latent = expected_embedding(logits, C0, 1.0, torch::Tensor(), pad) + rest;
-    final_iterations = optimise(latent, schedule.final_lr, schedule.lr_end_ratio, schedule.final_iterations, schedule.early_stop, objectives,
+    final_iterations = optimise(latent, schedule.final_lr, schedule, schedule.final_iterations, objectives,
                         [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); });
   } else {
     latent = tok.model->quantizer->embed(codes).transpose(1, 2);

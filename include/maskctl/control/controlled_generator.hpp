@@ -30,6 +30,8 @@ struct ControlSchedule {
   // at a higher, decaying learning rate (chosen with `maskctl eval control`, bench/results/control.md).
   static ControlSchedule fast() { return {}; }
   std::string Validate() const;
+  // A stage's learning rate at iteration `it` of `iterations`, from `base` (the cosine above).
+  double lr_at(double base, int it, int iterations) const;
 };
 
 struct ObjectiveReport {
