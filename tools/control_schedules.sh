@@ -51,7 +51,8 @@ md = ["# Control schedules on the same clips (pelvis, five densities)", "",
       "Command: `tools/control_schedules.sh --samples " + samples + "`", "", "Machine: " + machine + " (2 cores)", "",
       "This project's model and data (Bandai Namco Research Motion), no Logits Regularizer; not HumanML3D",
       "numbers. Each clip's five densities run as one batch; seconds per motion = batch time / 5. Foot skating",
-      "of the same prompts without control: %.4f." % rows[0]["result"]["mean"]["foot_skate_uncontrolled"], "",
+      "of the same prompts without control: %.4f; of the clips themselves: %.4f." % (rows[0]["result"]["mean"]["foot_skate_uncontrolled"],
+      rows[0]["result"]["mean"]["foot_skate_ground_truth"]), "",
       "| schedule | Avg. err (cm) | Traj. err (0.2 m) | within 1 cm | foot skate | decoder passes | s/motion | Avg. err per density 1 / 2 / 5 / 25% / 100% (cm) |",
       "| --- | --- | --- | --- | --- | --- | --- | --- |"]
 for r in rows:

@@ -105,7 +105,7 @@ std::string control_markdown(const control::EvalControlJob& job, const control::
     o << "| " << w.density << " | " << w.motions << " | " << std::setprecision(2) << 100 * w.controlled.avg << " ± " << 100 * w.avg_err_half_width
       << " | " << std::setprecision(4) << w.controlled.loc << " | " << w.controlled.traj << " | " << w.controlled.traj_20cm << " | "
       << std::setprecision(3) << w.met_fraction << " | " << std::setprecision(4) << w.foot_skate << " (" << w.foot_skate_uncontrolled
-      << " uncontrolled) | " << std::setprecision(0) << w.decoder_passes << " | " << std::setprecision(2) << w.seconds_per_motion << " | "
+      << " uncontrolled, " << w.foot_skate_ground_truth << " ground truth) | " << std::setprecision(0) << w.decoder_passes << " | " << std::setprecision(2) << w.seconds_per_motion << " | "
       << 100 * w.uncontrolled.avg << " | " << std::setprecision(4) << w.uncontrolled.traj << " |\n";
   };
   for (const auto& w : r.rows) row(w);

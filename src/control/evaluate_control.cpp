@@ -10,6 +10,7 @@
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/eval/text_motion_metrics.hpp"
+#include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/motion_data.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
@@ -93,6 +94,7 @@ nlohmann::json EvalControlJob::Result::to_json() const {
                           {"met_fraction", r.met_fraction},
                           {"foot_skate", r.foot_skate},
                           {"foot_skate_uncontrolled", r.foot_skate_uncontrolled},
+                          {"foot_skate_ground_truth", r.foot_skate_ground_truth},
                           {"seconds_per_motion", r.seconds_per_motion},
                           {"decoder_passes", r.decoder_passes}};
   };
@@ -115,7 +117,7 @@ EvalControlJob::Result EvalControlJob::Run() const {
   std::vector<std::vector<eval::ControlErrors>> ctl(D), free(D);
   std::vector<std::vector<double>> avg(D);
   std::vector<double> met(D, 0), skate(D, 0), seconds(D, 0), passes(D, 0);
-  double skate_free = 0;
+  double skate_free = 0, skate_gt = 0;
   Progress bar("eval control", int64_t(idx.size()), progress);
   for (size_t k = 0; k < idx.size(); ++k) {
     const auto& clip = d.clips[size_t(idx[k])];
@@ -145,6 +147,7 @@ EvalControlJob::Result EvalControlJob::Run() const {
     auto out = cg.generate(reqs, opt, schedule, {joint_control_objective(targets, tolerance)});
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     skate_free += eval::foot_skating_ratio(uncontrolled[0].motion.joints);
+    skate_gt += eval::foot_skating_ratio(features::joints_from_tensor(gt));
     for (size_t r = 0; r < D; ++r) {
       auto c = eval::control_errors(distances(out[r].motion.joints, gt, sel[r]));
       ctl[r].push_back(c);
@@ -170,6 +173,7 @@ EvalControlJob::Result EvalControlJob::Run() const {
     row.met_fraction = met[r] / n;
     row.foot_skate = skate[r] / n;
     row.foot_skate_uncontrolled = skate_free / n;
+    row.foot_skate_ground_truth = skate_gt / n;
     row.seconds_per_motion = seconds[r] / n;
     row.decoder_passes = passes[r] / n;
     res.rows.push_back(row);
@@ -185,6 +189,7 @@ EvalControlJob::Result EvalControlJob::Run() const {
     m.met_fraction += r.met_fraction / double(D);
     m.foot_skate += r.foot_skate / double(D);
     m.foot_skate_uncontrolled = r.foot_skate_uncontrolled;
+    m.foot_skate_ground_truth = r.foot_skate_ground_truth;
     m.seconds_per_motion += r.seconds_per_motion / double(D);
     m.decoder_passes += r.decoder_passes / double(D);
   }

@@ -40,7 +40,7 @@ struct EvalControlJob {
     eval::ControlErrors controlled, uncontrolled;
     double avg_err_half_width = 0;  // 95% interval of the controlled Avg. err over motions
     double met_fraction = 0;        // motions whose every target ended within the tolerance
-    double foot_skate = 0, foot_skate_uncontrolled = 0;
+    double foot_skate = 0, foot_skate_uncontrolled = 0, foot_skate_ground_truth = 0;  // the clips' own, the natural level
     double seconds_per_motion = 0, decoder_passes = 0;
   };
   struct Result {
