@@ -93,9 +93,10 @@ std::string control_markdown(const control::EvalControlJob& job, const control::
     << "The OmniControl protocol as MaskControl uses it (METHOD.md 6.1) on this project's model and data (Bandai Namco\n"
     << "Research Motion), not HumanML3D numbers: targets are each test clip's own global joints at frames drawn\n"
     << "uniformly inside its length (at most 196 frames), one of its captions the prompt. Schedule: " << s.iterations_per_step
-    << " logits iterations per step at lr " << s.lr << ", " << s.final_iterations << " embedding iterations at lr " << s.final_lr
-    << (s.lr_end_ratio < 1 ? " (each cosine-decayed to " + std::to_string(s.lr_end_ratio).substr(0, 4) + "x)" : std::string(" (constant)"))
-    << ", early stop at " << job.tolerance << " m (batch: every motion of it).\nNo Logits Regularizer (not trained yet). Uncontrolled: the same prompt and "
+    << " logits iterations per step at lr " << s.lr << ", " << s.final_iterations << " embedding iterations at lr " << s.final_lr;
+  if (s.lr_end_ratio < 1) o << " (each cosine-decayed to " << s.lr_end_ratio << "x)";
+  else o << " (constant)";
+  o << ", early stop at " << job.tolerance << " m (batch: every motion of it).\nNo Logits Regularizer (not trained yet). Uncontrolled: the same prompt and "
     << "seed without control, scored against the same targets. The densities of one clip run as one batch; seconds per\n"
     << "motion = the batch's time / its size.\n\n"
     << "| density | motions | Avg. err (cm) | Loc. err | Traj. err (0.5 m) | Traj. err (0.2 m) | within tolerance | foot skate |"

@@ -116,8 +116,9 @@ EvalControlJob::Result EvalControlJob::Run() const {
   const size_t D = densities.size();
   std::vector<std::vector<eval::ControlErrors>> ctl(D), free(D);
   std::vector<std::vector<double>> avg(D);
-  std::vector<double> met(D, 0), skate(D, 0), seconds(D, 0), passes(D, 0);
-  double skate_free = 0, skate_gt = 0;
+  std::vector<double> met(D, 0), skate(D, 0);
+  // Per clip, not per density: the densities run as one batch, the baseline and the clip once.
+  double seconds = 0, passes = 0, skate_free = 0, skate_gt = 0;
   Progress bar("eval control", int64_t(idx.size()), progress);
   for (size_t k = 0; k < idx.size(); ++k) {
     const auto& clip = d.clips[size_t(idx[k])];
@@ -127,7 +128,7 @@ EvalControlJob::Result EvalControlJob::Run() const {
     model::GenerateOptions opt;
     opt.seed = seed + k;
     opt.cfg = cfg;
-    // One batch: the uncontrolled motion's row is the baseline, then one row per density.
+    // One controlled batch, a row per density; the uncontrolled motion is generated on its own.
     std::vector<Selection> sel(D);
     JointTargets targets{torch::zeros({int64_t(D), F, 22, 3}), torch::zeros({int64_t(D), F, 22}, torch::kBool)};
     for (size_t r = 0; r < D; ++r) {
@@ -148,6 +149,8 @@ EvalControlJob::Result EvalControlJob::Run() const {
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     skate_free += eval::foot_skating_ratio(uncontrolled[0].motion.joints);
     skate_gt += eval::foot_skating_ratio(features::joints_from_tensor(gt));
+    seconds += secs / double(D);
+    passes += out[0].report.decoder_passes;  // the batch's, shared by every row
     for (size_t r = 0; r < D; ++r) {
       auto c = eval::control_errors(distances(out[r].motion.joints, gt, sel[r]));
       ctl[r].push_back(c);
@@ -155,8 +158,6 @@ EvalControlJob::Result EvalControlJob::Run() const {
       free[r].push_back(eval::control_errors(distances(uncontrolled[0].motion.joints, gt, sel[r])));
       met[r] += out[r].report.all_met ? 1 : 0;
       skate[r] += eval::foot_skating_ratio(out[r].motion.joints);
-      seconds[r] += secs / double(D);
-      passes[r] += out[r].report.decoder_passes;
     }
     bar.advance(1, prompt.substr(0, 40));
   }
@@ -174,24 +175,24 @@ EvalControlJob::Result EvalControlJob::Run() const {
     row.foot_skate = skate[r] / n;
     row.foot_skate_uncontrolled = skate_free / n;
     row.foot_skate_ground_truth = skate_gt / n;
-    row.seconds_per_motion = seconds[r] / n;
-    row.decoder_passes = passes[r] / n;
+    row.seconds_per_motion = seconds / n;
+    row.decoder_passes = passes / n;
     res.rows.push_back(row);
   }
   // The tables' figure: the plain mean over densities of each column.
   Row& m = res.mean;
   m.density = "mean";
   m.motions = int(idx.size());
+  m.foot_skate_uncontrolled = skate_free / n;
+  m.foot_skate_ground_truth = skate_gt / n;
+  m.seconds_per_motion = seconds / n;
+  m.decoder_passes = passes / n;
   std::vector<eval::ControlErrors> c, u;
   for (const auto& r : res.rows) {
     c.push_back(r.controlled), u.push_back(r.uncontrolled);
     m.avg_err_half_width += r.avg_err_half_width / double(D);
     m.met_fraction += r.met_fraction / double(D);
     m.foot_skate += r.foot_skate / double(D);
-    m.foot_skate_uncontrolled = r.foot_skate_uncontrolled;
-    m.foot_skate_ground_truth = r.foot_skate_ground_truth;
-    m.seconds_per_motion += r.seconds_per_motion / double(D);
-    m.decoder_passes += r.decoder_passes / double(D);
   }
   m.controlled = eval::mean_control_errors(c);
   m.uncontrolled = eval::mean_control_errors(u);
