@@ -61,6 +61,7 @@ if(MASKCTL_WITH_GEOMETRY)
   find_package(embree 3 REQUIRED)
   find_package(OpenMesh CONFIG REQUIRED)
   find_package(CGAL REQUIRED)
+  find_package(Ceres REQUIRED)
   # CGAL forces -frounding-math on whatever links it: it lives in its own internal target.
   add_library(maskctl_cgal STATIC src/scene/cgal/mesh_checks.cpp src/scene/cgal/aabb_distance.cpp
                                   src/goals/cgal/polygon_distance.cpp)
@@ -70,10 +71,10 @@ if(MASKCTL_WITH_GEOMETRY)
   add_library(maskctl_geometry STATIC
     src/scene/mesh.cpp src/scene/mesh_io.cpp src/scene/primitives.cpp src/scene/scene_file.cpp
     src/scene/embree_scene.cpp src/scene/signed_distance_grid.cpp src/scene/bake.cpp src/scene/baked_scene.cpp
-    src/goals/goal_spec.cpp)
+    src/goals/goal_spec.cpp src/goals/route_planner.cpp src/goals/ceres/route_smoothing.cpp)
   target_include_directories(maskctl_geometry PUBLIC include)
   target_compile_options(maskctl_geometry PRIVATE ${MASKCTL_WARNINGS})
-  target_link_libraries(maskctl_geometry PUBLIC maskctl_base maskctl_cgal PRIVATE embree OpenMeshCore)
+  target_link_libraries(maskctl_geometry PUBLIC maskctl_base maskctl_cgal PRIVATE embree OpenMeshCore Ceres::ceres)
   list(APPEND MASKCTL_LIBS maskctl_geometry maskctl_cgal)
 endif()
 
@@ -85,13 +86,16 @@ if(MASKCTL_WITH_TORCH)
     src/model/transformer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
     src/model/generator.cpp src/model/evaluate_tokenizer.cpp src/model/evaluate_generation.cpp
     src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp src/model/evaluate_text_motion.cpp
-    src/control/joint_targets.cpp src/control/des.cpp src/control/objective.cpp src/control/controlled_generator.cpp src/control/evaluate_control.cpp)
+    src/control/joint_targets.cpp src/control/des.cpp src/control/objective.cpp src/control/controlled_generator.cpp src/control/evaluate_control.cpp
+    src/control/body_prior.cpp src/control/objectives_for.cpp)
   target_include_directories(maskctl_torch PUBLIC include)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})
   if(MASKCTL_WITH_GEOMETRY)
-    target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/objectives.cpp src/control/goal_objective.cpp)
+    target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/objectives.cpp src/control/goal_objective.cpp
+                                         src/control/route_objective.cpp)
     target_link_libraries(maskctl_torch PUBLIC maskctl_geometry)
+    target_compile_definitions(maskctl_torch PRIVATE MASKCTL_HAVE_GEOMETRY=1)
   endif()
   list(APPEND MASKCTL_LIBS maskctl_torch)
 endif()

@@ -1,4 +1,4 @@
-# In the furnished room: walk from the door side past the table to the shelf without
+# In the furnished room: walk from the middle of the room, clear of the table, to the shelf without
 # touching furniture, stay inside the walls, and reach the shelf.
 prompt: "a person walks forward and turns left"
 scene: ../scenes/room.yaml

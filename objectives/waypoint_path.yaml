@@ -11,7 +11,9 @@ goals:
   - name: corner
     type: waypoint
     joint: pelvis
-    time: 4.0
+    # When the constant-speed path reaches the corner (2.5 of its 4.5 m: frame 88 of 159). At
+    # 4.0 s (frame 80) the two goals asked for points 0.24 m apart: no motion could meet both.
+    time: 4.4
     position: [0.0, null, 2.5]
     tolerance: 0.2
   - name: left_hand_low

@@ -36,7 +36,73 @@ TEST(Goals, HeadHeightByHand) {
   EXPECT_NEAR(ev[0].error.item<float>(), 0.25f, 1e-6);
   EXPECT_FALSE(ev[0].pass.item<bool>());
   EXPECT_NEAR(ev[1].error.item<float>(), 0.05f, 1e-6);
-  EXPECT_NEAR(ev[0].loss.item<float>(), 0.0625f, 1e-6);
+  // Loss (GoalLoss::kHingeMeanMax): the bound moved 5 mm inside, v' = 0.255 at all three frames:
+  // mean 0.255 + max 0.255.
+  EXPECT_NEAR(ev[0].loss.item<float>(), 0.51f, 1e-5);
+}
+
+TEST(Goals, MeanSquareLossIsTheOldDefinition) {
+  auto dir = test::temp_dir("goals_ms");
+  write_text_atomically(dir / "g.yaml", "length: 10\ngoals:\n  - type: head_height\n    op: '<='\n    value: 1.5\n    frames: [first, mid, last]\n");
+  GoalLossOptions o;
+  o.shape = GoalLoss::kMeanSquare;
+  auto g = compile_goals(dir / "g.yaml", 0, 0, o);
+  EXPECT_NEAR(g.evaluate(line_motion(10, 0, 0.1f, 1.0f, 0))[0].loss.item<float>(), 0.0625f, 1e-6);  // 0.25^2
+}
+
+TEST(Goals, HingeLossKeepsItsGradientNearTheBoundAndReachesZeroInside) {
+  // One entry 1 mm over a bound: mean square's gradient is 2e-3, the hinge's stays 2 (mean + max).
+  torch::Tensor s = torch::full({1, 1}, 0.001, torch::requires_grad());
+  GoalLossOptions hinge, square;
+  square.shape = GoalLoss::kMeanSquare;
+  goal_loss(s, true, hinge).sum().backward();
+  EXPECT_NEAR(s.grad().item<float>(), 2.0f, 1e-6);
+  s.grad().zero_();
+  goal_loss(s, true, square).sum().backward();
+  EXPECT_NEAR(s.grad().item<float>(), 0.002f, 1e-6);
+  // Inside by more than the solve margin: no loss; inside by less: still pushed (the margin).
+  EXPECT_EQ(goal_loss(torch::full({1, 1}, -0.006), true, hinge).item<float>(), 0.f);
+  EXPECT_NEAR(goal_loss(torch::full({1, 1}, -0.002), true, hinge).item<float>(), 0.006f, 1e-6);
+  // A distance to a target (not one-sided) gets no margin.
+  EXPECT_NEAR(goal_loss(torch::full({1, 1}, 0.002), false, hinge).item<float>(), 0.004f, 1e-6);
+}
+
+TEST(Goals, ToleranceZeroMeansFloatPrecisionAndConvergedMeansOneMillimetre) {
+  // Every joint's x at 1 + v for a region |x| <= 1 with tolerance 0: v = 3e-6 passes (float
+  // precision, kFloatTolerance = 1e-5), v = 2e-5 fails.
+  auto g = compile_text("length: 4\ngoals:\n  - type: region\n    box: {min: [-1, null, null], max: [1, null, null]}\n    tolerance: 0.0\n"
+                        "  - type: head_height\n    op: '<='\n    value: 1.74\n    frames: all\n    tolerance: 0.05\n");
+  auto over = [&](float v) { return g.evaluate(line_motion(4, 1.0f + v, 0.f, 1.0f, 0)); };
+  EXPECT_TRUE(over(3e-6f)[0].pass.item<bool>());
+  EXPECT_FALSE(over(2e-5f)[0].pass.item<bool>());
+  // Head at 1.75, 1 cm over its bound: passes its 5 cm tolerance, but has not converged (1 mm).
+  auto ev = over(0.f);
+  EXPECT_TRUE(ev[1].pass.item<bool>());
+  EXPECT_FALSE(ev[1].converged.item<bool>());
+  EXPECT_TRUE(ev[0].converged.item<bool>());
+}
+
+TEST(Goals, PolygonSignedDistanceIsNegativeInside) {
+  std::vector<std::array<double, 2>> square = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+  torch::Tensor p = torch::tensor({0.5f, 0.f, 0.f, 1.5f, 0.f, 0.f}).view({2, 3});
+  torch::Tensor d = polygon_signed_outside_distance(square, p);
+  EXPECT_NEAR(d[0].item<float>(), -0.5f, 1e-5);  // 0.5 from the right side, inside
+  EXPECT_NEAR(d[1].item<float>(), 0.5f, 1e-5);
+}
+
+TEST(Goals, FeetOnAWalkableFloorAreNoCollision) {
+  // A body standing on the floor object: the floor is walkable (its name), so an obstacle goal
+  // over every joint sees only the box 2 m away; naming the floor otherwise makes it an obstacle.
+  auto dir = test::temp_dir("goalwalk");
+  for (const char* name : {"floor", "slab"}) {
+    write_text_atomically(dir / "s.yaml", std::string("voxel: 0.04\nobjects:\n  - name: ") + name + "\n    box: {size: [6, 0.1, 6]}\n    translate: [0, -0.05, 0]\n"
+                                          "  - name: crate\n    box: {size: [0.5, 0.5, 0.5]}\n    translate: [2.0, 0.25, 0]\n");
+    write_text_atomically(dir / "g.yaml", "scene: s.yaml\nlength: 3\ngoals:\n  - type: obstacle\n    margin: 0.02\n");
+    auto g = compile_goals(dir / "g.yaml");
+    auto ev = g.evaluate(line_motion(3, 0.f, 0.f, 0.0f, 0.f));  // pelvis on the floor, joints up to 1.05 m
+    if (std::string(name) == "floor") EXPECT_NEAR(ev[0].worst.item<float>(), 0.f, 1e-6);
+    else EXPECT_NEAR(ev[0].worst.item<float>(), 0.02f, 0.01f);  // the pelvis sits on the slab's top: margin
+  }
 }
 
 TEST(Goals, RegionBoxIsHsi3Definition) {

@@ -87,16 +87,19 @@ def floor(n):
 def room(out, n):
     walls = [box(0, 1.25, -3, 6, 2.5, 0.1, n), box(0, 1.25, 3, 6, 2.5, 0.1, n),
              box(-3, 1.25, 0, 0.1, 2.5, 6, n), box(3, 1.25, 0, 0.1, 2.5, 6, n)]
-    table = [box(0.5, 0.74, 0.5, 1.6, 0.04, 0.9, n)] + [box(0.5 + dx, 0.36, 0.5 + dz, 0.06, 0.72, 0.06, n)
-                                                           for dx in (-0.72, 0.72) for dz in (-0.38, 0.38)]
+    # The table group sits at (ox, oz): 0.3 m or more from a body standing at the origin, where
+    # every generated motion starts (at (0.5, 0.5) the hands touched the table top at frame 0).
+    ox, oz = 0.9, 1.1
+    table = [box(ox, 0.74, oz, 1.6, 0.04, 0.9, n)] + [box(ox + dx, 0.36, oz + dz, 0.06, 0.72, 0.06, n)
+                                                     for dx in (-0.72, 0.72) for dz in (-0.38, 0.38)]
     chairs = []
-    for (cx, cz, back) in ((0.5, -0.25, -1), (0.5, 1.25, 1), (-0.6, 0.5, 0), (1.6, 0.5, 0)):
+    for (cx, cz, back) in ((ox, oz - 0.75, -1), (ox, oz + 0.75, 1), (ox - 1.1, oz, 0), (ox + 1.1, oz, 0)):
         chairs.append(box(cx, 0.45, cz, 0.45, 0.04, 0.45, n))
         for dx in (-0.19, 0.19):
             for dz in (-0.19, 0.19):
                 chairs.append(box(cx + dx, 0.22, cz + dz, 0.04, 0.44, 0.04, n))
         bz = cz + 0.2 * back if back else cz
-        bx = cx if back else cx + (0.2 if cx > 0.5 else -0.2)
+        bx = cx if back else cx + (0.2 if cx > ox else -0.2)
         chairs.append(box(bx, 0.7, bz, 0.45 if back else 0.04, 0.5, 0.04 if back else 0.45, n))
     shelf = [box(-2.6, 1.0, -1.5 + dz, 0.4, 2.0, 0.03, n) for dz in (-0.6, 0.6)]
     shelf += [box(-2.6, y, -1.5, 0.4, 0.03, 1.2, n) for y in (0.1, 0.5, 0.9, 1.3, 1.7, 2.0)]

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/data/build_dataset.hpp"
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
@@ -46,6 +47,17 @@ void add_data(CLI::App& app, Globals& g) {
     int64_t frames = 0;
     for (const auto& k : clips) frames += k.frames;
     std::cout << "dataset " << dir->string() << ": " << clips.size() << " clips, " << frames << " frames: complete\n";
+    // The bound the body prior of controlled generation uses (control/body_prior.hpp).
+    std::vector<JointPositions> train;
+    for (const auto& k : clips)
+      if (k.split == data::Split::kTrain && !k.mirrored) {
+        JointPositions j = JointPositions::zeros(k.frames, 22);
+        j.xyz = k.joints;
+        train.push_back(std::move(j));
+      }
+    if (!train.empty())
+      std::cout << "joint acceleration over the train split's originals: 99th percentile " << eval::acceleration_quantile(train, 0.99)
+                << ", 99.9th " << eval::acceleration_quantile(train, 0.999) << " m/frame^2\n";
   });
 }
 

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -6,13 +7,15 @@
 #include "commands.hpp"
 #include "schedule_options.hpp"
 #include "maskctl/control/controlled_generator.hpp"
+#include "maskctl/control/objectives_for.hpp"
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/model/generator.hpp"
 #include "maskctl/model/runtime.hpp"
 #include "maskctl/skeleton/motion_export.hpp"
 #ifdef MASKCTL_HAVE_GEOMETRY
-#include "maskctl/control/goal_objective.hpp"
+#include "maskctl/control/route_objective.hpp"
+#include "maskctl/goals/objectives.hpp"
 #endif
 
 namespace maskctl::cli {
@@ -57,6 +60,9 @@ void add_generate(CLI::App& app, Globals& g) {
     std::vector<std::string> waypoints;
     std::string goals;
     double tolerance = 0.01;
+    bool no_body_prior = false, no_plan = false;
+    double body_weight = control::BodyPriorOptions{}.weight;
+    double route_weight = control::ObjectiveRequest{}.route_weight, route_band = control::ObjectiveRequest{}.route_band;
     ScheduleOptions schedule;
     bool controlled() const { return !waypoints.empty() || !goals.empty(); }
   };
@@ -82,6 +88,11 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--goals", o->goals, "goal spec YAML (docs/goals.md); its scene, prompt and length are used unless given here");
 #endif
   c->add_option("--tolerance", o->tolerance, "waypoint tolerance in metres")->capture_default_str();
+  c->add_flag("--no-body-prior", o->no_body_prior, "optimise the goals alone, without the bone-length and acceleration priors");
+  c->add_flag("--no-plan", o->no_plan, "do not plan a pelvis route around the scene before optimising");
+  c->add_option("--route-weight", o->route_weight, "weight of following the planned route")->capture_default_str();
+  c->add_option("--route-band", o->route_band, "metres the pelvis may stray from the route for free")->capture_default_str();
+  c->add_option("--body-weight", o->body_weight, "weight of the body priors against the goals")->capture_default_str();
   add_schedule_options(c, o->schedule);
   c->callback([o, &g, c] {
 #ifdef MASKCTL_HAVE_GEOMETRY
@@ -113,24 +124,35 @@ void add_generate(CLI::App& app, Globals& g) {
     auto t0 = std::chrono::steady_clock::now();
     std::vector<model::GeneratedMotion> motions;
     std::vector<control::ControlReport> reports;
+#ifdef MASKCTL_HAVE_GEOMETRY
+    std::vector<goals::RoutePlan> plans;
+#endif
     if (o->controlled()) {
       if (!o->prompts.empty()) throw Error("generate: --waypoint and --goals take one --prompt (with --num-samples), not --prompts");
       if (all[0].frames < 0) throw Error("generate: controlled generation needs a length: --length, --seconds or the goal spec's length");
       control::ControlSchedule sched = resolve_schedule(c, o->schedule);
-      std::vector<control::JointObjective> objectives;
-      if (!o->waypoints.empty()) {
-        std::vector<control::Waypoint> ws;
-        for (const auto& w : o->waypoints) ws.push_back(control::parse_waypoint(w));
-        auto t = control::targets_from_waypoints(ws, all[0].frames);
-        const int64_t B = int64_t(all.size());
-        t.position = t.position.expand({B, -1, -1, -1}).contiguous();
-        t.mask = t.mask.expand({B, -1, -1}).contiguous();
-        objectives.push_back(control::joint_control_objective(t, o->tolerance));
-      }
+      control::ObjectiveRequest oq;
+      for (const auto& w : o->waypoints) oq.waypoints.push_back(control::parse_waypoint(w));
+      oq.waypoint_tolerance = o->tolerance;
+      oq.frames = all[0].frames;
+      oq.batch = int(all.size());
+      oq.body.enabled = !o->no_body_prior;
+      oq.body.weight = o->body_weight;
+      oq.route_weight = o->route_weight;
+      oq.route_band = o->route_band;
 #ifdef MASKCTL_HAVE_GEOMETRY
-      if (compiled)
-        for (auto& obj : control::goal_objectives(compiled)) objectives.push_back(std::move(obj));
+      oq.goals = compiled;
+      if (compiled && !o->no_plan && control::needs_route(compiled->spec())) {
+        // Plan from the motion the prompt gives without goals (same seed) to the arrival.
+        auto plain = gen.generate(all, o->gen);
+        for (const auto& m : plain) plans.push_back(control::plan_for_goals(*compiled, m.joints));
+        for (const auto& p : plans)
+          if (!p.found) std::cerr << "maskctl: " << p.why << "; optimising the goals without a route\n";
+        if (std::all_of(plans.begin(), plans.end(), [](const auto& p) { return p.found; }))
+          for (const auto& p : plans) oq.routes.push_back(p.pelvis);
+      }
 #endif
+      std::vector<control::JointObjective> objectives = control::objectives_for(oq);
       control::ControlledGenerator cg(gen);
       for (auto& m : cg.generate(all, o->gen, sched, objectives)) {
         motions.push_back(std::move(m.motion));
@@ -147,6 +169,9 @@ void add_generate(CLI::App& app, Globals& g) {
       std::string stem = all.size() == 1 ? o->out : o->out + "_" + std::to_string(i);
       nlohmann::json meta{{"prompt", m.prompt}, {"seed", o->gen.seed}, {"tokens", m.tokens}, {"cfg", o->gen.cfg}};
       if (!reports.empty()) meta["control"] = reports[i].to_json();
+#ifdef MASKCTL_HAVE_GEOMETRY
+      if (i < plans.size()) meta["control"]["route"] = control::route_json(plans[i]);
+#endif
       auto paths = export_motion(stem, m.joints, meta);
       nlohmann::json row{{"prompt", m.prompt}, {"frames", m.joints.frames}, {"npy", paths.npy.string()}, {"bvh", paths.bvh.string()}};
       if (!reports.empty()) row["control"] = reports[i].to_json();

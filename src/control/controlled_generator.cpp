@@ -2,6 +2,7 @@
 
 #include <ATen/CPUGeneratorImpl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -44,7 +45,7 @@ std::string ControlReport::one_line() const {
   std::ostringstream s;
   s << (all_met ? "all goals met" : "NOT all goals met") << ";";
   for (const auto& o : objectives) {
-    s << " " << o.name << ": " << (o.met ? "pass" : "FAIL") << " (error " << o.error;
+    s << " " << o.name << ": " << (o.regulariser ? "prior" : o.met ? "pass" : "FAIL") << " (error " << o.error;
     if (o.worst != o.error) s << ", worst " << o.worst;
     s << ");";
   }
@@ -55,7 +56,7 @@ std::string ControlReport::one_line() const {
 
 nlohmann::json ControlReport::to_json() const {
   nlohmann::json goals = nlohmann::json::array();
-  for (const auto& o : objectives) goals.push_back({{"name", o.name}, {"loss", o.loss}, {"error", o.error}, {"worst", o.worst}, {"met", o.met}});
+  for (const auto& o : objectives) goals.push_back({{"name", o.name}, {"loss", o.loss}, {"error", o.error}, {"worst", o.worst}, {"met", o.met}, {"regulariser", o.regulariser}});
   return {{"objectives", goals},
           {"all_met", all_met},
           {"logits_iterations", logits_iterations},
@@ -77,9 +78,19 @@ namespace {
 // every objective of every row is met. Returns the iterations run.
 template <class Decode>
 int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int iterations, const std::vector<JointObjective>& objectives,
-             Decode joints_of) {
+             Decode joints_of, bool& begun) {
   int done = 0;
   if (iterations == 0 || objectives.empty()) return done;
+  if (!begun) {
+    begun = true;
+    // Decoding draws Gumbel noise in the logits stage: only when a hook needs the joints.
+    if (std::any_of(objectives.begin(), objectives.end(), [](const JointObjective& o) { return bool(o.begin); })) {
+      torch::NoGradGuard ng;
+      const torch::Tensor start = joints_of(x);
+      for (const auto& o : objectives)
+        if (o.begin) o.begin(start);
+    }
+  }
   torch::AutoGradMode grad(true);
   x = x.detach().clone().requires_grad_(true);
   torch::optim::AdamW adam({x}, torch::optim::AdamWOptions(lr).betas({0.5, 0.9}).weight_decay(1e-6));
@@ -87,7 +98,7 @@ int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int i
   for (int it = 0; it < iterations; ++it) {
     group_lr.lr(schedule.lr_at(lr, it, iterations));
     CombinedValue v = evaluate_all(objectives, joints_of(x));
-    if (schedule.early_stop && v.met.all().item<bool>()) break;
+    if (schedule.early_stop && v.converged.all().item<bool>()) break;
     adam.zero_grad();
     v.loss.sum().backward();
     adam.step();
@@ -135,6 +146,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   const torch::Tensor code_rows = M->token_emb->weight.narrow(0, 0, K);  // [K, d]
   auto crop = [F](const torch::Tensor& j) { return j.narrow(1, 0, F); };
   int logits_iterations = 0;
+  bool begun = false;  // the objectives' begin hooks ran
   torch::Tensor soft, logits;
   for (int s = 0; s < opt.steps; ++s) {
     torch::Tensor n_mask = torch::full({B}, model::masked_after(s, opt.steps, N), torch::kLong);
@@ -148,7 +160,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     if (schedule.iterations_per_step > 0) {
       logits_iterations += optimise(logits, schedule.lr, schedule, schedule.iterations_per_step, objectives, [&](const torch::Tensor& l) {
         return crop(decode_joints(tok, expected_embedding(l, C0, schedule.tau, gumbel_like(l, gen), pad)));
-      });
+      }, begun);
     }
     torch::Tensor pred = model::sample_tokens(model::top_k_filter(logits, k), opt.temperature, gen);
     ids = torch::where(is_mask, pred, ids);
@@ -173,7 +185,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     torch::Tensor rest = tok.model->quantizer->embed(residual_codes).transpose(1, 2);
     latent = expected_embedding(logits, C0, 1.0, torch::Tensor(), pad) + rest;
     final_iterations = optimise(latent, schedule.final_lr, schedule, schedule.final_iterations, objectives,
-                        [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); });
+                        [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); }, begun);
   } else {
     latent = tok.model->quantizer->embed(codes).transpose(1, 2);
   }
@@ -198,7 +210,8 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
       const double error = v.error[b].item<double>();
       ObjectiveReport r{objectives[o].name, v.loss[b].item<double>(), error, v.worst.defined() ? v.worst[b].item<double>() : error,
                         v.met[b].item<bool>()};
-      m.report.all_met = m.report.all_met && r.met;
+      r.regulariser = objectives[o].regulariser;
+      if (!r.regulariser) m.report.all_met = m.report.all_met && r.met;
       m.report.objectives.push_back(r);
     }
   }

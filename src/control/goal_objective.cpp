@@ -11,7 +11,7 @@ std::vector<JointObjective> goal_objectives(std::shared_ptr<const goals::Compile
     o.weight = goal.weight;
     o.evaluate = [compiled, g](const torch::Tensor& j) {
       goals::GoalEval e = compiled->evaluate_one(*g, j);
-      return ObjectiveValue{e.loss, e.pass.detach(), e.error, e.worst};
+      return ObjectiveValue{e.loss, e.pass.detach(), e.error, e.worst, e.converged};
     };
     out.push_back(std::move(o));
   }

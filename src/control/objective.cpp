@@ -35,11 +35,14 @@ JointObjective joint_control_objective(JointTargets targets, double tolerance_m)
 }
 
 CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints) {
-  CombinedValue c{torch::zeros({joints.size(0)}, joints.options()), torch::ones({joints.size(0)}, torch::kBool)};
+  CombinedValue c{torch::zeros({joints.size(0)}, joints.options()), torch::ones({joints.size(0)}, torch::kBool),
+                  torch::ones({joints.size(0)}, torch::kBool)};
   for (const auto& o : objectives) {
     ObjectiveValue v = o.evaluate(joints);
     c.loss = c.loss + o.weight * v.loss;
+    if (o.regulariser) continue;
     c.met = c.met & v.met;
+    c.converged = c.converged & (v.converged.defined() ? v.converged : v.met);
   }
   return c;
 }

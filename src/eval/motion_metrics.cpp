@@ -53,6 +53,35 @@ double max_acceleration(const JointPositions& j) {
   return m;
 }
 
+double acceleration_quantile(const std::vector<JointPositions>& motions, double q) {
+  if (!(q >= 0 && q <= 1)) throw Error("acceleration quantile: q must be in [0, 1]");
+  std::vector<float> a;
+  for (const auto& j : motions)
+    for (int t = 1; t + 1 < j.frames; ++t)
+      for (int k = 0; k < j.joints; ++k) a.push_back(float((at(j, t + 1, k) - 2 * at(j, t, k) + at(j, t - 1, k)).norm()));
+  if (a.empty()) throw Error("acceleration quantile: no motion of 3 frames or more");
+  const size_t rank = std::min(a.size() - 1, size_t(std::ceil(q * double(a.size()))) - (q > 0 ? 1 : 0));
+  std::nth_element(a.begin(), a.begin() + std::ptrdiff_t(rank), a.end());
+  return a[rank];
+}
+
+double max_bone_length_change(const JointPositions& j) {
+  require_22(j, "bone length change");
+  double worst = 0;
+  std::vector<double> len(size_t(j.frames));
+  for (int k = 1; k < smpl22::kJoints; ++k) {
+    const int p = smpl22::kParents[size_t(k)];
+    for (int t = 0; t < j.frames; ++t) len[size_t(t)] = (at(j, t, k) - at(j, t, p)).norm();
+    std::vector<double> sorted = len;
+    // The lower median, as torch::median (control/body_prior) takes it.
+    const size_t mid = (sorted.size() - 1) / 2;
+    std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(mid), sorted.end());
+    const double median = std::max(1e-4, sorted[mid]);
+    for (double l : len) worst = std::max(worst, std::abs(l / median - 1));
+  }
+  return worst;
+}
+
 std::vector<double> kinetic_features(const JointPositions& j) {
   require_22(j, "kinetic features");
   std::vector<double> f(size_t(3 * j.joints), 0.0);

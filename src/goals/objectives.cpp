@@ -7,16 +7,16 @@
 namespace maskctl::goals {
 using torch::indexing::Slice;
 
-CompiledGoals::CompiledGoals(GoalSpec spec, std::shared_ptr<const scene::BakedScene> scene)
-    : spec_(std::move(spec)), scene_(std::move(scene)) {
+CompiledGoals::CompiledGoals(GoalSpec spec, std::shared_ptr<const scene::BakedScene> scene, GoalLossOptions loss)
+    : spec_(std::move(spec)), scene_(std::move(scene)), loss_(loss) {
   if (spec_.needs_scene() && !scene_) throw Error({spec_.file.string()}, "goals need a baked scene");
 }
 
-CompiledGoals compile_goals(const std::filesystem::path& path, int length, int threads) {
+CompiledGoals compile_goals(const std::filesystem::path& path, int length, int threads, GoalLossOptions loss) {
   GoalSpec s = read_goal_spec(path, length);
   std::shared_ptr<const scene::BakedScene> baked;
   if (!s.scene.empty()) baked = scene::bake_scene(scene::read_scene(s.scene), threads);
-  return CompiledGoals(std::move(s), baked);
+  return CompiledGoals(std::move(s), baked, loss);
 }
 
 std::pair<torch::Tensor, torch::Tensor> capsule_points(const torch::Tensor& joints) {
@@ -35,6 +35,10 @@ std::pair<torch::Tensor, torch::Tensor> capsule_points(const torch::Tensor& join
 }
 
 torch::Tensor polygon_outside_distance(const std::vector<std::array<double, 2>>& poly, const torch::Tensor& pts) {
+  return torch::relu(polygon_signed_outside_distance(poly, pts));
+}
+
+torch::Tensor polygon_signed_outside_distance(const std::vector<std::array<double, 2>>& poly, const torch::Tensor& pts) {
   torch::Tensor x = pts.index({"...", 0}), z = pts.index({"...", 2});
   torch::Tensor best;
   torch::Tensor inside = torch::zeros_like(x, torch::kBool);
@@ -53,7 +57,19 @@ torch::Tensor polygon_outside_distance(const std::vector<std::array<double, 2>>&
     torch::Tensor xc = (q[0] - p[0]) * (z - p[1]) / (q[1] - p[1] + ((q[1] - p[1]) == 0 ? 1e-18 : 0.0)) + p[0];
     inside = inside ^ (cond & (x < xc));
   }
-  return best * (~inside).to(best.scalar_type());
+  return torch::where(inside, -best, best);
+}
+
+torch::Tensor goal_loss(const torch::Tensor& s, bool one_sided, const GoalLossOptions& opt) {
+  if (opt.shape == GoalLoss::kMeanSquare) {
+    torch::Tensor v = torch::relu(s);
+    return (v * v).mean(1);
+  }
+  // One-sided bounds are optimised against a bound moved `solve_margin` into the feasible side, so
+  // the optimum lies strictly inside and the reported violation reaches exactly 0; the mean keeps
+  // every entry moving and the max makes the worst one drive the goal once the rest are met.
+  torch::Tensor v = torch::relu(one_sided ? s + opt.solve_margin : s);
+  return v.mean(1) + v.amax(1);
 }
 
 GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints) const {
@@ -68,14 +84,17 @@ GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints)
   torch::Tensor ji = torch::tensor(std::vector<int64_t>(g.joints.begin(), g.joints.end()));
   torch::Tensor sel = joints.index_select(1, fi);  // [B, F, 22, 3]
   torch::Tensor P = sel.index_select(2, ji);       // [B, F, J, 3]
-  torch::Tensor e;                                 // violation per entry [B, ...]
-  bool deepest = false;                            // error = max (penetration) or mean
+  // s: the signed violation per entry [B, ...] (> 0 violates, <= 0 satisfied) where the goal is a
+  // one-sided bound; `one_sided` false for distances to a target, which cannot overshoot.
+  torch::Tensor s;
+  bool one_sided = true;
+  bool deepest = false;  // error = max (penetration) or mean
   switch (g.type) {
     case GoalType::kJointHeight: {
       torch::Tensor y = P.index({"...", 1});
-      if (g.op == Compare::kLessEqual) e = torch::relu(y - g.value);
-      else if (g.op == Compare::kGreaterEqual) e = torch::relu(g.value - y);
-      else e = torch::abs(y - g.value);
+      if (g.op == Compare::kLessEqual) s = y - g.value;
+      else if (g.op == Compare::kGreaterEqual) s = g.value - y;
+      else s = torch::abs(y - g.value), one_sided = false;
       break;
     }
     case GoalType::kObstacle: {
@@ -84,8 +103,8 @@ GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints)
         auto [cp, rad] = capsule_points(sel);
         pts = cp, radius = rad;
       }
-      torch::Tensor d = sdf_lookup(scene_->sdf, pts, &r.outside_grid);
-      e = torch::relu((radius.defined() ? radius + g.margin : torch::full({1}, g.margin)) - d);
+      torch::Tensor d = sdf_lookup(scene_->obstacle_sdf, pts, &r.outside_grid);
+      s = (radius.defined() ? radius + g.margin : torch::full({1}, g.margin)) - d;
       deepest = true;
       break;
     }
@@ -93,20 +112,20 @@ GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints)
       std::vector<torch::Tensor> h;
       for (int a = 0; a < 3; ++a) {
         torch::Tensor c = P.index({"...", a});
-        if (std::isfinite(g.box_max[size_t(a)])) h.push_back(torch::relu(c - g.box_max[size_t(a)]));
-        if (std::isfinite(g.box_min[size_t(a)])) h.push_back(torch::relu(g.box_min[size_t(a)] - c));
+        if (std::isfinite(g.box_max[size_t(a)])) h.push_back(c - g.box_max[size_t(a)]);
+        if (std::isfinite(g.box_min[size_t(a)])) h.push_back(g.box_min[size_t(a)] - c);
       }
-      e = h.empty() ? torch::zeros_like(P.index({"...", 0})) : torch::stack(h, -1);
+      s = h.empty() ? torch::full_like(P.index({"...", 0}), -1.0) : torch::stack(h, -1);
       break;
     }
-    case GoalType::kRegionPolygon: e = polygon_outside_distance(g.polygon, P); break;
+    case GoalType::kRegionPolygon: s = polygon_signed_outside_distance(g.polygon, P); break;
     case GoalType::kUnderCeiling:
-      e = torch::relu(P.index({"...", 1}) + g.margin - height_lookup(scene_->ceiling, P));
+      s = P.index({"...", 1}) + g.margin - height_lookup(scene_->ceiling, P);
       deepest = true;
       break;
     case GoalType::kGroundContact: {
       torch::Tensor floor = scene_ ? height_lookup(scene_->floor, P) : torch::zeros_like(P.index({"...", 1}));
-      e = torch::relu(floor - P.index({"...", 1}));
+      s = floor - P.index({"...", 1});
       deepest = true;
       break;
     }
@@ -118,17 +137,20 @@ GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints)
       torch::Tensor tgt = torch::tensor(tv).view({1, int64_t(g.targets.size()), 1, 3});
       torch::Tensor mask = torch::tensor(std::vector<float>{float(g.axes[0]), float(g.axes[1]), float(g.axes[2])});
       torch::Tensor diff = (P - tgt) * mask;
-      e = torch::sqrt((diff * diff).sum(-1) + 1e-12);
+      s = torch::sqrt((diff * diff).sum(-1) + 1e-12);
+      one_sided = false;
       break;
     }
   }
-  torch::Tensor flat = e.reshape({B, -1});
-  r.loss = (flat * flat).mean(1);
+  torch::Tensor flat_s = s.reshape({B, -1});
+  torch::Tensor flat = torch::relu(flat_s);
+  r.loss = goal_loss(flat_s, one_sided, loss_);
   torch::NoGradGuard ng;
   torch::Tensor worst = flat.amax(1);
   r.worst = worst.detach();
   r.error = deepest ? r.worst : flat.mean(1).detach();
-  r.pass = worst <= g.tolerance + 1e-9;
+  r.pass = worst <= g.tolerance + kFloatTolerance;
+  r.converged = worst <= std::min(g.tolerance, loss_.precision) + kFloatTolerance;
   return r;
 }
 

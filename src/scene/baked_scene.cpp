@@ -1,5 +1,6 @@
 #include "maskctl/scene/baked_scene.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <limits>
 
@@ -21,6 +22,15 @@ std::shared_ptr<const BakedScene> bake_scene(const Scene& s, int threads) {
   o.threads = threads;
   // Objects must point at b->scene's meshes, which outlive the bake.
   b->sdf = bake_sdf(b->scene.sdf_objects(), o);
+  if (!b->scene.has_walkable()) {
+    b->obstacle_sdf = b->sdf;
+  } else if (auto obstacles = b->scene.obstacle_objects(); !obstacles.empty()) {
+    b->obstacle_sdf = bake_sdf(obstacles, o);
+  } else {
+    // Nothing but floor: no obstacle anywhere (far, on the floor's grid).
+    b->obstacle_sdf = b->sdf;
+    std::fill(b->obstacle_sdf.values.begin(), b->obstacle_sdf.values.end(), 1e3f);
+  }
   TriangleMesh all = b->scene.combined();
   b->embree = std::make_shared<EmbreeScene>(all);
   for (const auto& obj : b->scene.objects)

@@ -1,6 +1,9 @@
+#include "maskctl/scene/scene_file.hpp"
+
 #include <yaml-cpp/yaml.h>
 
-#include "maskctl/scene/scene_file.hpp"
+#include <algorithm>
+#include <cctype>
 
 #include <cmath>
 
@@ -24,11 +27,22 @@ std::vector<SdfObject> Scene::sdf_objects() const {
   return v;
 }
 
+std::vector<SdfObject> Scene::obstacle_objects() const {
+  std::vector<SdfObject> v;
+  for (const auto& o : objects)
+    if (!o.walkable) v.push_back({&o.mesh, o.report.closed});
+  return v;
+}
+
+bool Scene::has_walkable() const {
+  return std::any_of(objects.begin(), objects.end(), [](const SceneObject& o) { return o.walkable; });
+}
+
 namespace {
 const std::vector<std::string> kTop = {"name", "units", "up_axis", "voxel", "padding", "sign", "bounds", "floor",
                                        "floor_probe", "ceiling_probe", "height_cell", "objects"};
 const std::vector<std::string> kObj = {"name", "mesh", "box", "sphere", "cylinder", "plane", "translate", "rotate_y",
-                                       "rotate", "scale", "units"};
+                                       "rotate", "scale", "units", "walkable"};
 
 float unit_scale(const std::string& file, const YAML::Node& n) {
   std::string u = yaml::string(file, n, "units");
@@ -103,6 +117,12 @@ static Scene parse_scene_impl(const std::string& text, const fs::path& path) {
     yaml::check_keys(file, o, kObj, "object");
     SceneObject so;
     so.name = o["name"] ? yaml::string(file, o["name"], "name") : "object" + std::to_string(idx);
+    {
+      std::string lower = so.name;
+      for (auto& ch : lower) ch = char(std::tolower(static_cast<unsigned char>(ch)));
+      so.walkable = lower == "floor" || lower == "ground";
+    }
+    if (o["walkable"]) so.walkable = yaml::boolean(file, o["walkable"], "walkable");
     ++idx;
     int kinds = 0;
     TriangleMesh m;

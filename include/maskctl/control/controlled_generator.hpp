@@ -23,7 +23,7 @@ struct ControlSchedule {
   // stage's iterations; 1 keeps it constant (the reference). With 0.05 the fast schedule's
   // pelvis error fell from 1.45 to 0.47 cm at the same cost (bench/results/control.md).
   double lr_end_ratio = 0.05;
-  bool early_stop = true;       // stop a stage once every objective is met
+  bool early_stop = true;       // stop a stage once every objective has converged (goals: within min(tolerance, 1 mm))
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
   // maskctl's default: embeddings only, at most 150 passes (about 1 s at 196 frames on 2 cores)
@@ -39,6 +39,7 @@ struct ObjectiveReport {
   double loss = 0, error = 0;  // error: metres where the objective defines it, else the loss
   double worst = 0;            // the largest violation (= error where the objective gives none)
   bool met = false;
+  bool regulariser = false;    // a body prior: reported, not part of all_met
 };
 
 struct ControlReport {

@@ -21,6 +21,7 @@ struct ObjectiveValue {
   torch::Tensor met;    // [B] bool: the optimiser stops early once every objective of every row is
   torch::Tensor error;  // [B], metres where the objective defines them (else the loss), for reports
   torch::Tensor worst;  // optional [B]: the largest violation, where `met` compares it and `error` is a mean
+  torch::Tensor converged;  // optional [B] bool: precise enough for the optimiser to stop (default: met)
 };
 
 // One call yields loss, met and error together, because the optimiser needs all of them at each
@@ -29,6 +30,12 @@ struct JointObjective {
   std::string name;
   std::function<ObjectiveValue(const torch::Tensor& joints)> evaluate;
   double weight = 1.0;
+  // A regulariser (a body prior such as fixed bone lengths) adds its loss but neither gates the
+  // early stop nor decides whether the goals are met; it is reported beside them.
+  bool regulariser = false;
+  // Called once per generation with the joints [B, T, 22, 3] the optimiser starts from (before its
+  // first step), so a prior can hold the motion to what it was rather than to a fixed bound.
+  std::function<void(const torch::Tensor& joints)> begin;
 };
 
 using JointFunction = std::function<torch::Tensor(const torch::Tensor& joints)>;
@@ -42,7 +49,8 @@ JointObjective joint_control_objective(JointTargets targets, double tolerance_m)
 
 struct CombinedValue {
   torch::Tensor loss;  // [B], the weighted sum of the losses
-  torch::Tensor met;   // [B] bool, every objective met
+  torch::Tensor met;   // [B] bool, every objective (regularisers aside) met
+  torch::Tensor converged;  // [B] bool, every objective (regularisers aside) converged
 };
 CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints);
 

@@ -16,6 +16,14 @@ double foot_skating_ratio(const JointPositions& j);
 // Largest ||x[t+1] - 2 x[t] + x[t-1]|| over joints and frames (metres per frame^2).
 double max_acceleration(const JointPositions& j);
 
+// The q-quantile (0..1, nearest rank) of every joint's acceleration magnitude over every frame of
+// every motion (metres per frame^2): the data's own bound on how sharply a body moves.
+double acceleration_quantile(const std::vector<JointPositions>& motions, double q);
+
+// Largest relative change of any bone (SMPL-22 parent to child) from its median length over the
+// motion's frames (0.05 = 5%): what a fixed skeleton would have to absorb.
+double max_bone_length_change(const JointPositions& j);
+
 // Kinetic features, 3 per joint (66): mean horizontal and vertical kinetic energy per unit mass
 // (0.5 v^2, m^2/s^2) and mean acceleration magnitude (m/s^2).
 std::vector<double> kinetic_features(const JointPositions& j);

@@ -14,6 +14,9 @@ namespace maskctl::scene {
 struct BakedScene {
   Scene scene;
   SignedDistanceGrid sdf;
+  // The SDF of the obstacles alone (walkable objects left out), what obstacle goals and the route
+  // planner query: a foot on the floor is not a collision. The same as `sdf` without walkables.
+  SignedDistanceGrid obstacle_sdf;
   HeightMap floor, ceiling;
   std::shared_ptr<const EmbreeScene> embree;
   double bake_seconds = 0;

@@ -17,6 +17,9 @@ struct SceneObject {
   std::string source;  // mesh path or primitive kind
   TriangleMesh mesh;   // world space, metres, Y up, validated and repaired
   MeshReport report;
+  // A surface the body stands on (floor, ground, stairs): part of the floor height map, not an
+  // obstacle. Default: true for objects named floor or ground (any case), else false.
+  bool walkable = false;
 };
 
 struct Scene {
@@ -29,6 +32,8 @@ struct Scene {
   float height_cell = 0.05f;
   TriangleMesh combined() const;
   std::vector<SdfObject> sdf_objects() const;
+  std::vector<SdfObject> obstacle_objects() const;  // the non-walkable ones
+  bool has_walkable() const;
 };
 
 Scene read_scene(const std::filesystem::path& path);

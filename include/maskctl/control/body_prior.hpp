@@ -1,0 +1,30 @@
+#pragma once
+// Body priors for controlled generation: losses that keep a goal from being met by deforming the
+// skeleton. Each is a regulariser objective (it adds its loss and is reported, but gates neither
+// the early stop nor pass/fail) and holds the motion to the one the optimiser started from: the
+// base model's own bone-length wobble and accelerations are allowed, nothing beyond them.
+#include "maskctl/control/objective.hpp"
+
+namespace maskctl::control {
+
+// Bone lengths [B, T, 21] (child joint minus parent, SMPL-22 order of joints 1..21), metres.
+torch::Tensor bone_lengths(const torch::Tensor& joints);
+
+// Largest relative change of any bone from its own (lower) median over frames, per sample [B]
+// (0.05 = 5%); eval::max_bone_length_change is the same on plain data.
+torch::Tensor bone_length_change(const torch::Tensor& joints);
+
+// Every bone keeps within max(tolerance, the change it had at the start) of its starting median
+// length; the excess pays mean + max. Error: bone_length_change of the current joints.
+JointObjective bone_length_prior(double tolerance = 0.02);
+
+// Joint accelerations |j[t+1] - 2 j[t] + j[t-1]| (m/frame^2 at 20 fps) above max(limit, the
+// sample's largest at the start) pay mean + max of the excess. Error: the largest acceleration.
+JointObjective acceleration_prior(double limit);
+
+// The data's 99.9th percentile of joint acceleration: the train split's original clips of the
+// Bandai Namco data retargeted to SMPL-22 at 20 fps (`maskctl data check` prints it; 555,256
+// frames), m/frame^2.
+inline constexpr double kDataAcceleration999 = 0.133;
+
+}  // namespace maskctl::control

@@ -1,0 +1,30 @@
+#pragma once
+// The route of the goal compiler's planner (goals/route_planner.hpp) as a control objective, and
+// the decision of when a goal spec needs one. Built only with the geometry libraries.
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "maskctl/control/objective.hpp"
+#include "maskctl/goals/objectives.hpp"
+#include "maskctl/goals/route_planner.hpp"
+#include "maskctl/skeleton/motion.hpp"
+
+namespace maskctl::control {
+
+// Pelvis xz within `band` metres of its planned position at every frame; routes [B][frames] xz.
+// A regulariser: it steers the motion, the goals decide pass/fail.
+JointObjective route_objective(const std::vector<std::vector<std::array<double, 2>>>& routes, double band = 0.1);
+
+// A spec needs a route when it has a scene and an obstacle or ceiling goal, and no pelvis
+// trajectory of its own (which is a route already).
+bool needs_route(const goals::GoalSpec& spec);
+
+// Plans from the pelvis of `plain` (the motion the generator makes for the prompt without goals)
+// at frame 0, through the spec's pelvis waypoints in frame order, to its last one, or to where
+// `plain` ends when there is none; regions over every frame that hold the pelvis bound it.
+goals::RoutePlan plan_for_goals(const goals::CompiledGoals& goals, const JointPositions& plain, const goals::RouteOptions& opt = {});
+
+// The plan for the JSON report (the route subsampled to every 5th frame).
+nlohmann::json route_json(const goals::RoutePlan& plan);
+
+}  // namespace maskctl::control

@@ -1,0 +1,103 @@
+#include "maskctl/control/body_prior.hpp"
+
+#include <memory>
+
+#include "maskctl/skeleton/smpl22.hpp"
+
+namespace maskctl::control {
+
+namespace {
+
+torch::Tensor hinge_mean_max(const torch::Tensor& excess) {
+  torch::Tensor v = torch::relu(excess).reshape({excess.size(0), -1});
+  return v.mean(1) + v.amax(1);
+}
+
+torch::Tensor median_over_frames(const torch::Tensor& len) {
+  return std::get<0>(len.median(1, true)).clamp_min(1e-4);  // [B, 1, 21]
+}
+
+torch::Tensor accelerations(const torch::Tensor& j) {
+  const int64_t T = j.size(1);
+  torch::Tensor a = j.narrow(1, 2, T - 2) - 2 * j.narrow(1, 1, T - 2) + j.narrow(1, 0, T - 2);
+  return torch::sqrt((a * a).sum(-1) + 1e-12);  // [B, T-2, 22]
+}
+
+ObjectiveValue trivially_met(const torch::Tensor& j) {
+  ObjectiveValue v;
+  v.loss = torch::zeros({j.size(0)});
+  v.error = v.worst = v.loss.detach();
+  v.met = torch::ones({j.size(0)}, torch::kBool);
+  return v;
+}
+
+}  // namespace
+
+torch::Tensor bone_lengths(const torch::Tensor& joints) {
+  std::vector<int64_t> child, parent;
+  for (int j = 1; j < smpl22::kJoints; ++j) child.push_back(j), parent.push_back(smpl22::kParents[size_t(j)]);
+  torch::Tensor d = joints.index_select(2, torch::tensor(child)) - joints.index_select(2, torch::tensor(parent));
+  return torch::sqrt((d * d).sum(-1) + 1e-12);
+}
+
+torch::Tensor bone_length_change(const torch::Tensor& joints) {
+  torch::NoGradGuard ng;
+  torch::Tensor len = bone_lengths(joints);
+  return (len / median_over_frames(len) - 1).abs().reshape({len.size(0), -1}).amax(1);
+}
+
+JointObjective bone_length_prior(double tolerance) {
+  struct Start {
+    torch::Tensor median, allowed;  // [B, 1, 21] each
+  };
+  auto start = std::make_shared<Start>();
+  JointObjective o;
+  o.name = "body: bone lengths";
+  o.regulariser = true;
+  o.begin = [start, tolerance](const torch::Tensor& j) {
+    torch::Tensor len = bone_lengths(j.detach());
+    start->median = median_over_frames(len);
+    start->allowed = (len / start->median - 1).abs().amax(1, true).clamp_min(tolerance);
+  };
+  o.evaluate = [start, tolerance](const torch::Tensor& j) {
+    torch::Tensor len = bone_lengths(j);
+    const bool begun = start->median.defined() && start->median.size(0) == j.size(0);
+    torch::Tensor ref = begun ? start->median : median_over_frames(len.detach());
+    torch::Tensor allowed = begun ? start->allowed : torch::full({1}, tolerance);
+    ObjectiveValue v;
+    v.loss = hinge_mean_max((len / ref - 1).abs() - allowed);
+    torch::NoGradGuard ng;
+    v.error = bone_length_change(j);
+    v.worst = v.error;
+    v.met = ((len / ref - 1).abs() - allowed).reshape({j.size(0), -1}).amax(1) <= 1e-3;
+    return v;
+  };
+  return o;
+}
+
+JointObjective acceleration_prior(double limit) {
+  auto allowed = std::make_shared<torch::Tensor>();  // [B, 1, 1]
+  JointObjective o;
+  o.name = "body: acceleration";
+  o.regulariser = true;
+  o.begin = [allowed, limit](const torch::Tensor& j) {
+    if (j.size(1) < 3) return;
+    *allowed = accelerations(j.detach()).reshape({j.size(0), -1}).amax(1).clamp_min(limit).view({-1, 1, 1});
+  };
+  o.evaluate = [allowed, limit](const torch::Tensor& j) {
+    if (j.size(1) < 3) return trivially_met(j);
+    const bool begun = allowed->defined() && allowed->size(0) == j.size(0);
+    torch::Tensor bound = begun ? *allowed : torch::full({1}, limit);
+    torch::Tensor mag = accelerations(j);
+    ObjectiveValue v;
+    v.loss = hinge_mean_max(mag - bound);
+    torch::NoGradGuard ng;
+    v.error = mag.reshape({j.size(0), -1}).amax(1);
+    v.worst = v.error;
+    v.met = (mag - bound).reshape({j.size(0), -1}).amax(1) <= 1e-4;
+    return v;
+  };
+  return o;
+}
+
+}  // namespace maskctl::control

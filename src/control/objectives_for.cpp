@@ -1,0 +1,51 @@
+#include "maskctl/control/objectives_for.hpp"
+
+#include "maskctl/control/body_prior.hpp"
+#include "maskctl/core/error.hpp"
+#ifdef MASKCTL_HAVE_GEOMETRY
+#include "maskctl/control/goal_objective.hpp"
+#include "maskctl/control/route_objective.hpp"
+#endif
+
+namespace maskctl::control {
+
+std::string ObjectiveRequest::Validate() const {
+  if (frames < 4) return "controlled generation needs a length of at least 4 frames";
+  if (batch < 1) return "batch must be at least 1";
+  if (!(waypoint_tolerance >= 0)) return "waypoint tolerance must be >= 0";
+  if (!(body.bone_tolerance > 0) || !(body.acceleration_limit >= 0) || !(body.weight >= 0))
+    return "body prior: bone tolerance > 0, acceleration limit >= 0 and weight >= 0 expected";
+#ifndef MASKCTL_HAVE_GEOMETRY
+  if (goals) return "goal specs need the geometry build (MASKCTL_WITH_GEOMETRY)";
+#endif
+  return "";
+}
+
+std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
+  if (auto why = q.Validate(); !why.empty()) throw Error("objectives: " + why);
+  std::vector<JointObjective> out;
+  if (!q.waypoints.empty()) {
+    JointTargets t = targets_from_waypoints(q.waypoints, q.frames);
+    const int64_t B = q.batch;
+    t.position = t.position.expand({B, -1, -1, -1}).contiguous();
+    t.mask = t.mask.expand({B, -1, -1}).contiguous();
+    out.push_back(joint_control_objective(t, q.waypoint_tolerance));
+  }
+#ifdef MASKCTL_HAVE_GEOMETRY
+  if (q.goals)
+    for (auto& o : goal_objectives(q.goals)) out.push_back(std::move(o));
+  if (!q.routes.empty()) {
+    if (int(q.routes.size()) != q.batch) throw Error("objectives: one route per sample expected");
+    out.push_back(route_objective(q.routes, q.route_band));
+    out.back().weight = q.route_weight;
+  }
+#endif
+  if (q.body.enabled && !out.empty()) {
+    out.push_back(bone_length_prior(q.body.bone_tolerance));
+    out.push_back(acceleration_prior(q.body.acceleration_limit > 0 ? q.body.acceleration_limit : kDataAcceleration999));
+    out[out.size() - 2].weight = out.back().weight = q.body.weight;
+  }
+  return out;
+}
+
+}  // namespace maskctl::control

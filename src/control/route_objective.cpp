@@ -1,0 +1,89 @@
+#include "maskctl/control/route_objective.hpp"
+
+#include <algorithm>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
+
+namespace maskctl::control {
+
+JointObjective route_objective(const std::vector<std::vector<std::array<double, 2>>>& routes, double band) {
+  if (routes.empty() || routes[0].empty()) throw Error("route objective: no route");
+  const int64_t B = int64_t(routes.size()), F = int64_t(routes[0].size());
+  std::vector<float> xz;
+  for (const auto& r : routes) {
+    if (int64_t(r.size()) != F) throw Error("route objective: every route needs the same frames");
+    for (const auto& p : r) xz.push_back(float(p[0])), xz.push_back(float(p[1]));
+  }
+  torch::Tensor target = torch::tensor(xz).view({B, F, 2});
+  JointObjective o;
+  o.name = "route";
+  o.regulariser = true;
+  o.evaluate = [target, band](const torch::Tensor& j) {
+    const int64_t F = std::min(j.size(1), target.size(1));
+    torch::Tensor pelvis = j.narrow(1, 0, F).select(2, smpl22::kPelvis).index({"...", torch::indexing::Slice(0, 3, 2)});
+    torch::Tensor d = torch::sqrt(((pelvis - target.narrow(1, 0, F)).pow(2)).sum(-1) + 1e-12);  // [B, F]
+    torch::Tensor v = torch::relu(d - band);
+    ObjectiveValue r;
+    // Squared, as joint control: the route is dense guidance, and the mean square tracks it well
+    // (joint control on the pelvis reaches millimetres); the max keeps no frame behind.
+    r.loss = 10 * (v * v).mean(1) + v.amax(1);
+    torch::NoGradGuard ng;
+    r.error = d.mean(1);
+    r.worst = d.amax(1);
+    r.met = v.amax(1) <= 0;
+    return r;
+  };
+  return o;
+}
+
+bool needs_route(const goals::GoalSpec& spec) {
+  if (spec.scene.empty()) return false;
+  bool scene_goal = false;
+  for (const auto& g : spec.goals) {
+    if (g.type == goals::GoalType::kTrajectory && std::find(g.joints.begin(), g.joints.end(), smpl22::kPelvis) != g.joints.end()) return false;
+    scene_goal = scene_goal || g.type == goals::GoalType::kObstacle || g.type == goals::GoalType::kUnderCeiling;
+  }
+  return scene_goal;
+}
+
+goals::RoutePlan plan_for_goals(const goals::CompiledGoals& compiled, const JointPositions& plain, const goals::RouteOptions& opt) {
+  const auto& spec = compiled.spec();
+  if (!compiled.scene()) throw Error({spec.file.string()}, "a route needs the spec's scene");
+  if (plain.frames < 2 || plain.joints != smpl22::kJoints) throw Error("route planning: a motion of [T >= 2, 22, 3] expected");
+  std::vector<goals::RouteStop> stops;
+  std::vector<goals::RouteRegion> regions;
+  for (const auto& g : spec.goals) {
+    const bool pelvis = std::find(g.joints.begin(), g.joints.end(), smpl22::kPelvis) != g.joints.end();
+    if (g.type == goals::GoalType::kWaypoint && pelvis && g.axes[0] && g.axes[2])
+      stops.push_back({g.frames[0], {g.targets[0][0], g.targets[0][2]}});
+    if (g.type == goals::GoalType::kRegionBox && pelvis && int(g.frames.size()) == spec.length) {
+      // Every joint in the box keeps the pelvis about a body radius from its sides.
+      const double inset = g.joints.size() > 1 ? opt.body_radius : 0.0;
+      regions.push_back({{g.box_min[0] + inset, g.box_min[2] + inset}, {g.box_max[0] - inset, g.box_max[2] - inset}});
+    }
+  }
+  std::sort(stops.begin(), stops.end(), [](const auto& a, const auto& b) { return a.frame < b.frame; });
+  const int T = std::min(plain.frames, spec.length);
+  if (stops.empty()) {
+    const float* end = plain.at(T - 1, smpl22::kPelvis);
+    stops.push_back({T - 1, {end[0], end[2]}});
+  }
+  const float* s = plain.at(0, smpl22::kPelvis);
+  return goals::plan_route(*compiled.scene(), {s[0], s[2]}, stops, spec.length, regions, opt);
+}
+
+nlohmann::json route_json(const goals::RoutePlan& plan) {
+  nlohmann::json j{{"found", plan.found}};
+  if (!plan.found) return j["why"] = plan.why, j;
+  nlohmann::json every5 = nlohmann::json::array();
+  for (size_t f = 0; f < plan.pelvis.size(); f += 5) every5.push_back({plan.pelvis[f][0], plan.pelvis[f][1]});
+  j["length_m"] = plan.length;
+  j["min_clearance_m"] = plan.min_clearance;
+  j["ducking_cells"] = plan.ducking_cells;
+  j["seconds"] = plan.seconds;
+  j["pelvis_xz_every_5_frames"] = every5;
+  return j;
+}
+
+}  // namespace maskctl::control

@@ -1,0 +1,80 @@
+#include <gtest/gtest.h>
+
+#include "maskctl/control/body_prior.hpp"
+#include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/features/joint_tensor.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
+
+using namespace maskctl;
+using namespace maskctl::control;
+
+namespace {
+
+// A T-pose-like body: joint k at its parent plus 0.1 m along the rest direction (pelvis at 1 m).
+torch::Tensor rest_body(int T) {
+  torch::Tensor j = torch::zeros({1, T, 22, 3});
+  for (int t = 0; t < T; ++t) {
+    j[0][t][0][1] = 1.0;
+    for (int k = 1; k < 22; ++k) {
+      const int p = smpl22::kParents[size_t(k)];
+      const auto& d = smpl22::kRestDirections[size_t(k)];
+      for (int a = 0; a < 3; ++a) j[0][t][k][a] = j[0][t][p][a] + 0.1f * d[size_t(a)];
+    }
+  }
+  return j;
+}
+
+}  // namespace
+
+TEST(BodyPrior, BoneLengthChangeByHandAndAgainstThePlainDataMetric) {
+  torch::Tensor j = rest_body(5);
+  // Stretch the right forearm (elbow 19 -> wrist 21) to 0.13 m at frame 2: 30% over its median 0.1.
+  j[0][2][21][1] = j[0][2][19][1] - 0.13f;
+  EXPECT_NEAR(bone_length_change(j).item<float>(), 0.3f, 1e-5);
+  EXPECT_NEAR(eval::max_bone_length_change(features::joints_from_tensor(j[0])), 0.3, 1e-5);
+}
+
+TEST(BodyPrior, HoldsTheMotionToWhereItStarted) {
+  // Started with the forearm 30% long at one frame: that much is allowed, more pays.
+  torch::Tensor start = rest_body(5);
+  start[0][2][21][1] = start[0][2][19][1] - 0.13f;
+  JointObjective prior = bone_length_prior(0.02);
+  ASSERT_TRUE(prior.regulariser);
+  prior.begin(start);
+  EXPECT_NEAR(prior.evaluate(start).loss.item<float>(), 0.f, 1e-6);
+  torch::Tensor worse = start.clone();
+  worse[0][2][21][1] = worse[0][2][19][1] - 0.15f;  // 50%: 0.2 over what it had
+  ObjectiveValue v = prior.evaluate(worse);
+  // Only that bone-frame pays: mean over 5 x 21 entries + max, 0.2 each.
+  EXPECT_NEAR(v.loss.item<float>(), 0.2f / 105 + 0.2f, 1e-4);
+  EXPECT_FALSE(v.met.item<bool>());
+  // Descent moves the wrist (below the elbow) up, back toward the elbow: d loss / d y < 0.
+  torch::Tensor w = worse.clone().requires_grad_(true);
+  prior.evaluate(w).loss.sum().backward();
+  EXPECT_LT(w.grad()[0][2][21][1].item<float>(), 0.f);
+}
+
+TEST(BodyPrior, AccelerationAboveTheLargerOfLimitAndStart) {
+  torch::Tensor j = rest_body(5);
+  j.index({0, 2, torch::indexing::Slice(), 0}) += 0.1f;  // every joint jumps 0.1 m at frame 2: |a| = 0.2 at t = 1, 3
+  JointObjective prior = acceleration_prior(0.133);
+  ObjectiveValue v = prior.evaluate(j);
+  EXPECT_NEAR(v.error.item<float>(), 0.2f, 1e-5);
+  // Entries: 3 frames x 22 joints; the jump frame has |a| = 0.2, frames 1 and 3 have 0.1.
+  EXPECT_NEAR(v.loss.item<float>(), (0.2f - 0.133f) * 22 / 66 + (0.2f - 0.133f), 1e-5);
+  prior.begin(j);  // a start that already moved so: allowed
+  EXPECT_NEAR(prior.evaluate(j).loss.item<float>(), 0.f, 1e-6);
+}
+
+TEST(MotionMetrics, AccelerationQuantileByHand) {
+  // One joint moving with |a| = 0, 1, 2, ..., 9 cm/frame^2 over 12 frames.
+  JointPositions m = JointPositions::zeros(12, 1);
+  double x = 0, v = 0;
+  for (int t = 0; t < 12; ++t) {
+    m.at(t, 0)[0] = float(x);
+    v += 0.01 * t;  // x[t+1] - 2 x[t] + x[t-1] = 0.01 * (t + 1)
+    x += v;
+  }
+  EXPECT_NEAR(eval::acceleration_quantile({m}, 1.0), 0.10, 1e-5);
+  EXPECT_NEAR(eval::acceleration_quantile({m}, 0.5), 0.05, 1e-5);  // nearest rank 5 of 10
+}
