@@ -62,6 +62,8 @@ if(MASKCTL_WITH_GEOMETRY)
   find_package(OpenMesh CONFIG REQUIRED)
   find_package(CGAL REQUIRED)
   find_package(Ceres REQUIRED)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
   # CGAL forces -frounding-math on whatever links it: it lives in its own internal target.
   add_library(maskctl_cgal STATIC src/scene/cgal/mesh_checks.cpp src/scene/cgal/aabb_distance.cpp
                                   src/goals/cgal/polygon_distance.cpp)
@@ -71,10 +73,11 @@ if(MASKCTL_WITH_GEOMETRY)
   add_library(maskctl_geometry STATIC
     src/scene/mesh.cpp src/scene/mesh_io.cpp src/scene/primitives.cpp src/scene/scene_file.cpp
     src/scene/embree_scene.cpp src/scene/signed_distance_grid.cpp src/scene/bake.cpp src/scene/baked_scene.cpp
-    src/goals/goal_spec.cpp src/goals/route_planner.cpp src/goals/ceres/route_smoothing.cpp)
+    src/goals/goal_spec.cpp src/goals/route_planner.cpp src/goals/ceres/route_smoothing.cpp
+    src/render/motion_picture.cpp src/render/cairo/canvas.cpp)
   target_include_directories(maskctl_geometry PUBLIC include)
   target_compile_options(maskctl_geometry PRIVATE ${MASKCTL_WARNINGS})
-  target_link_libraries(maskctl_geometry PUBLIC maskctl_base maskctl_cgal PRIVATE embree OpenMeshCore Ceres::ceres)
+  target_link_libraries(maskctl_geometry PUBLIC maskctl_base maskctl_cgal PRIVATE embree OpenMeshCore Ceres::ceres PkgConfig::CAIRO)
   list(APPEND MASKCTL_LIBS maskctl_geometry maskctl_cgal)
 endif()
 
@@ -93,7 +96,8 @@ if(MASKCTL_WITH_TORCH)
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})
   if(MASKCTL_WITH_GEOMETRY)
     target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/objectives.cpp src/control/goal_objective.cpp
-                                         src/control/route_objective.cpp)
+                                         src/control/route_objective.cpp src/control/goal_generation.cpp
+                                         src/evaluation/hsi_benchmark.cpp)
     target_link_libraries(maskctl_torch PUBLIC maskctl_geometry)
     target_compile_definitions(maskctl_torch PRIVATE MASKCTL_HAVE_GEOMETRY=1)
   endif()
@@ -113,7 +117,7 @@ if(MASKCTL_WITH_TORCH)
   target_link_libraries(maskctl_cli PRIVATE maskctl CLI11::CLI11)
   if(MASKCTL_WITH_GEOMETRY)
     target_compile_definitions(maskctl_cli PRIVATE MASKCTL_HAVE_GEOMETRY=1)
-    target_sources(maskctl_cli PRIVATE src/cli/cmd_scene.cpp src/cli/cmd_goals.cpp)
+    target_sources(maskctl_cli PRIVATE src/cli/cmd_scene.cpp src/cli/cmd_goals.cpp src/cli/cmd_render.cpp)
   endif()
 endif()
 

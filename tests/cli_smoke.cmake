@@ -57,6 +57,18 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   if(NOT LAST_ERR MATCHES "past the motion")
     message(FATAL_ERROR "waypoint past the end not named: ${LAST_ERR}")
   endif()
+  # A scene spec end to end: a planned route in the JSON, then its picture.
+  run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --goals ${SRC}/objectives/low_ceiling.yaml --seed 1
+      --final-iterations 10 --out ${OUT}/scene)
+  file(READ ${OUT}/scene.json sj)
+  string(JSON found GET "${sj}" control route found)
+  if(NOT found)
+    message(FATAL_ERROR "no route planned for low_ceiling.yaml: ${sj}")
+  endif()
+  run(0 ${MASKCTL} -q render --motion ${OUT}/scene.npy --goals ${SRC}/objectives/low_ceiling.yaml --out ${OUT}/scene.png)
+  if(NOT EXISTS ${OUT}/scene.png)
+    message(FATAL_ERROR "render wrote no picture")
+  endif()
   execute_process(COMMAND ${MASKCTL} -q goals eval --goals ${SRC}/objectives/hsi3_region.yaml --motion ${OUT}/gen.npy --json
                   RESULT_VARIABLE rc OUTPUT_VARIABLE js ERROR_VARIABLE err)
   if(NOT js MATCHES "\"error_m\"")

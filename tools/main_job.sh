@@ -14,6 +14,8 @@ if [ -f models/default/manifest.json ]; then
   ./build/maskctl generate --goals objectives/waypoint_path.yaml --out "$OUT/path"
   ./build/maskctl goals eval --goals objectives/waypoint_path.yaml --motion "$OUT/path.npy" ||
     echo "main job: the fast control schedule did not meet every goal (see the report above)"
+  # A picture of it: top view with the path target and waypoints, side view with heights.
+  ./build/maskctl render --motion "$OUT/path.npy" --goals objectives/waypoint_path.yaml --out "$OUT/path.png"
 else
   # No shipped weights yet: convert a real mocap clip and export it (npy, BVH, JSON).
   DATA=${MASKCTL_DATA:-../shared/data}

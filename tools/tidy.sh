@@ -10,7 +10,8 @@ ninja -C "$b" generated/bandai_map.cpp >/dev/null 2>&1 || true
 files=("$@")
 if [ ${#files[@]} -eq 0 ]; then
   mapfile -t files < <(cd "$root" && ls src/core/*.cpp src/skeleton/*.cpp src/features/humanml3d.cpp src/features/recover_cpu.cpp \
-    src/data/*.cpp src/eval/*.cpp src/scene/*.cpp src/scene/cgal/*.cpp src/goals/goal_spec.cpp src/goals/cgal/*.cpp)
+    src/data/*.cpp src/eval/*.cpp src/scene/*.cpp src/scene/cgal/*.cpp src/goals/goal_spec.cpp src/goals/cgal/*.cpp \
+    src/goals/route_planner.cpp src/goals/ceres/*.cpp src/render/*.cpp src/render/cairo/*.cpp)
 fi
 cd "$root"
 set +e

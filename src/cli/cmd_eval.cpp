@@ -1,4 +1,6 @@
+#include <array>
 #include <iomanip>
+#include <random>
 #include <iostream>
 #include <sstream>
 
@@ -11,6 +13,11 @@
 #include "maskctl/model/evaluate_tokenizer.hpp"
 #include "maskctl/model/runtime.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
+#include "maskctl/data/dataset_file.hpp"
+#include "maskctl/model/motion_data.hpp"
+#ifdef MASKCTL_HAVE_GEOMETRY
+#include "maskctl/evaluation/hsi_benchmark.hpp"
+#endif
 
 namespace maskctl::cli {
 
@@ -144,6 +151,73 @@ std::string command_line(int argc, char** argv) {
   return s;
 }
 
+
+#ifdef MASKCTL_HAVE_GEOMETRY
+// HSI prompts and head targets from a built dataset's split (originals only), in a seeded order.
+void hsi_inputs_from_data(const std::string& dir, const std::string& split, uint64_t seed, std::vector<evaluation::HsiPrompt>& prompts,
+                          std::vector<evaluation::HeadTargets>& head) {
+  auto data = model::MotionData::load(dir);
+  std::mt19937_64 rng(seed);
+  for (int i : data.evaluation_clips(data::split_from_name(split), 51, 0, rng)) {
+    const auto& c = data.clips[size_t(i)];
+    if (c.captions.empty()) continue;
+    const int L = std::min<int>(int(c.joints.size(0)), 196);
+    evaluation::HeadTargets h;
+    h.prompt = {c.captions[0], L};
+    for (int k = 0; k < 3; ++k) h.heights[size_t(k)] = c.joints[std::array<int, 3>{0, L / 2, L - 1}[size_t(k)]][smpl22::kHead][1].item<double>();
+    head.push_back(h);
+    const auto& t = c.captions[0];
+    if (t.find("walk") != std::string::npos || t.find("run") != std::string::npos || t.find("jog") != std::string::npos)
+      prompts.push_back({t, std::max(52, L)});
+  }
+}
+
+void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
+  struct Opts {
+    std::string model, data, split = "test";
+    bool quick = false;
+    std::vector<std::string> specs;
+    evaluation::HsiOptions job;
+    ScheduleOptions schedule;
+    Report report;
+  };
+  auto o = std::make_shared<Opts>();
+  auto* c = e->add_subcommand("hsi", "human-scene interaction (METHOD.md 6.4: HSI-1/2/3) and one task per scene spec: constraint error, failure, penetration, plausibility, time");
+  c->add_option("--model", o->model, "model folder (default: the shipped models/default)");
+  c->add_option("--data", o->data, "built dataset folder: HSI-1's head heights and the walking/running prompts of its split (without: HSI-1 is skipped, built-in prompts)");
+  c->add_option("--split", o->split, "train, val or test")->capture_default_str();
+  c->add_option("--samples", o->job.samples, "samples per task")->capture_default_str();
+  c->add_flag("--quick", o->quick, "4 samples per task (what CI runs)");
+  c->add_option("--seed", o->job.seed, "first seed (sample i uses seed + i)")->capture_default_str();
+  c->add_option("--tasks", o->job.tasks, "hsi1, hsi2, hsi2_literal, hsi3, scenes (comma-separated; default all)")->delimiter(',');
+  c->add_option("--body-weight", o->job.body.weight, "weight of the body priors against the goals")->capture_default_str();
+  c->add_option("--route-weight", o->job.route_weight, "weight of following the planned route")->capture_default_str();
+  c->add_option("--specs", o->specs, "goal specs with a scene, one task each (default: the shipped obstacle_course, room, narrow_gap, low_ceiling)")->delimiter(',');
+  add_schedule_options(c, o->schedule);
+  add_report_options(c, o->report);
+  c->callback([o, c, &g, cmd] {
+    std::string runtime = model::configure_runtime(g.threads);
+    std::cerr << runtime << "\n";
+    if (o->quick) o->job.samples = 4;
+    if (o->specs.empty())
+      for (const char* s : {"obstacle_course", "room", "narrow_gap", "low_ceiling"}) o->specs.push_back(shipped_path(std::string("objectives/") + s + ".yaml"));
+    for (const auto& s : o->specs) o->job.scene_specs.push_back(s);
+    o->job.schedule = resolve_schedule(c, o->schedule);
+    o->job.progress = !g.quiet;
+    std::vector<evaluation::HsiPrompt> prompts;
+    std::vector<evaluation::HeadTargets> head;
+    if (!o->data.empty()) hsi_inputs_from_data(o->data, o->split, o->job.seed, prompts, head);
+    if (prompts.empty())
+      prompts = {{"a person walks forward", 120}, {"a person runs forward", 100}, {"a person walks forward and turns left", 140},
+                 {"a person jogs forward", 120}};
+    auto gen = model::Generator::load(o->model.empty() ? shipped_path("models/default") : o->model);
+    auto r = evaluation::run_hsi_benchmark(gen, prompts, head, o->job);
+    emit_report(o->report, r.to_json(), cmd, runtime, "this project's model and data, no Logits Regularizer; not HumanML3D numbers",
+                r.to_markdown(cmd, runtime));
+  });
+}
+#endif
+
 }  // namespace
 
 void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
@@ -233,6 +307,9 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
     emit_report(*ctl_report, r.to_json(), cmd, runtime, "this project's model and data, no Logits Regularizer; not HumanML3D numbers",
                 control_markdown(*cj, r, cmd, runtime));
   });
+#ifdef MASKCTL_HAVE_GEOMETRY
+  add_eval_hsi(e, g, cmd);
+#endif
 }
 
 }  // namespace maskctl::cli

@@ -14,6 +14,7 @@
 #include "maskctl/model/runtime.hpp"
 #include "maskctl/skeleton/motion_export.hpp"
 #ifdef MASKCTL_HAVE_GEOMETRY
+#include "maskctl/control/goal_generation.hpp"
 #include "maskctl/control/route_objective.hpp"
 #include "maskctl/goals/objectives.hpp"
 #endif
@@ -134,27 +135,24 @@ void add_generate(CLI::App& app, Globals& g) {
       control::ObjectiveRequest oq;
       for (const auto& w : o->waypoints) oq.waypoints.push_back(control::parse_waypoint(w));
       oq.waypoint_tolerance = o->tolerance;
-      oq.frames = all[0].frames;
-      oq.batch = int(all.size());
       oq.body.enabled = !o->no_body_prior;
       oq.body.weight = o->body_weight;
       oq.route_weight = o->route_weight;
       oq.route_band = o->route_band;
+      std::vector<control::ControlledMotion> controlled;
 #ifdef MASKCTL_HAVE_GEOMETRY
       oq.goals = compiled;
-      if (compiled && !o->no_plan && control::needs_route(compiled->spec())) {
-        // Plan from the motion the prompt gives without goals (same seed) to the arrival.
-        auto plain = gen.generate(all, o->gen);
-        for (const auto& m : plain) plans.push_back(control::plan_for_goals(*compiled, m.joints));
-        for (const auto& p : plans)
-          if (!p.found) std::cerr << "maskctl: " << p.why << "; optimising the goals without a route\n";
-        if (std::all_of(plans.begin(), plans.end(), [](const auto& p) { return p.found; }))
-          for (const auto& p : plans) oq.routes.push_back(p.pelvis);
-      }
+      auto run = control::generate_under_goals(gen, all, o->gen, sched, oq, !o->no_plan);
+      plans = std::move(run.plans);
+      for (const auto& p : plans)
+        if (!p.found) std::cerr << "maskctl: " << p.why << "; optimising the goals without a route\n";
+      controlled = std::move(run.controlled);
+#else
+      oq.frames = all[0].frames;
+      oq.batch = int(all.size());
+      controlled = control::ControlledGenerator(gen).generate(all, o->gen, sched, control::objectives_for(oq));
 #endif
-      std::vector<control::JointObjective> objectives = control::objectives_for(oq);
-      control::ControlledGenerator cg(gen);
-      for (auto& m : cg.generate(all, o->gen, sched, objectives)) {
+      for (auto& m : controlled) {
         motions.push_back(std::move(m.motion));
         reports.push_back(std::move(m.report));
       }

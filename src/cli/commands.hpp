@@ -12,7 +12,6 @@ std::string shipped_path(const std::string& relative);
 struct Globals {
   int threads = 0;
   bool quiet = false;
-  bool json = false;
 };
 
 void add_convert(CLI::App& app, Globals& g);
@@ -24,6 +23,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv);
 #ifdef MASKCTL_HAVE_GEOMETRY
 void add_scene(CLI::App& app, Globals& g);
 void add_goals(CLI::App& app, Globals& g);
+void add_render(CLI::App& app, Globals& g);
 #endif
 
 }  // namespace maskctl::cli

@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
 #ifdef MASKCTL_HAVE_GEOMETRY
   maskctl::cli::add_scene(app, g);
   maskctl::cli::add_goals(app, g);
+  maskctl::cli::add_render(app, g);
 #endif
   try {
     app.parse(argc, argv);

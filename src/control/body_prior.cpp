@@ -46,7 +46,7 @@ torch::Tensor bone_length_change(const torch::Tensor& joints) {
   return (len / median_over_frames(len) - 1).abs().reshape({len.size(0), -1}).amax(1);
 }
 
-JointObjective bone_length_prior(double tolerance) {
+JointObjective bone_length_prior(double tolerance, const torch::Tensor& reference) {
   struct Start {
     torch::Tensor median, allowed;  // [B, 1, 21] each
   };
@@ -54,11 +54,13 @@ JointObjective bone_length_prior(double tolerance) {
   JointObjective o;
   o.name = "body: bone lengths";
   o.regulariser = true;
-  o.begin = [start, tolerance](const torch::Tensor& j) {
+  auto hold_to = [start, tolerance](const torch::Tensor& j) {
     torch::Tensor len = bone_lengths(j.detach());
     start->median = median_over_frames(len);
     start->allowed = (len / start->median - 1).abs().amax(1, true).clamp_min(tolerance);
   };
+  if (reference.defined()) hold_to(reference);
+  else o.begin = hold_to;
   o.evaluate = [start, tolerance](const torch::Tensor& j) {
     torch::Tensor len = bone_lengths(j);
     const bool begun = start->median.defined() && start->median.size(0) == j.size(0);
@@ -69,21 +71,23 @@ JointObjective bone_length_prior(double tolerance) {
     torch::NoGradGuard ng;
     v.error = bone_length_change(j);
     v.worst = v.error;
-    v.met = ((len / ref - 1).abs() - allowed).reshape({j.size(0), -1}).amax(1) <= 1e-3;
+    v.met = ((len / ref - 1).abs() - allowed).reshape({j.size(0), -1}).amax(1) <= 0.005;  // half the benchmark's 1% slack
     return v;
   };
   return o;
 }
 
-JointObjective acceleration_prior(double limit) {
+JointObjective acceleration_prior(double limit, const torch::Tensor& reference) {
   auto allowed = std::make_shared<torch::Tensor>();  // [B, 1, 1]
   JointObjective o;
   o.name = "body: acceleration";
   o.regulariser = true;
-  o.begin = [allowed, limit](const torch::Tensor& j) {
+  auto hold_to = [allowed, limit](const torch::Tensor& j) {
     if (j.size(1) < 3) return;
     *allowed = accelerations(j.detach()).reshape({j.size(0), -1}).amax(1).clamp_min(limit).view({-1, 1, 1});
   };
+  if (reference.defined()) hold_to(reference);
+  else o.begin = hold_to;
   o.evaluate = [allowed, limit](const torch::Tensor& j) {
     if (j.size(1) < 3) return trivially_met(j);
     const bool begun = allowed->defined() && allowed->size(0) == j.size(0);

@@ -40,9 +40,10 @@ CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const 
   for (const auto& o : objectives) {
     ObjectiveValue v = o.evaluate(joints);
     c.loss = c.loss + o.weight * v.loss;
-    if (o.regulariser) continue;
-    c.met = c.met & v.met;
+    // A regulariser does not decide whether the goals are met, but the optimiser does not stop
+    // while one is violated (a body prior broken on the way to a goal must be repaired first).
     c.converged = c.converged & (v.converged.defined() ? v.converged : v.met);
+    if (!o.regulariser) c.met = c.met & v.met;
   }
   return c;
 }

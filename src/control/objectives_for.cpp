@@ -41,8 +41,8 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
   }
 #endif
   if (q.body.enabled && !out.empty()) {
-    out.push_back(bone_length_prior(q.body.bone_tolerance));
-    out.push_back(acceleration_prior(q.body.acceleration_limit > 0 ? q.body.acceleration_limit : kDataAcceleration999));
+    out.push_back(bone_length_prior(q.body.bone_tolerance, q.body.reference));
+    out.push_back(acceleration_prior(q.body.acceleration_limit > 0 ? q.body.acceleration_limit : kDataAcceleration999, q.body.reference));
     out[out.size() - 2].weight = out.back().weight = q.body.weight;
   }
   return out;

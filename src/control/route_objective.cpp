@@ -76,13 +76,13 @@ goals::RoutePlan plan_for_goals(const goals::CompiledGoals& compiled, const Join
 nlohmann::json route_json(const goals::RoutePlan& plan) {
   nlohmann::json j{{"found", plan.found}};
   if (!plan.found) return j["why"] = plan.why, j;
-  nlohmann::json every5 = nlohmann::json::array();
-  for (size_t f = 0; f < plan.pelvis.size(); f += 5) every5.push_back({plan.pelvis[f][0], plan.pelvis[f][1]});
+  nlohmann::json per_frame = nlohmann::json::array();
+  for (const auto& p : plan.pelvis) per_frame.push_back({p[0], p[1]});
   j["length_m"] = plan.length;
   j["min_clearance_m"] = plan.min_clearance;
   j["ducking_cells"] = plan.ducking_cells;
   j["seconds"] = plan.seconds;
-  j["pelvis_xz_every_5_frames"] = every5;
+  j["pelvis_xz"] = per_frame;
   return j;
 }
 

@@ -33,6 +33,7 @@ float sdf_at(const scene::SignedDistanceGrid& g, double x, double y, double z) {
 std::vector<double> band_heights(std::array<double, 2> band) {
   const int n = std::max(2, int(std::ceil((band[1] - band[0]) / 0.15)) + 1);
   std::vector<double> h;
+  h.reserve(size_t(n));
   for (int i = 0; i < n; ++i) h.push_back(band[0] + (band[1] - band[0]) * i / (n - 1));
   return h;
 }

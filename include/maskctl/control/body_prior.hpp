@@ -16,11 +16,13 @@ torch::Tensor bone_length_change(const torch::Tensor& joints);
 
 // Every bone keeps within max(tolerance, the change it had at the start) of its starting median
 // length; the excess pays mean + max. Error: bone_length_change of the current joints.
-JointObjective bone_length_prior(double tolerance = 0.02);
+// `reference` [B, T, 22, 3] (optional): hold to that motion instead of the starting one (the
+// unconstrained motion of the same prompt and seed, what the benchmark judges plausibility by).
+JointObjective bone_length_prior(double tolerance = 0.02, const torch::Tensor& reference = {});
 
 // Joint accelerations |j[t+1] - 2 j[t] + j[t-1]| (m/frame^2 at 20 fps) above max(limit, the
 // sample's largest at the start) pay mean + max of the excess. Error: the largest acceleration.
-JointObjective acceleration_prior(double limit);
+JointObjective acceleration_prior(double limit, const torch::Tensor& reference = {});
 
 // The data's 99.9th percentile of joint acceleration: the train split's original clips of the
 // Bandai Namco data retargeted to SMPL-22 at 20 fps (`maskctl data check` prints it; 555,256

@@ -30,8 +30,9 @@ struct JointObjective {
   std::string name;
   std::function<ObjectiveValue(const torch::Tensor& joints)> evaluate;
   double weight = 1.0;
-  // A regulariser (a body prior such as fixed bone lengths) adds its loss but neither gates the
-  // early stop nor decides whether the goals are met; it is reported beside them.
+  // A regulariser (a body prior such as fixed bone lengths, the planned route) adds its loss and
+  // keeps the optimiser going while it is not met, but does not decide whether the goals are met;
+  // it is reported beside them.
   bool regulariser = false;
   // Called once per generation with the joints [B, T, 22, 3] the optimiser starts from (before its
   // first step), so a prior can hold the motion to what it was rather than to a fixed bound.
@@ -50,7 +51,7 @@ JointObjective joint_control_objective(JointTargets targets, double tolerance_m)
 struct CombinedValue {
   torch::Tensor loss;  // [B], the weighted sum of the losses
   torch::Tensor met;   // [B] bool, every objective (regularisers aside) met
-  torch::Tensor converged;  // [B] bool, every objective (regularisers aside) converged
+  torch::Tensor converged;  // [B] bool, every objective converged (regularisers: met)
 };
 CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints);
 

@@ -19,9 +19,13 @@ struct BodyPriorOptions {
   bool enabled = true;
   double bone_tolerance = 0.02;  // relative change of a bone from its median over the motion
   double acceleration_limit = 0; // m/frame^2; 0: the data's 99.9th percentile (body_prior.hpp)
-  // Against goals in metres: at 1 the priors kept HSI-3 (walks in a circle) from its region on 5
-  // of 6 samples; at 0.3 all 6 met it (objectives/hsi3_region.yaml, seed 1).
-  double weight = 0.3;
+  // Against goals in metres, held to the unconstrained motion (`reference`): at 1, `eval hsi
+  // --quick` met HSI-1 and HSI-3 on every sample with no implausible body; at 0.3 a quarter to
+  // three quarters of them stretched a bone beyond the unconstrained motion's; at 3 HSI-3 and the
+  // obstacle course failed more (bench/results/hsi_weights.md).
+  double weight = 1.0;
+  // [B, T, 22, 3] (optional): the motion the priors hold to; default: where the optimiser starts.
+  torch::Tensor reference;
 };
 
 struct ObjectiveRequest {
@@ -34,7 +38,7 @@ struct ObjectiveRequest {
   // Planned pelvis xz per sample and frame (control/route_objective.hpp); empty: no route.
   std::vector<std::vector<std::array<double, 2>>> routes;
   double route_band = 0.1;  // m the pelvis may stray from its route before paying
-  double route_weight = 1.0;
+  double route_weight = 5.0;  // at 1 the obstacle course still cut through boxes on 3 of 4 samples
   std::string Validate() const;
 };
 

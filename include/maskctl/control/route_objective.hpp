@@ -24,7 +24,7 @@ bool needs_route(const goals::GoalSpec& spec);
 // `plain` ends when there is none; regions over every frame that hold the pelvis bound it.
 goals::RoutePlan plan_for_goals(const goals::CompiledGoals& goals, const JointPositions& plain, const goals::RouteOptions& opt = {});
 
-// The plan for the JSON report (the route subsampled to every 5th frame).
+// The plan for the JSON report: found or why not, length, clearance, and the pelvis xz per frame.
 nlohmann::json route_json(const goals::RoutePlan& plan);
 
 }  // namespace maskctl::control

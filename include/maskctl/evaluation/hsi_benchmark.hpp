@@ -1,0 +1,77 @@
+#pragma once
+// `maskctl eval hsi`: the human-scene-interaction tasks of ProgMoGen (METHOD.md 6.4) and one task
+// per shipped scene spec, run through the same pipeline as `maskctl generate --goals`
+// (control/goal_generation.hpp), over in-memory inputs: a generator, the prompts, HSI-1's
+// ground-truth head heights. Per task: the protocol's constraint error, failure rate (a sample
+// fails when a goal fails or its body is implausible), deepest penetration, plausibility beside
+// the unconstrained motion of the same prompt and seed, seconds and decoder passes per sample.
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "maskctl/control/controlled_generator.hpp"
+#include "maskctl/control/objectives_for.hpp"
+#include "maskctl/model/generator.hpp"
+
+namespace maskctl::evaluation {
+
+struct HsiPrompt {
+  std::string text;
+  int frames = 120;
+};
+
+// HSI-1: a held-out clip's caption, length and head heights (joint 15, y) at frames 0, L/2, L-1.
+struct HeadTargets {
+  HsiPrompt prompt;
+  std::array<double, 3> heights{};
+};
+
+struct HsiOptions {
+  control::ControlSchedule schedule = control::ControlSchedule::fast();
+  control::BodyPriorOptions body;
+  double route_weight = control::ObjectiveRequest{}.route_weight;
+  int samples = 32;                       // per task (prompts cycle, each sample its own seed)
+  uint64_t seed = 1;
+  double cfg = 4.0;
+  // An implausible sample: acceleration above this (the data's 99.9th percentile, m/frame^2), or a
+  // bone-length change more than `bone_slack` above the unconstrained motion's.
+  double acceleration_limit = 0.133;
+  double bone_slack = 0.01;
+  std::vector<std::filesystem::path> scene_specs;  // one mesh task each (objectives/*.yaml with a scene)
+  std::vector<std::string> tasks;                   // subset of hsi1, hsi2, hsi2_literal, hsi3, scenes; empty = all
+  bool progress = true;
+  std::string Validate() const;
+};
+
+struct HsiTaskResult {
+  std::string name, protocol;
+  int samples = 0;
+  double constraint_error = 0;      // m, the protocol's definition, mean over samples
+  double failure_rate = 0;          // goal failed or implausible
+  double goal_failure_rate = 0;     // goal failed
+  double implausible_rate = 0, implausible_rate_unconstrained = 0;  // the same rule on the plain motions
+  double deepest_penetration_cm = 0;  // scene tasks: largest obstacle / ceiling violation
+  double bone_change = 0, bone_change_unconstrained = 0;  // max over samples of max relative change
+  double max_acceleration = 0, max_acceleration_unconstrained = 0;  // m/frame^2
+  double foot_skate = 0, foot_skate_unconstrained = 0;
+  double seconds_per_sample = 0, decoder_passes = 0;
+  double routes_planned = 0;        // fraction of samples with a route
+  std::vector<std::string> notes;
+  nlohmann::json to_json() const;
+};
+
+struct HsiResult {
+  std::vector<HsiTaskResult> tasks;
+  nlohmann::json to_json() const;
+  std::string to_markdown(const std::string& command, const std::string& machine) const;
+};
+
+// `prompts`: walking and running prompts for HSI-2/3; `head`: HSI-1 targets (empty: HSI-1 is
+// skipped with a note).
+HsiResult run_hsi_benchmark(model::Generator& generator, const std::vector<HsiPrompt>& prompts, const std::vector<HeadTargets>& head,
+                            const HsiOptions& opt);
+
+}  // namespace maskctl::evaluation

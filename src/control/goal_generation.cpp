@@ -1,0 +1,37 @@
+#include "maskctl/control/goal_generation.hpp"
+
+#include <algorithm>
+
+#include "maskctl/control/route_objective.hpp"
+#include "maskctl/core/error.hpp"
+
+namespace maskctl::control {
+
+GoalGeneration generate_under_goals(model::Generator& generator, const std::vector<model::GenerateRequest>& reqs,
+                                    const model::GenerateOptions& opt, const ControlSchedule& schedule, ObjectiveRequest request,
+                                    bool plan, const goals::RouteOptions& route) {
+  if (reqs.empty()) return {};
+  GoalGeneration out;
+  request.frames = reqs[0].frames;
+  request.batch = int(reqs.size());
+  const bool routed = plan && request.goals && needs_route(request.goals->spec());
+  if (routed || request.body.enabled) out.plain = generator.generate(reqs, opt);
+  if (request.body.enabled && !request.body.reference.defined()) {
+    // The body priors hold the motion to the one the prompt gives without goals.
+    std::vector<torch::Tensor> rows;
+    for (const auto& m : out.plain)
+      rows.push_back(torch::from_blob(const_cast<float*>(m.joints.xyz.data()), {m.joints.frames, 22, 3}, torch::kFloat).clone());
+    request.body.reference = torch::stack(rows);
+  }
+  if (routed) {
+    for (const auto& m : out.plain) out.plans.push_back(plan_for_goals(*request.goals, m.joints, route));
+    // One route per sample or none: the objective is batched.
+    if (std::all_of(out.plans.begin(), out.plans.end(), [](const goals::RoutePlan& p) { return p.found; }))
+      for (const auto& p : out.plans) request.routes.push_back(p.pelvis);
+  }
+  ControlledGenerator cg(generator);
+  out.controlled = cg.generate(reqs, opt, schedule, objectives_for(request));
+  return out;
+}
+
+}  // namespace maskctl::control

@@ -1,0 +1,331 @@
+#include "maskctl/evaluation/hsi_benchmark.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+
+#include "maskctl/control/goal_generation.hpp"
+#include "maskctl/core/error.hpp"
+#include "maskctl/core/progress.hpp"
+#include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/goals/objectives.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
+
+namespace maskctl::evaluation {
+
+std::string HsiOptions::Validate() const {
+  if (samples < 1 || samples > 100000) return "samples per task must be in 1..100000";
+  if (!(acceleration_limit > 0) || !(bone_slack >= 0)) return "acceleration limit > 0 and bone slack >= 0 expected";
+  for (const auto& t : tasks)
+    if (t != "hsi1" && t != "hsi2" && t != "hsi2_literal" && t != "hsi3" && t != "scenes")
+      return "unknown task '" + t + "' (hsi1, hsi2, hsi2_literal, hsi3, scenes)";
+  return schedule.Validate();
+}
+
+namespace {
+
+using goals::Compare;
+using goals::Goal;
+using goals::GoalType;
+
+double y_of(const JointPositions& j, int t, int k) { return j.at(t, k)[1]; }
+
+Goal height_goal(const std::string& name, int joint, std::vector<int> frames, Compare op, double value, double tolerance) {
+  Goal g;
+  g.type = GoalType::kJointHeight;
+  g.name = name;
+  g.joints = {joint};
+  g.frames = std::move(frames);
+  g.op = op;
+  g.value = value;
+  g.tolerance = tolerance;
+  return g;
+}
+
+// One sample's task: the goals (compiled for its length) and the protocol's error on joints.
+struct SampleTask {
+  std::shared_ptr<const goals::CompiledGoals> goals;
+  std::function<double(const JointPositions&)> error;
+  std::function<bool(const JointPositions&)> failed;  // beyond the goals' own pass (HSI-1's 5 cm rule)
+};
+
+std::shared_ptr<const goals::CompiledGoals> in_memory(int frames, std::vector<Goal> gs, const std::string& name) {
+  goals::GoalSpec s;
+  s.file = "<" + name + ">";
+  s.length = frames;
+  s.goals = std::move(gs);
+  return std::make_shared<goals::CompiledGoals>(std::move(s), nullptr);
+}
+
+SampleTask hsi1(const HeadTargets& h) {
+  const int L = h.prompt.frames;
+  const std::array<int, 3> f{0, L / 2, L - 1};
+  std::vector<Goal> gs;
+  for (int i = 0; i < 3; ++i) gs.push_back(height_goal("head_" + std::to_string(f[size_t(i)]), smpl22::kHead, {f[size_t(i)]}, Compare::kEqual, h.heights[size_t(i)], 0.05));
+  SampleTask t{in_memory(L, gs, "hsi1"), {}, {}};
+  t.error = [h, f](const JointPositions& j) {
+    double e = 0;
+    for (int i = 0; i < 3; ++i) e += std::abs(y_of(j, f[size_t(i)], smpl22::kHead) - h.heights[size_t(i)]);
+    return e / 3;
+  };
+  t.failed = [h, f](const JointPositions& j) {
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(y_of(j, f[size_t(i)], smpl22::kHead) - h.heights[size_t(i)]) >= 0.05) return true;
+    return false;
+  };
+  return t;
+}
+
+// HSI-2 with head bounds `high` at the ends and `low` at the middle frame.
+SampleTask hsi2(int L, double high, double low) {
+  std::vector<Goal> gs{height_goal("head_high_at_ends", smpl22::kHead, {0, L - 1}, Compare::kGreaterEqual, high, 0.0),
+                       height_goal("head_low_in_middle", smpl22::kHead, {L / 2}, Compare::kLessEqual, low, 0.0)};
+  Goal feet;
+  feet.type = GoalType::kGroundContact;
+  feet.name = "feet_above_floor";
+  feet.joints = {smpl22::kLeftFoot, smpl22::kRightFoot};
+  feet.frames = {L / 2};
+  feet.tolerance = 0.0;
+  gs.push_back(feet);
+  SampleTask t{in_memory(L, gs, "hsi2"), {}, {}};
+  t.error = [L, high, low](const JointPositions& j) {
+    const double head = (std::max(0.0, high - y_of(j, 0, smpl22::kHead)) + std::max(0.0, high - y_of(j, L - 1, smpl22::kHead)) +
+                         std::max(0.0, y_of(j, L / 2, smpl22::kHead) - low)) / 3;
+    const double feet = (std::max(0.0, -y_of(j, L / 2, smpl22::kLeftFoot)) + std::max(0.0, -y_of(j, L / 2, smpl22::kRightFoot))) / 2;
+    return (head + feet) / 2;
+  };
+  return t;
+}
+
+SampleTask hsi3(int L) {
+  Goal g;
+  g.type = GoalType::kRegionBox;
+  g.name = "stay_in_square";
+  for (int k = 0; k < smpl22::kJoints; ++k) g.joints.push_back(k);
+  for (int f = 0; f < L; ++f) g.frames.push_back(f);
+  g.box_min = {-1, -std::numeric_limits<double>::infinity(), -1};
+  g.box_max = {1, std::numeric_limits<double>::infinity(), 1};
+  g.tolerance = 0.0;
+  SampleTask t{in_memory(L, {g}, "hsi3"), {}, {}};
+  t.error = [](const JointPositions& j) {
+    double e = 0;
+    for (int f = 0; f < j.frames; ++f)
+      for (int k = 0; k < j.joints; ++k) {
+        const float* p = j.at(f, k);
+        e += std::max(0.0, p[0] - 1.0) + std::max(0.0, -1.0 - p[0]) + std::max(0.0, p[2] - 1.0) + std::max(0.0, -1.0 - p[2]);
+      }
+    return e / (4.0 * j.frames * j.joints);
+  };
+  return t;
+}
+
+torch::Tensor as_batch(const JointPositions& j) {
+  return torch::from_blob(const_cast<float*>(j.xyz.data()), {1, j.frames, j.joints, 3}, torch::kFloat).clone();
+}
+
+struct Accumulator {
+  HsiTaskResult r;
+  double seconds = 0, passes = 0, error = 0, skate = 0, skate_plain = 0;
+  int goal_failed = 0, failed = 0, implausible = 0, implausible_plain = 0, routed = 0;
+  void finish() {
+    const double n = std::max(1, r.samples);
+    r.constraint_error = error / n;
+    r.failure_rate = failed / n;
+    r.goal_failure_rate = goal_failed / n;
+    r.implausible_rate = implausible / n;
+    r.implausible_rate_unconstrained = implausible_plain / n;
+    r.foot_skate = skate / n;
+    r.foot_skate_unconstrained = skate_plain / n;
+    r.seconds_per_sample = seconds / n;
+    r.decoder_passes = passes / n;
+    r.routes_planned = routed / n;
+  }
+};
+
+}  // namespace
+
+HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>& prompts, const std::vector<HeadTargets>& head,
+                            const HsiOptions& opt) {
+  if (auto why = opt.Validate(); !why.empty()) throw Error("eval hsi: " + why);
+  if (prompts.empty()) throw Error("eval hsi: no walking or running prompts");
+  auto wanted = [&](const char* t) { return opt.tasks.empty() || std::find(opt.tasks.begin(), opt.tasks.end(), t) != opt.tasks.end(); };
+  HsiResult out;
+  // name, protocol, builder of sample i's task from its prompt and its unconstrained motion.
+  struct Task {
+    std::string name, protocol;
+    std::function<std::pair<HsiPrompt, SampleTask>(int i, const std::function<JointPositions(const HsiPrompt&)>& plain)> make;
+  };
+  std::vector<Task> tasks;
+  if (wanted("hsi1")) {
+    if (head.empty()) {
+      HsiTaskResult skipped;
+      skipped.name = "HSI-1 head height";
+      skipped.notes.push_back("skipped: no held-out clips (give --data to take head heights from the test split)");
+      out.tasks.push_back(skipped);
+    } else {
+      tasks.push_back({"HSI-1 head height", "head y at frames 0, L/2, L-1 = a held-out clip's (its caption and length); error: mean |dy|; fails when any >= 0.05 m",
+                       [&](int i, const auto&) {
+                         const auto& h = head[size_t(i) % head.size()];
+                         return std::make_pair(h.prompt, hsi1(h));
+                       }});
+    }
+  }
+  if (wanted("hsi2"))
+    tasks.push_back({"HSI-2 overhead barrier (relative)", "head >= h - 0.05 at the ends, <= h/3 at L/2, feet >= 0 at L/2; h: the unconstrained motion's median head height (METHOD.md 6.4 on this data)",
+                     [&](int i, const auto& plain) {
+                       const HsiPrompt& p = prompts[size_t(i) % prompts.size()];
+                       JointPositions j = plain(p);
+                       std::vector<float> hy;
+                       for (int f = 0; f < j.frames; ++f) hy.push_back(j.at(f, smpl22::kHead)[1]);
+                       std::nth_element(hy.begin(), hy.begin() + std::ptrdiff_t(hy.size() / 2), hy.end());
+                       const double h = hy[hy.size() / 2];
+                       return std::make_pair(p, hsi2(p.frames, h - 0.05, h / 3));
+                     }});
+  if (wanted("hsi2_literal"))
+    tasks.push_back({"HSI-2 overhead barrier (literal)", "head >= 1.5 m at the ends, <= 0.5 m at L/2, feet >= 0 at L/2 (HumanML3D's thresholds; this data's head stands at ~1.36 m)",
+                     [&](int i, const auto&) {
+                       const HsiPrompt& p = prompts[size_t(i) % prompts.size()];
+                       return std::make_pair(p, hsi2(p.frames, 1.5, 0.5));
+                     }});
+  if (wanted("hsi3"))
+    tasks.push_back({"HSI-3 limited space", "all joints, all frames inside |x| <= 1, |z| <= 1; error: mean of the four hinges / 4",
+                     [&](int i, const auto&) {
+                       const HsiPrompt& p = prompts[size_t(i) % prompts.size()];
+                       return std::make_pair(p, hsi3(p.frames));
+                     }});
+  if (wanted("scenes"))
+    for (const auto& spec : opt.scene_specs) {
+      auto compiled = std::make_shared<const goals::CompiledGoals>(goals::compile_goals(spec));
+      tasks.push_back({"scene " + spec.stem().string(), "every goal of " + spec.filename().string() + " (its prompt and length); error: mean of the goals' errors",
+                       [compiled](int, const auto&) {
+                         SampleTask t{compiled, {}, {}};
+                         t.error = [compiled](const JointPositions& j) {
+                           double e = 0;
+                           auto ev = compiled->evaluate(as_batch(j));
+                           for (const auto& g : ev) e += g.error.item<double>();
+                           return ev.empty() ? 0.0 : e / double(ev.size());
+                         };
+                         return std::make_pair(HsiPrompt{compiled->spec().prompt, compiled->spec().length}, t);
+                       }});
+    }
+  Progress bar("eval hsi", int64_t(tasks.size()) * opt.samples, opt.progress);
+  for (const auto& task : tasks) {
+    Accumulator acc;
+    acc.r.name = task.name;
+    acc.r.protocol = task.protocol;
+    for (int i = 0; i < opt.samples; ++i) {
+      model::GenerateOptions go;
+      go.seed = opt.seed + uint64_t(i);
+      go.cfg = opt.cfg;
+      JointPositions plain_joints;
+      HsiPrompt used;
+      auto plain = [&](const HsiPrompt& p) {
+        used = p;
+        plain_joints = gen.generate({{p.text, p.frames}}, go)[0].joints;
+        return plain_joints;
+      };
+      auto [prompt, sample] = task.make(i, plain);
+      if (plain_joints.frames == 0 || used.text != prompt.text || used.frames != prompt.frames) plain(prompt);
+      control::ObjectiveRequest q;
+      q.goals = sample.goals;
+      q.body = opt.body;
+      q.route_weight = opt.route_weight;
+      auto t0 = std::chrono::steady_clock::now();
+      auto run = control::generate_under_goals(gen, {{prompt.text, prompt.frames}}, go, opt.schedule, q);
+      acc.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const auto& m = run.controlled[0];
+      const JointPositions& j = m.motion.joints;
+      acc.passes += m.report.decoder_passes;
+      acc.routed += run.plans.empty() || !run.plans[0].found ? 0 : 1;
+      bool goal_failed = !m.report.all_met || (sample.failed && sample.failed(j));
+      auto ev = sample.goals->evaluate(as_batch(j));
+      for (size_t g = 0; g < ev.size(); ++g) {
+        const auto type = sample.goals->spec().goals[g].type;
+        if (type == GoalType::kObstacle || type == GoalType::kUnderCeiling)
+          acc.r.deepest_penetration_cm = std::max(acc.r.deepest_penetration_cm, 100 * ev[g].worst.item<double>());
+      }
+      const double bone = eval::max_bone_length_change(j), bone_plain = eval::max_bone_length_change(plain_joints);
+      const double a = eval::max_acceleration(j), a_plain = eval::max_acceleration(plain_joints);
+      const bool implausible = a > opt.acceleration_limit || bone > bone_plain + opt.bone_slack;
+      acc.error += sample.error(j);
+      acc.goal_failed += goal_failed ? 1 : 0;
+      acc.failed += goal_failed || implausible ? 1 : 0;
+      acc.implausible += implausible ? 1 : 0;
+      acc.implausible_plain += a_plain > opt.acceleration_limit ? 1 : 0;
+      acc.r.bone_change = std::max(acc.r.bone_change, bone);
+      acc.r.bone_change_unconstrained = std::max(acc.r.bone_change_unconstrained, bone_plain);
+      acc.r.max_acceleration = std::max(acc.r.max_acceleration, a);
+      acc.r.max_acceleration_unconstrained = std::max(acc.r.max_acceleration_unconstrained, a_plain);
+      acc.skate += eval::foot_skating_ratio(j);
+      acc.skate_plain += eval::foot_skating_ratio(plain_joints);
+      ++acc.r.samples;
+      bar.advance(1, task.name);
+    }
+    acc.finish();
+    out.tasks.push_back(acc.r);
+  }
+  bar.finish();
+  return out;
+}
+
+nlohmann::json HsiTaskResult::to_json() const {
+  return {{"task", name},
+          {"protocol", protocol},
+          {"samples", samples},
+          {"constraint_error_m", constraint_error},
+          {"failure_rate", failure_rate},
+          {"goal_failure_rate", goal_failure_rate},
+          {"implausible_rate", implausible_rate},
+          {"implausible_rate_unconstrained", implausible_rate_unconstrained},
+          {"deepest_penetration_cm", deepest_penetration_cm},
+          {"bone_length_change_max", bone_change},
+          {"bone_length_change_max_unconstrained", bone_change_unconstrained},
+          {"max_acceleration", max_acceleration},
+          {"max_acceleration_unconstrained", max_acceleration_unconstrained},
+          {"foot_skate", foot_skate},
+          {"foot_skate_unconstrained", foot_skate_unconstrained},
+          {"seconds_per_sample", seconds_per_sample},
+          {"decoder_passes_per_sample", decoder_passes},
+          {"routes_planned", routes_planned},
+          {"notes", notes}};
+}
+
+nlohmann::json HsiResult::to_json() const {
+  nlohmann::json t = nlohmann::json::array();
+  for (const auto& r : tasks) t.push_back(r.to_json());
+  return {{"tasks", t}};
+}
+
+std::string HsiResult::to_markdown(const std::string& command, const std::string& machine) const {
+  std::ostringstream o;
+  o << std::fixed;
+  o << "# HSI benchmark (METHOD.md 6.4) and scene tasks\n\nCommand: `" << command << "`\n\nMachine: " << machine << "\n\n"
+    << "This project's model and data (Bandai Namco Research Motion), not HumanML3D numbers. A sample fails when a goal fails "
+       "or its body is implausible (an acceleration above the data's 99.9th percentile, or a bone-length change more than 1% "
+       "above the unconstrained motion's of the same prompt and seed); the same acceleration rule on the unconstrained motions "
+       "says how much of it is the base model's.\n\n"
+    << "| task | samples | constraint err (m) | failure | goal failure | implausible (unconstrained) | deepest penetration (cm) "
+       "| bone change max (unconstr.) | max accel (unconstr.) | foot skate (unconstr.) | s / sample | passes |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+  for (const auto& r : tasks) {
+    if (r.samples == 0) {
+      o << "| " << r.name << " | 0 | " << (r.notes.empty() ? "" : r.notes[0]) << " | | | | | | | | | |\n";
+      continue;
+    }
+    o << "| " << r.name << " | " << r.samples << " | " << std::setprecision(4) << r.constraint_error << " | " << std::setprecision(2)
+      << 100 * r.failure_rate << "% | " << 100 * r.goal_failure_rate << "% | " << 100 * r.implausible_rate << "% ("
+      << 100 * r.implausible_rate_unconstrained << "%) | " << r.deepest_penetration_cm << " | " << std::setprecision(3) << r.bone_change
+      << " (" << r.bone_change_unconstrained << ") | " << r.max_acceleration << " (" << r.max_acceleration_unconstrained << ") | "
+      << r.foot_skate << " (" << r.foot_skate_unconstrained << ") | " << std::setprecision(2) << r.seconds_per_sample << " | "
+      << std::setprecision(0) << r.decoder_passes << " |\n";
+  }
+  o << "\n";
+  for (const auto& r : tasks) o << "- **" << r.name << "**: " << r.protocol << (r.routes_planned > 0 ? "; route planned" : "") << "\n";
+  return o.str();
+}
+
+}  // namespace maskctl::evaluation

@@ -1,0 +1,41 @@
+#include <gtest/gtest.h>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/evaluation/hsi_benchmark.hpp"
+#include "tiny_model.hpp"
+
+using namespace maskctl;
+
+// The protocol end to end on a tiny random model: every task reports in its own terms, and a
+// missing input is said, not invented.
+TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
+  auto gen = test::tiny_generator();
+  evaluation::HsiOptions o;
+  o.samples = 2;
+  o.schedule.final_iterations = 5;
+  o.progress = false;
+  o.tasks = {"hsi1", "hsi2", "hsi3"};
+  std::vector<evaluation::HsiPrompt> prompts{{"a person walks forward", 40}};
+  auto none = evaluation::run_hsi_benchmark(gen, prompts, {}, o);
+  ASSERT_EQ(none.tasks.size(), 3u);
+  EXPECT_EQ(none.tasks[0].samples, 0);  // HSI-1 without held-out clips: skipped, with a note
+  ASSERT_FALSE(none.tasks[0].notes.empty());
+  EXPECT_NE(none.tasks[0].notes[0].find("skipped"), std::string::npos);
+  evaluation::HeadTargets h{{"a person runs", 40}, {1.0, 0.9, 1.0}};
+  auto r = evaluation::run_hsi_benchmark(gen, prompts, {h}, o);
+  ASSERT_EQ(r.tasks.size(), 3u);
+  for (const auto& t : r.tasks) {
+    EXPECT_EQ(t.samples, 2) << t.name;
+    EXPECT_GE(t.constraint_error, 0) << t.name;
+    EXPECT_GE(t.failure_rate, t.goal_failure_rate) << t.name;  // implausible samples fail too
+    EXPECT_GE(t.failure_rate, t.implausible_rate) << t.name;
+    EXPECT_LE(t.failure_rate, 1.0) << t.name;
+    EXPECT_LE(t.decoder_passes, 5.0) << t.name;  // the schedule's cap
+    EXPECT_GT(t.seconds_per_sample, 0) << t.name;
+  }
+  EXPECT_EQ(r.to_json()["tasks"].size(), 3u);
+  EXPECT_NE(r.to_markdown("cmd", "machine").find("| HSI-3 limited space | 2 |"), std::string::npos);
+  EXPECT_THROW(evaluation::run_hsi_benchmark(gen, {}, {}, o), Error);
+  o.tasks = {"hsi4"};
+  EXPECT_THROW(evaluation::run_hsi_benchmark(gen, prompts, {}, o), Error);
+}

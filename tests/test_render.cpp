@@ -1,0 +1,74 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/render/motion_picture.hpp"
+#include "test_util.hpp"
+
+using namespace maskctl;
+using namespace maskctl::render;
+
+namespace {
+
+// A body walking along +z from (0, 0) to (0, 3) over 60 frames, pelvis at 0.9 m, head at 1.4 m.
+JointPositions walk() {
+  JointPositions m = JointPositions::zeros(60, 22);
+  for (int t = 0; t < 60; ++t)
+    for (int k = 0; k < 22; ++k) {
+      float* p = m.at(t, k);
+      p[0] = k == 10 ? 0.1f : k == 11 ? -0.1f : 0.f;
+      p[1] = k == 0 ? 0.9f : k == 15 ? 1.4f : k == 10 || k == 11 ? 0.05f : 1.0f;
+      p[2] = 3.f * float(t) / 59.f;
+    }
+  return m;
+}
+
+bool close_to(const std::array<unsigned char, 4>& px, const Rgba& c) {
+  for (int i = 0; i < 3; ++i)
+    if (std::abs(double(px[size_t(i)]) - 255 * c[size_t(i)]) > 40) return false;
+  return true;
+}
+
+}  // namespace
+
+TEST(Render, PathRouteAndViolationsAreWhereTheyMustBe) {
+  auto dir = test::temp_dir("render");
+  JointPositions m = walk();
+  MotionPicture p;
+  p.motion = &m;
+  // A route 1 m to the side of the walk, and a region |x| <= 0.05 that the feet (x = +-0.1) leave.
+  for (int t = 0; t < 60; ++t) p.route.push_back({1.0, 3.0 * t / 59.0});
+  goals::GoalSpec spec;
+  goals::Goal box;
+  box.type = goals::GoalType::kRegionBox;
+  box.joints = {10};
+  for (int t = 0; t < 60; ++t) box.frames.push_back(t);
+  box.box_min = {-0.05, -1e30, -1e30};
+  box.box_max = {0.05, 1e30, 1e30};
+  spec.goals.push_back(box);
+  p.spec = &spec;
+  const int bad = render_motion_picture(p, dir / "walk.png");
+  EXPECT_EQ(bad, 60);  // the left foot, every frame
+  Image im = read_png(dir / "walk.png");
+  ASSERT_EQ(im.width, p.width);
+  ASSERT_EQ(im.height, p.height);
+  const TopView v = top_view(p);
+  // The pelvis path at z = 1.5 (mid-walk) is drawn in the pelvis colour, the route at x = 1 in its own.
+  auto at = [&](double x, double z) {
+    const Point q = v.pixel(x, z);
+    return im.at(int(std::lround(q[0])), int(std::lround(q[1])));
+  };
+  EXPECT_TRUE(close_to(at(0.0, 1.52), kPelvisColour));
+  EXPECT_TRUE(close_to(at(0.1, 1.52), kViolationColour));  // the left foot outside its box
+  // The route is dashed: some pixel along a 0.3 m stretch of it has its colour.
+  bool route_seen = false;
+  for (double z = 1.0; z < 1.3; z += 0.01) route_seen = route_seen || close_to(at(1.0, z), kRouteColour);
+  EXPECT_TRUE(route_seen);
+  // Far from everything: background.
+  EXPECT_TRUE(close_to(at(-0.9, 0.5), {1, 1, 1, 1}));
+  EXPECT_THROW(read_png(dir / "missing.png"), Error);
+  MotionPicture empty;
+  EXPECT_THROW(render_motion_picture(empty, dir / "x.png"), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
+}
