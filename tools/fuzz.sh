@@ -38,7 +38,7 @@ all=(fuzz_bvh fuzz_npy fuzz_humanml3d_text fuzz_retarget_map fuzz_dataset fuzz_g
 [ ${#targets[@]} -eq 0 ] && targets=("${all[@]}")
 if [ $tests = 1 ]; then
   ninja -C "$build" "${targets[@]}" test_base test_geometry test_errors test_fuzz_regressions
-  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 LSAN_OPTIONS=suppressions=$root/tests/lsan.supp \
     ctest --test-dir "$build" -j "$(nproc)" --output-on-failure
 else
   ninja -C "$build" "${targets[@]}"
