@@ -20,14 +20,14 @@ struct ControlSchedule {
   double final_lr = 0.2;        // AdamW on the embeddings (reference 6e-2)
   double tau = 1.0;             // Gumbel-softmax temperature
   // Each stage's learning rate follows a cosine from lr down to lr * lr_end_ratio over the
-  // stage's iterations; 1 keeps it constant (the reference). With 0.05 the fast schedule's
-  // pelvis error fell from 1.45 to 0.47 cm at the same cost (bench/results/control.md).
+  // stage's iterations; 1 keeps it constant (the reference). 0.05 lowered the fast schedule's
+  // pelvis error at the same cost (bench/results/control_schedules.md).
   double lr_end_ratio = 0.05;
   bool early_stop = true;       // stop a stage once every objective has converged (goals: within min(tolerance, 1 mm))
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
-  // maskctl's default: embeddings only, at most 150 passes (about 1 s at 196 frames on 2 cores)
-  // at a higher, decaying learning rate (chosen with `maskctl eval control`, bench/results/control.md).
+  // maskctl's default: embeddings only, at most 150 decoder passes, at a higher, decaying learning
+  // rate (chosen with `maskctl eval control`, bench/results/control_schedules.md).
   static ControlSchedule fast() { return {}; }
   std::string Validate() const;
   // A stage's learning rate at iteration `it` of `iterations`, from `base` (the cosine above).

@@ -22,8 +22,8 @@ struct GenerateOptions {
   double topk_ratio = 0.9;  // keep ceil((1 - ratio) * K) logits
   uint64_t seed = 0;
   // Prompts up to this many per call run on one intra-op thread (see ScopedThreadCap); 0 = never
-  // cap. Off by default: on an idle 2-core machine one prompt takes 128 ms on 2 threads and 146 ms
-  // capped (bench/results/model.md); the cap helps only when other work holds the cores.
+  // cap. Off by default: on an idle machine one prompt is faster on all threads than capped
+  // (bench/results/model.md); the cap helps only when other work holds the cores.
   int single_thread_max_batch = 0;
 };
 
