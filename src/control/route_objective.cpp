@@ -53,14 +53,16 @@ goals::RoutePlan plan_for_goals(const goals::CompiledGoals& compiled, const Join
   if (plain.frames < 2 || plain.joints != smpl22::kJoints) throw Error("route planning: a motion of [T >= 2, 22, 3] expected");
   std::vector<goals::RouteStop> stops;
   std::vector<goals::RouteRegion> regions;
+  std::vector<std::pair<bool, goals::RouteRegion>> windowed;  // (over every frame, region)
   for (const auto& g : spec.goals) {
     const bool pelvis = std::find(g.joints.begin(), g.joints.end(), smpl22::kPelvis) != g.joints.end();
     if (g.type == goals::GoalType::kWaypoint && pelvis && g.axes[0] && g.axes[2])
       stops.push_back({g.frames[0], {g.targets[0][0], g.targets[0][2]}});
-    if (g.type == goals::GoalType::kRegionBox && pelvis && int(g.frames.size()) == spec.length) {
+    if (g.type == goals::GoalType::kRegionBox && pelvis) {
       // Every joint in the box keeps the pelvis about a body radius from its sides.
       const double inset = g.joints.size() > 1 ? opt.body_radius : 0.0;
-      regions.push_back({{g.box_min[0] + inset, g.box_min[2] + inset}, {g.box_max[0] - inset, g.box_max[2] - inset}});
+      windowed.push_back({int(g.frames.size()) == spec.length,
+                          {{g.box_min[0] + inset, g.box_min[2] + inset}, {g.box_max[0] - inset, g.box_max[2] - inset}}});
     }
   }
   std::sort(stops.begin(), stops.end(), [](const auto& a, const auto& b) { return a.frame < b.frame; });
@@ -70,6 +72,15 @@ goals::RoutePlan plan_for_goals(const goals::CompiledGoals& compiled, const Join
     stops.push_back({T - 1, {end[0], end[2]}});
   }
   const float* s = plain.at(0, smpl22::kPelvis);
+  // A region over only some frames (a corridor to pass through) bounds the whole route when the
+  // start and every stop lie in it: the route can then stay inside, and a detour round the
+  // corridor's walls would leave it in those frames.
+  auto inside = [](const goals::RouteRegion& r, double x, double z) { return x >= r.min[0] && x <= r.max[0] && z >= r.min[1] && z <= r.max[1]; };
+  for (const auto& [all_frames, r] : windowed) {
+    bool contains = inside(r, s[0], s[2]);
+    for (const auto& st : stops) contains = contains && inside(r, st.xz[0], st.xz[1]);
+    if (all_frames || contains) regions.push_back(r);
+  }
   return goals::plan_route(*compiled.scene(), {s[0], s[2]}, stops, spec.length, regions, opt);
 }
 

@@ -21,7 +21,8 @@ bool needs_route(const goals::GoalSpec& spec);
 
 // Plans from the pelvis of `plain` (the motion the generator makes for the prompt without goals)
 // at frame 0, through the spec's pelvis waypoints in frame order, to its last one, or to where
-// `plain` ends when there is none; regions over every frame that hold the pelvis bound it.
+// `plain` ends when there is none; box regions that hold the pelvis bound it (over every frame, or
+// over some frames when the start and every stop lie inside).
 goals::RoutePlan plan_for_goals(const goals::CompiledGoals& goals, const JointPositions& plain, const goals::RouteOptions& opt = {});
 
 // The plan for the JSON report: found or why not, length, clearance, and the pelvis xz per frame.
