@@ -2,6 +2,7 @@
 
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/control/route_objective.hpp"
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/goals/polygon_reference.hpp"
 #include "test_util.hpp"
@@ -205,4 +206,26 @@ TEST(GoalSpec, ShippedSpecsCompile) {
   }
   EXPECT_GE(n, 7);
   for (const char* f : {"hsi1_head_height.yaml", "hsi2_overhead_barrier.yaml", "hsi3_region.yaml"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+}
+
+TEST(RouteForGoals, ACorridorOverSomeFramesKeepsTheRouteInside) {
+  // Walls with inner faces at x = +-0.26 from z = 1 to 3: the 0.52 m corridor is crowded, so a
+  // planner free to choose goes round the walls. The spec's corridor box |x| <= 0.25 holds only
+  // over frames 20..40, but the start (0, 0) and the arrival (0, 4) lie in it: the route stays in.
+  auto dir = test::temp_dir("corridor");
+  write_text_atomically(dir / "s.yaml", "voxel: 0.04\nobjects:\n  - name: floor\n    plane: {size: [8, 8]}\n"
+                                        "  - name: wall_l\n    box: {size: [0.2, 2.0, 2.0]}\n    translate: [0.36, 1.0, 2.0]\n"
+                                        "  - name: wall_r\n    box: {size: [0.2, 2.0, 2.0]}\n    translate: [-0.36, 1.0, 2.0]\n");
+  write_text_atomically(dir / "g.yaml", "scene: s.yaml\nlength: 60\ngoals:\n  - type: obstacle\n"
+                                        "  - type: region\n    joints: all\n    frames: {from: 20, to: 40}\n"
+                                        "    box: {min: [-0.25, null, null], max: [0.25, null, null]}\n"
+                                        "  - type: waypoint\n    joint: pelvis\n    frame: last\n    position: [0.0, null, 4.0]\n");
+  auto g = compile_goals(dir / "g.yaml");
+  JointPositions plain = JointPositions::zeros(60, 22);
+  for (int t = 0; t < 60; ++t)
+    for (int k = 0; k < 22; ++k) plain.at(t, k)[1] = 0.9f, plain.at(t, k)[2] = 4.f * float(t) / 59.f;
+  ASSERT_TRUE(control::needs_route(g.spec()));
+  RoutePlan p = control::plan_for_goals(g, plain);
+  ASSERT_TRUE(p.found) << p.why;
+  for (const auto& q : p.polyline) EXPECT_LE(std::abs(q[0]), 0.25 - RouteOptions{}.body_radius + 1e-6);
 }
