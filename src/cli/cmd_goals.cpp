@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/skeleton/motion_export.hpp"
 
@@ -23,7 +24,7 @@ void add_goals(CLI::App& app, Globals& g) {
   e->callback([o, &g] {
     JointPositions j = read_joints_npy(o->motion);
     auto compiled = goals::compile_goals(o->goals, j.frames, g.threads);
-    torch::Tensor t = torch::from_blob(j.xyz.data(), {1, j.frames, 22, 3}, torch::kFloat32).clone();
+    torch::Tensor t = features::joints_to_tensor(j).unsqueeze(0);
     auto ev = compiled.evaluate(t);
     nlohmann::json out = nlohmann::json::array();
     bool all = true;

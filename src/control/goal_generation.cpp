@@ -4,23 +4,25 @@
 
 #include "maskctl/control/route_objective.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/features/joint_tensor.hpp"
 
 namespace maskctl::control {
 
 GoalGeneration generate_under_goals(model::Generator& generator, const std::vector<model::GenerateRequest>& reqs,
                                     const model::GenerateOptions& opt, const ControlSchedule& schedule, ObjectiveRequest request,
-                                    bool plan, const goals::RouteOptions& route) {
+                                    bool plan, const goals::RouteOptions& route, const std::vector<model::GeneratedMotion>* plain) {
   if (reqs.empty()) return {};
   GoalGeneration out;
   request.frames = reqs[0].frames;
   request.batch = int(reqs.size());
   const bool routed = plan && request.goals && needs_route(request.goals->spec());
-  if (routed || request.body.enabled) out.plain = generator.generate(reqs, opt);
+  if (plain) out.plain = *plain;
+  else if (routed || request.body.enabled) out.plain = generator.generate(reqs, opt);
   if (request.body.enabled && !request.body.reference.defined()) {
     // The body priors hold the motion to the one the prompt gives without goals.
     std::vector<torch::Tensor> rows;
     for (const auto& m : out.plain)
-      rows.push_back(torch::from_blob(const_cast<float*>(m.joints.xyz.data()), {m.joints.frames, 22, 3}, torch::kFloat).clone());
+      rows.push_back(features::joints_to_tensor(m.joints));
     request.body.reference = torch::stack(rows);
   }
   if (routed) {

@@ -12,6 +12,7 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
@@ -123,9 +124,7 @@ SampleTask hsi3(int L) {
   return t;
 }
 
-torch::Tensor as_batch(const JointPositions& j) {
-  return torch::from_blob(const_cast<float*>(j.xyz.data()), {1, j.frames, j.joints, 3}, torch::kFloat).clone();
-}
+torch::Tensor as_batch(const JointPositions& j) { return features::joints_to_tensor(j).unsqueeze(0); }
 
 struct Accumulator {
   HsiTaskResult r;
@@ -221,21 +220,24 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       model::GenerateOptions go;
       go.seed = opt.seed + uint64_t(i);
       go.cfg = opt.cfg;
-      JointPositions plain_joints;
+      // The unconstrained motion, made once: the task may read it, the priors hold to it, and it
+      // is the plausibility baseline.
+      auto t0 = std::chrono::steady_clock::now();  // a sample's time includes its unconstrained motion
+      std::vector<model::GeneratedMotion> plain_motion;
       HsiPrompt used;
       auto plain = [&](const HsiPrompt& p) {
         used = p;
-        plain_joints = gen.generate({{p.text, p.frames}}, go)[0].joints;
-        return plain_joints;
+        plain_motion = gen.generate({{p.text, p.frames}}, go);
+        return plain_motion[0].joints;
       };
       auto [prompt, sample] = task.make(i, plain);
-      if (plain_joints.frames == 0 || used.text != prompt.text || used.frames != prompt.frames) plain(prompt);
+      if (plain_motion.empty() || used.text != prompt.text || used.frames != prompt.frames) plain(prompt);
+      const JointPositions& plain_joints = plain_motion[0].joints;
       control::ObjectiveRequest q;
       q.goals = sample.goals;
       q.body = opt.body;
       q.route_weight = opt.route_weight;
-      auto t0 = std::chrono::steady_clock::now();
-      auto run = control::generate_under_goals(gen, {{prompt.text, prompt.frames}}, go, opt.schedule, q);
+      auto run = control::generate_under_goals(gen, {{prompt.text, prompt.frames}}, go, opt.schedule, q, true, {}, &plain_motion);
       acc.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const auto& m = run.controlled[0];
       const JointPositions& j = m.motion.joints;

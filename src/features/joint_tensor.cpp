@@ -15,4 +15,8 @@ JointPositions joints_from_tensor(const torch::Tensor& j, float fps) {
   return out;
 }
 
+torch::Tensor joints_to_tensor(const JointPositions& j) {
+  return torch::from_blob(const_cast<float*>(j.xyz.data()), {j.frames, j.joints, 3}, torch::kFloat32).clone();
+}
+
 }  // namespace maskctl::features

@@ -18,9 +18,11 @@ struct GoalGeneration {
 };
 
 // `request` carries the goals, waypoints and body priors; its frames and batch are set here.
-// `plan` false: no route even where the spec would take one.
+// `plan` false: no route even where the spec would take one. `plain`: the unconstrained motions
+// of these requests and options, when the caller made them already (they are not made again).
 GoalGeneration generate_under_goals(model::Generator& generator, const std::vector<model::GenerateRequest>& reqs,
                                     const model::GenerateOptions& opt, const ControlSchedule& schedule, ObjectiveRequest request,
-                                    bool plan = true, const goals::RouteOptions& route = {});
+                                    bool plan = true, const goals::RouteOptions& route = {},
+                                    const std::vector<model::GeneratedMotion>* plain = nullptr);
 
 }  // namespace maskctl::control
