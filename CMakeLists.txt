@@ -30,6 +30,9 @@ if(MASKCTL_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
@@ -51,7 +54,7 @@ add_library(maskctl_base STATIC
   src/data/captions.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
   src/data/humanml3d_source.cpp src/eval/motion_metrics.cpp src/eval/text_motion_metrics.cpp src/eval/control_metrics.cpp
   ${CMAKE_BINARY_DIR}/generated/bandai_map.cpp)
-target_include_directories(maskctl_base PUBLIC include)
+target_include_directories(maskctl_base PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(maskctl_base PRIVATE ${MASKCTL_WARNINGS})
 target_link_libraries(maskctl_base PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
 
@@ -67,7 +70,7 @@ if(MASKCTL_WITH_GEOMETRY)
   # CGAL forces -frounding-math on whatever links it: it lives in its own internal target.
   add_library(maskctl_cgal STATIC src/scene/cgal/mesh_checks.cpp src/scene/cgal/aabb_distance.cpp
                                   src/goals/cgal/polygon_distance.cpp)
-  target_include_directories(maskctl_cgal PUBLIC include)
+  target_include_directories(maskctl_cgal PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(maskctl_cgal PRIVATE CGAL::CGAL)
   # Scene and goal specs: no libtorch, so the sanitizer build covers them.
   add_library(maskctl_geometry STATIC
@@ -75,7 +78,7 @@ if(MASKCTL_WITH_GEOMETRY)
     src/scene/embree_scene.cpp src/scene/signed_distance_grid.cpp src/scene/bake.cpp src/scene/baked_scene.cpp
     src/goals/goal_spec.cpp src/goals/route_planner.cpp src/goals/ceres/route_smoothing.cpp
     src/render/motion_picture.cpp src/render/cairo/canvas.cpp)
-  target_include_directories(maskctl_geometry PUBLIC include)
+  target_include_directories(maskctl_geometry PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(maskctl_geometry PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_geometry PUBLIC maskctl_base maskctl_cgal PRIVATE embree OpenMeshCore Ceres::ceres PkgConfig::CAIRO)
   list(APPEND MASKCTL_LIBS maskctl_geometry maskctl_cgal)
@@ -87,11 +90,11 @@ if(MASKCTL_WITH_TORCH)
     src/features/recover.cpp src/features/joint_tensor.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
     src/model/motion_data.cpp src/model/training.cpp src/model/train_tokenizer.cpp src/model/vocabulary.cpp
     src/model/transformer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
-    src/model/generator.cpp src/model/evaluate_tokenizer.cpp src/model/evaluate_generation.cpp
+    src/model/maskgit.cpp src/model/generator.cpp src/model/evaluate_tokenizer.cpp src/model/evaluate_generation.cpp
     src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp src/model/evaluate_text_motion.cpp
     src/control/joint_targets.cpp src/control/des.cpp src/control/objective.cpp src/control/controlled_generator.cpp src/control/evaluate_control.cpp
     src/control/body_prior.cpp src/control/objectives_for.cpp)
-  target_include_directories(maskctl_torch PUBLIC include)
+  target_include_directories(maskctl_torch PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})
   if(MASKCTL_WITH_GEOMETRY)
@@ -120,6 +123,33 @@ if(MASKCTL_WITH_TORCH)
     target_sources(maskctl_cli PRIVATE src/cli/cmd_scene.cpp src/cli/cmd_goals.cpp src/cli/cmd_render.cpp)
   endif()
 endif()
+
+# --- Install: headers, static libraries, the CLI, the shipped models, scenes and goal specs, and
+# a CMake package (find_package(maskctl) gives maskctl::base, ::geometry, ::torch, ::maskctl).
+set_target_properties(maskctl_base PROPERTIES EXPORT_NAME base)
+set(MASKCTL_INSTALL_TARGETS maskctl_base maskctl)
+if(MASKCTL_WITH_GEOMETRY)
+  set_target_properties(maskctl_geometry PROPERTIES EXPORT_NAME geometry)
+  set_target_properties(maskctl_cgal PROPERTIES EXPORT_NAME cgal_internal)
+  list(APPEND MASKCTL_INSTALL_TARGETS maskctl_geometry maskctl_cgal)
+endif()
+if(MASKCTL_WITH_TORCH)
+  set_target_properties(maskctl_torch PROPERTIES EXPORT_NAME torch)
+  list(APPEND MASKCTL_INSTALL_TARGETS maskctl_torch maskctl_cli)
+endif()
+install(TARGETS ${MASKCTL_INSTALL_TARGETS} EXPORT maskctlTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/maskctl DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# Shipped data the CLI finds next to its binary (bin/../share/maskctl/...), and library users
+# through maskctl_DATA_DIR.
+install(DIRECTORY models scenes objectives DESTINATION ${CMAKE_INSTALL_DATADIR}/maskctl)
+install(DIRECTORY data/captions DESTINATION ${CMAKE_INSTALL_DATADIR}/maskctl/data)
+set(MASKCTL_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/maskctl)
+install(EXPORT maskctlTargets NAMESPACE maskctl:: DESTINATION ${MASKCTL_CMAKE_DIR})
+configure_package_config_file(cmake/maskctlConfig.cmake.in ${CMAKE_BINARY_DIR}/maskctlConfig.cmake
+                              INSTALL_DESTINATION ${MASKCTL_CMAKE_DIR} PATH_VARS CMAKE_INSTALL_DATADIR)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/maskctlConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/maskctlConfig.cmake ${CMAKE_BINARY_DIR}/maskctlConfigVersion.cmake DESTINATION ${MASKCTL_CMAKE_DIR})
 
 enable_testing()
 add_subdirectory(tests)

@@ -1,6 +1,7 @@
 // The masked motion core at tiny sizes: shapes, loss falls, the masking schedule against its
 // closed form, CFG at scale 1 against a separate conditional pass, checkpoint round trip and its
 // errors, determinism per seed.
+#include <ATen/CPUGeneratorImpl.h>
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -133,6 +134,49 @@ TEST(Generator, SameSeedIsBitIdenticalAndAnotherSeedDiffers) {
   auto c = g.generate(req, o);
   EXPECT_FALSE(torch::equal(a[0].codes, c[0].codes));
   EXPECT_NE(a[0].joints.xyz, c[0].joints.xyz);
+}
+
+TEST(MaskGit, HooksSeeTheScheduleAndTheirLogitsDecideTheTokens) {
+  Generator g = tiny_generator();
+  GenerateOptions o;
+  o.steps = 5;
+  std::vector<GenerateRequest> req{{"a person walks forward", 40}, {"a person runs", 24}};
+  EncodedPrompts p = encode_prompts(g.masked, req);
+  const std::vector<int64_t> tokens{10, 6};
+  std::vector<std::vector<int64_t>> masked_counts;
+  int after = 0;
+  UnmaskingHooks h;
+  h.embed = [&](const torch::Tensor& ids, const torch::Tensor& is_mask) {
+    masked_counts.push_back({is_mask[0].sum().item<int64_t>(), is_mask[1].sum().item<int64_t>()});
+    EXPECT_FALSE(is_mask[1].narrow(0, 6, 4).any().item<bool>()) << "a pad position was masked";
+    return g.masked.model->embed(ids);
+  };
+  // Every logit but code 7's far below: top-k and sampling can only draw 7.
+  h.logits = [](torch::Tensor& l) { l = torch::full_like(l, -1e4).index_fill_(-1, torch::tensor({int64_t(7)}), 1e4); };
+  h.after_step = [&](const torch::Tensor&) { ++after; };
+  at::Generator rng = at::detail::createCPUGenerator(3);
+  UnmaskedTokens u = unmask_tokens(g.masked.model, p, tokens, o, rng, h);
+  ASSERT_EQ(masked_counts.size(), 5u);
+  EXPECT_EQ(after, 5);
+  for (int s = 0; s < 5; ++s) {  // the cosine schedule, per sample's own length
+    EXPECT_EQ(masked_counts[size_t(s)][0], masked_after(s, 5, 10)) << "step " << s;
+    EXPECT_EQ(masked_counts[size_t(s)][1], masked_after(s, 5, 6)) << "step " << s;
+  }
+  EXPECT_TRUE(torch::equal(u.ids[0], torch::full({10}, 7, torch::kLong)));
+  EXPECT_TRUE(torch::equal(u.ids[1].narrow(0, 0, 6), torch::full({6}, 7, torch::kLong)));
+  EXPECT_TRUE(torch::equal(u.ids[1].narrow(0, 6, 4), torch::full({4}, g.masked.model->config().pad_id(), torch::kLong)));
+  EXPECT_EQ(top_k_count(0.9, 512), 52);  // ceil(0.1 * 512)
+  EXPECT_EQ(top_k_count(1.0, 512), 1);
+}
+
+TEST(Generator, LengthLimitsComeFromTheModel) {
+  Generator g = tiny_generator();
+  EXPECT_EQ(g.max_frames(), kFramesPerToken * g.masked.model->config().max_tokens);
+  EXPECT_EQ(g.check_frames(kMinFrames), "");
+  EXPECT_EQ(g.check_frames(g.max_frames()), "");
+  EXPECT_NE(g.check_frames(g.max_frames() + 1).find("found " + std::to_string(g.max_frames() + 1)), std::string::npos);
+  EXPECT_NE(g.check_frames(3), "");
+  EXPECT_EQ(kMaxFrames, 196);  // the shipped architecture: 49 tokens of 4 frames, HumanML3D's longest motion
 }
 
 TEST(Generator, UnknownWordIsReportedNotFatal) {

@@ -11,7 +11,7 @@ namespace maskctl::cli {
 void add_convert(CLI::App& app, Globals& g) {
   struct Opts {
     std::string in, out, map;
-    float fps = 20.f;
+    float fps = kMotionFps;
   };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("convert", "BVH mocap -> global joint positions [T,22,3] (.npy, metres, Y up, 20 fps)");

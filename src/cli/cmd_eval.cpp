@@ -11,6 +11,7 @@
 #include "maskctl/model/evaluate_generation.hpp"
 #include "maskctl/model/evaluate_text_motion.hpp"
 #include "maskctl/model/evaluate_tokenizer.hpp"
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/runtime.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 #include "maskctl/data/dataset_file.hpp"
@@ -30,7 +31,7 @@ std::string tokenizer_markdown(const model::EvalTokenizerJob& job, const model::
   o << "# Tokenizer reconstruction quality (" << job.split << " split)\n\n"
     << "Command: `" << cmd << "`\n\nMachine: " << runtime << "\n\n"
     << "This project's tokenizer on this project's data (Bandai Namco Research Motion, built with\n"
-    << "`maskctl data build`), first " << job.max_rows << " rows (" << job.max_rows / 20.0 << " s) of each clip; not HumanML3D numbers.\n\n"
+    << "`maskctl data build`), first " << job.max_rows << " rows (" << job.max_rows / kMotionFps << " s) of each clip; not HumanML3D numbers.\n\n"
     << "| metric | value |\n| --- | --- |\n"
     << "| clips | " << r.clips << " |\n| frames | " << r.frames << " |\n"
     << "| MPJPE, global (mm) | " << r.mpjpe_mm << " |\n"
@@ -82,7 +83,7 @@ std::string generation_markdown(const model::EvalGenerationJob& job, const model
   o << "# Unconstrained generation vs ground truth (" << job.split << " split)\n\nCommand: `" << cmd << "`\n\nMachine: " << runtime
     << "\n\nThis project's model on this project's data (Bandai Namco Research Motion); FID_k / FID_g use the\n"
     << "hand-crafted kinetic and geometric features of src/eval/motion_metrics.cpp, not a learned evaluator,\n"
-    << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most 196 frames).\n\n"
+    << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most " << model::kMaxFrames << " frames).\n\n"
     << "| metric | ground truth | generated |\n| --- | --- | --- |\n"
     << "| samples | " << r.samples << " | " << r.samples << " |\n"
     << "| FID_k (vs ground truth) | 0 | " << r.fid_k << " |\n| FID_g (vs ground truth) | 0 | " << r.fid_g << " |\n"
@@ -99,7 +100,7 @@ std::string control_markdown(const control::EvalControlJob& job, const control::
   o << "# Joint control (" << job.joints << ", " << job.split << " split)\n\nCommand: `" << cmd << "`\n\nMachine: " << runtime << "\n\n"
     << "The OmniControl protocol as MaskControl uses it (METHOD.md 6.1) on this project's model and data (Bandai Namco\n"
     << "Research Motion), not HumanML3D numbers: targets are each test clip's own global joints at frames drawn\n"
-    << "uniformly inside its length (at most 196 frames), one of its captions the prompt. Schedule: " << s.iterations_per_step
+    << "uniformly inside its length (at most " << model::kMaxFrames << " frames), one of its captions the prompt. Schedule: " << s.iterations_per_step
     << " logits iterations per step at lr " << s.lr << ", " << s.final_iterations << " embedding iterations at lr " << s.final_lr;
   if (s.lr_end_ratio < 1) o << " (each cosine-decayed to " << s.lr_end_ratio << "x)";
   else o << " (constant)";
@@ -161,7 +162,7 @@ void hsi_inputs_from_data(const std::string& dir, const std::string& split, uint
   for (int i : data.evaluation_clips(data::split_from_name(split), 51, 0, rng)) {
     const auto& c = data.clips[size_t(i)];
     if (c.captions.empty()) continue;
-    const int L = std::min<int>(int(c.joints.size(0)), 196);
+    const int L = std::min<int>(int(c.joints.size(0)), model::kMaxFrames);
     evaluation::HeadTargets h;
     h.prompt = {c.captions[0], L};
     for (int k = 0; k < 3; ++k) h.heights[size_t(k)] = c.joints[std::array<int, 3>{0, L / 2, L - 1}[size_t(k)]][smpl22::kHead][1].item<double>();

@@ -8,7 +8,7 @@ namespace maskctl::cli {
 void add_export(CLI::App& app, Globals& g) {
   struct Opts {
     std::string motion, out;
-    float fps = 20.f;
+    float fps = kMotionFps;
   };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("export", "joints .npy [T,22,3] -> STEM.npy, STEM.bvh (SMPL-like skeleton, cm) and STEM.json");

@@ -22,7 +22,7 @@
 namespace maskctl::cli {
 
 // `text#length` lines (length in frames, or NA for the model's choice).
-static std::vector<model::GenerateRequest> read_prompts(const std::string& path) {
+static std::vector<model::GenerateRequest> read_prompts(const std::string& path, const model::Generator& gen) {
   std::istringstream in(read_text_file(path));
   std::vector<model::GenerateRequest> r;
   std::string line;
@@ -39,8 +39,9 @@ static std::vector<model::GenerateRequest> read_prompts(const std::string& path)
       if (len != "NA") {
         char* end = nullptr;
         long v = std::strtol(len.c_str(), &end, 10);
-        if (len.empty() || *end || v < 4 || v > 196)
-          throw Error({path, ln}, "length must be a frame count in 4..196 or NA, found '" + len + "'");
+        if (len.empty() || *end || !gen.check_frames(int(v)).empty())
+          throw Error({path, ln}, "length must be a frame count in " + std::to_string(model::kMinFrames) + ".." +
+                                      std::to_string(gen.max_frames()) + " or NA, found '" + len + "'");
         q.frames = int(v);
       }
     }
@@ -72,7 +73,7 @@ void add_generate(CLI::App& app, Globals& g) {
   auto* p1 = c->add_option("--prompt", o->prompt, "text prompt");
   auto* p2 = c->add_option("--prompts", o->prompts, "file with one text#length per line (#NA: the model chooses)");
   p1->excludes(p2);
-  c->add_option("--length", o->length, "frames at 20 fps (4..196); default: the model chooses");
+  c->add_option("--length", o->length, "frames at 20 fps (4..196 with the shipped model); default: the model chooses");
   c->add_option("--seconds", o->seconds, "length in seconds (alternative to --length)");
   c->add_option("--seed", o->gen.seed, "random seed")->capture_default_str();
   c->add_option("--num-samples", o->samples, "samples per prompt")->capture_default_str();
@@ -99,7 +100,7 @@ void add_generate(CLI::App& app, Globals& g) {
 #ifdef MASKCTL_HAVE_GEOMETRY
     std::shared_ptr<goals::CompiledGoals> compiled;
     if (!o->goals.empty()) {
-      int frames = o->length > 0 ? o->length : o->seconds > 0 ? int(std::lround(o->seconds * 20)) : 0;
+      int frames = o->length > 0 ? o->length : o->seconds > 0 ? int(std::lround(o->seconds * kMotionFps)) : 0;
       compiled = std::make_shared<goals::CompiledGoals>(goals::compile_goals(o->goals, frames, g.threads));
       if (o->prompt.empty() && o->prompts.empty()) o->prompt = compiled->spec().prompt;
       o->length = compiled->spec().length;  // the spec's, or the one given (frame keywords resolved against it)
@@ -110,18 +111,19 @@ void add_generate(CLI::App& app, Globals& g) {
     if (o->samples < 1 || o->samples > 1024) throw Error("--num-samples must be in 1..1024");
     std::string info = model::configure_runtime(g.threads);
     if (!g.quiet) std::cerr << info << "\n";
+    auto gen = model::Generator::load(o->model.empty() ? shipped_path("models/default") : o->model);
     std::vector<model::GenerateRequest> reqs;
-    if (!o->prompts.empty()) reqs = read_prompts(o->prompts);
+    if (!o->prompts.empty()) reqs = read_prompts(o->prompts, gen);
     else {
       model::GenerateRequest r{o->prompt, o->length};
-      if (o->seconds > 0) r.frames = int(std::lround(o->seconds * 20));
-      if (r.frames != -1 && (r.frames < 4 || r.frames > 196)) throw Error("length must be 4..196 frames (0.2..9.8 s)");
+      if (o->seconds > 0) r.frames = int(std::lround(o->seconds * kMotionFps));
+      if (r.frames != -1)
+        if (auto why = gen.check_frames(r.frames); !why.empty()) throw Error("generate: " + why);
       reqs.push_back(r);
     }
     std::vector<model::GenerateRequest> all;
     for (const auto& r : reqs)
       for (int s = 0; s < o->samples; ++s) all.push_back(r);
-    auto gen = model::Generator::load(o->model.empty() ? shipped_path("models/default") : o->model);
     auto t0 = std::chrono::steady_clock::now();
     std::vector<model::GeneratedMotion> motions;
     std::vector<control::ControlReport> reports;

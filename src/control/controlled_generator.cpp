@@ -11,7 +11,6 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/runtime.hpp"
-#include "maskctl/model/token_data.hpp"
 
 namespace maskctl::control {
 using torch::indexing::Slice;
@@ -116,7 +115,8 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   if (reqs.empty()) return {};
   const int F = reqs[0].frames;
   for (const auto& r : reqs)
-    if (r.frames != F || F < 4 || F > 196) throw Error("controlled generation: every request needs the same length, 4..196 frames");
+    if (r.frames != F) throw Error("controlled generation: every request needs the same length (objectives are defined on that many frames)");
+  if (auto why = g_.check_frames(F); !why.empty()) throw Error("controlled generation: " + why);
   torch::NoGradGuard ng;
   model::ScopedThreadCap cap(int(reqs.size()) <= opt.single_thread_max_batch ? 1 : 0);
   auto t0 = Clock::now();
@@ -125,56 +125,46 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   auto& tok = g_.tokenizer;
   const auto& c = M->config();
   const int64_t B = int64_t(reqs.size()), K = c.codes, Q = c.quantizers;
-  const int64_t N = std::min<int64_t>((F + 3) / 4, c.max_tokens);  // enough tokens to cover F frames
-  if (4 * N < F) throw Error("controlled generation: " + std::to_string(F) + " frames exceed the model's " + std::to_string(4 * c.max_tokens));
+  const int64_t N = (F + model::kFramesPerToken - 1) / model::kFramesPerToken;  // enough tokens to cover F frames
   at::Generator gen = at::detail::createCPUGenerator(opt.seed);
   std::vector<ControlledMotion> out(reqs.size());
-  std::vector<std::vector<int64_t>> words;
+  model::EncodedPrompts prompts = model::encode_prompts(g_.masked, reqs);
   for (size_t i = 0; i < reqs.size(); ++i) {
     out[i].motion.prompt = reqs[i].prompt;
     out[i].motion.tokens = int(N);
-    words.push_back(g_.masked.vocab.encode(reqs[i].prompt, &out[i].motion.unknown_words));
+    out[i].motion.unknown_words = prompts.unknown_words[i];
   }
-  torch::Tensor w = model::pad_words(words);
-  torch::Tensor keep = torch::zeros({B}, torch::kBool), dropall = torch::ones({B}, torch::kBool);
-  torch::Tensor text_c = M->text_feature(w, keep), text_u = M->text_feature(w, dropall);
-  torch::Tensor pad = torch::zeros({B, N}, torch::kBool);
-  torch::Tensor ids = torch::full({B, N}, c.mask_id(), torch::kLong);
-  torch::Tensor scores = torch::zeros({B, N});
-  const int k = std::max(1, int(std::ceil((1.0 - opt.topk_ratio) * double(K))));
+  const torch::Tensor pad = torch::zeros({B, N}, torch::kBool);
+  const int k = model::top_k_count(opt.topk_ratio, K);
   const torch::Tensor C0 = tok.model->quantizer->codebook(0);
   const torch::Tensor code_rows = M->token_emb->weight.narrow(0, 0, K);  // [K, d]
   auto crop = [F](const torch::Tensor& j) { return j.narrow(1, 0, F); };
   int logits_iterations = 0;
   bool begun = false;  // the objectives' begin hooks ran
-  torch::Tensor soft, logits;
-  for (int s = 0; s < opt.steps; ++s) {
-    torch::Tensor n_mask = torch::full({B}, model::masked_after(s, opt.steps, N), torch::kLong);
-    torch::Tensor rank = scores.argsort(int64_t(1)).argsort(int64_t(1));
-    torch::Tensor is_mask = rank < n_mask.unsqueeze(1);
-    ids = torch::where(is_mask, torch::full_like(ids, c.mask_id()), ids);
-    // Kept positions enter softly, as the last optimised distribution over the codes (5.1).
+  torch::Tensor soft;  // the last step's optimised distribution over the codes, Gumbel-perturbed
+  model::UnmaskingHooks hooks;
+  // Kept positions enter softly, as the last optimised distribution over the codes (5.1).
+  hooks.embed = [&](const torch::Tensor& ids, const torch::Tensor& is_mask) {
     torch::Tensor emb = M->embed(ids);
-    if (soft.defined()) emb = torch::where(is_mask.unsqueeze(-1), emb, torch::matmul(soft, code_rows));
-    logits = model::guided_logits_embedded(M, emb, text_c, text_u, pad, opt.cfg);
-    if (schedule.iterations_per_step > 0) {
+    return soft.defined() ? torch::where(is_mask.unsqueeze(-1), emb, torch::matmul(soft, code_rows)) : emb;
+  };
+  if (schedule.iterations_per_step > 0)
+    hooks.logits = [&](torch::Tensor& logits) {
       logits_iterations += optimise(logits, schedule.lr, schedule, schedule.iterations_per_step, objectives, [&](const torch::Tensor& l) {
         return crop(decode_joints(tok, expected_embedding(l, C0, schedule.tau, gumbel_like(l, gen), pad)));
       }, begun);
-    }
-    torch::Tensor pred = model::sample_tokens(model::top_k_filter(logits, k), opt.temperature, gen);
-    ids = torch::where(is_mask, pred, ids);
-    torch::Tensor prob = torch::softmax(logits, -1).gather(2, pred.unsqueeze(2)).squeeze(2);
-    scores = torch::where(is_mask, prob, torch::full_like(prob, 1e5));
-    soft = torch::softmax(logits / schedule.tau + gumbel_like(logits, gen), -1);
-  }
+    };
+  hooks.after_step = [&](const torch::Tensor& logits) { soft = torch::softmax(logits / schedule.tau + gumbel_like(logits, gen), -1); };
+  const model::UnmaskedTokens u = model::unmask_tokens(M, prompts, std::vector<int64_t>(size_t(B), N), opt, gen, hooks);
+  const torch::Tensor& logits = u.logits;
+  const torch::Tensor& ids = u.ids;
   auto t1 = Clock::now();
   // Residual layers on the base codes: with a final stage, the argmax of the optimised logits and
   // argmax residual codes (5.2); without one, the sampled codes as in plain generation.
   const bool final_stage = schedule.final_iterations > 0 && !objectives.empty();
   torch::Tensor codes = torch::zeros({B, N, Q}, torch::kLong);
   codes.index_put_({Slice(), Slice(), 0}, final_stage ? logits.argmax(-1) : ids);
-  model::fill_residual_layers(R, codes, w, pad, opt.cfg_residual, [&](const torch::Tensor& l) {
+  model::fill_residual_layers(R, codes, prompts.words, pad, opt.cfg_residual, [&](const torch::Tensor& l) {
     return final_stage ? l.argmax(-1) : model::sample_tokens(model::top_k_filter(l, k), opt.temperature, gen);
   });
   torch::Tensor latent;

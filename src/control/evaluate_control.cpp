@@ -11,6 +11,7 @@
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/eval/text_motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/motion_data.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
@@ -75,7 +76,7 @@ std::string EvalControlJob::Validate() const {
     return "--joints must be pelvis, left_foot, right_foot, head, left_wrist, right_wrist or cross, not '" + joints + "'";
   if (densities.empty()) return "--densities needs at least one density";
   for (const auto& d : densities)
-    if (frames_for_density(d, 196) < 0) return "density '" + d + "' is neither a keyframe count N >= 1 nor a percentage P% in (0, 100]";
+    if (frames_for_density(d, model::kMaxFrames) < 0) return "density '" + d + "' is neither a keyframe count N >= 1 nor a percentage P% in (0, 100]";
   if (!(tolerance >= 0 && std::isfinite(tolerance))) return "--tolerance must be >= 0 metres";
   if (auto why = schedule.Validate(); !why.empty()) return why;
   return "";
@@ -122,7 +123,7 @@ EvalControlJob::Result EvalControlJob::Run() const {
   Progress bar("eval control", int64_t(idx.size()), progress);
   for (size_t k = 0; k < idx.size(); ++k) {
     const auto& clip = d.clips[size_t(idx[k])];
-    const int F = int(std::min<int64_t>(196, clip.joints.size(0)));
+    const int F = int(std::min<int64_t>(model::kMaxFrames, clip.joints.size(0)));
     torch::Tensor gt = clip.joints.narrow(0, 0, F).to(torch::kFloat).contiguous();
     const std::string prompt = clip.captions[rng() % clip.captions.size()];
     model::GenerateOptions opt;

@@ -20,6 +20,7 @@
 #include "maskctl/data/humanml3d_source.hpp"
 #include "maskctl/features/humanml3d.hpp"
 #include "maskctl/skeleton/bvh_to_smpl.hpp"
+#include "maskctl/skeleton/motion.hpp"
 
 namespace maskctl::data {
 namespace fs = std::filesystem;
@@ -114,7 +115,7 @@ std::vector<Clip> from_bvh_tree(const fs::path& dir, const BuildOptions& opt, Bu
       try {
         Label lab;
         if (!parse_label(stem, lab)) throw Error("file name is not dataset-N_content_style_id");
-        JointPositions j = bvh_file_to_smpl22(f, map, 20.f);
+        JointPositions j = bvh_file_to_smpl22(f, map, kMotionFps);
         if (j.frames < opt.min_frames)
           throw Error(std::to_string(j.frames) + " frames at 20 fps, fewer than the minimum " + std::to_string(opt.min_frames));
         Split sp = split_of_take(stem, opt.val_fraction, opt.test_fraction);
@@ -205,7 +206,7 @@ BuildReport build_dataset(const BuildOptions& opt) {
         for (const auto& w : tokenize_words(s)) vocab.insert(w);
   rep.clips_written = int(clips.size());
   rep.vocabulary = int(vocab.size());
-  rep.hours = double(rep.frames) / 20.0 / 3600.0;
+  rep.hours = double(rep.frames) / kMotionFps / 3600.0;
   fs::create_directories(opt.out);
   // meta.json is written last and marks a complete dataset: remove the old one first, so a build
   // killed halfway through a rebuild never looks complete.

@@ -8,6 +8,7 @@
 #include "maskctl/core/npy.hpp"
 #include "maskctl/features/humanml3d.hpp"
 #include "maskctl/features/recover_cpu.hpp"
+#include "maskctl/skeleton/motion.hpp"
 
 namespace maskctl::data {
 namespace fs = std::filesystem;
@@ -100,7 +101,7 @@ std::vector<Clip> read_humanml3d_tree(const fs::path& dir, std::vector<std::pair
         if (!whole.empty()) add(id, 0, rows, whole);
         int k = 0;
         for (const auto& p : parts) {
-          int r0 = int(std::floor(p.start * 20)), r1 = std::min(rows, int(std::floor(p.end * 20)));
+          int r0 = int(std::floor(p.start * kMotionFps)), r1 = std::min(rows, int(std::floor(p.end * kMotionFps)));
           if (r1 - r0 >= 2) add(id + "#" + std::to_string(k++), r0, r1, {p.caption});
         }
       } catch (const std::exception& e) {

@@ -5,12 +5,13 @@
 #include <cmath>
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/skeleton/motion.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::eval {
 namespace {
 
-constexpr double kFps = 20.0;
+constexpr double kFps = kMotionFps;
 
 Eigen::Vector3d at(const JointPositions& j, int t, int k) {
   const float* p = j.at(t, k);

@@ -12,6 +12,7 @@
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/npy.hpp"
 #include "maskctl/core/yaml_util.hpp"
+#include "maskctl/skeleton/motion.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::goals {
@@ -93,9 +94,9 @@ int frame_value(const Ctx& c, const YAML::Node& n, const std::string& key) {
 
 int second_value(const Ctx& c, const YAML::Node& n, const std::string& key) {
   double s = yaml::number(c.file, n, key);
-  int f = int(std::lround(s * 20.0));
+  int f = int(std::lround(s * kMotionFps));
   if (f < 0 || f >= c.length)
-    throw Error(yaml::where(c.file, n, key), "time " + n.Scalar() + " s is outside the motion's " + std::to_string((c.length - 1) / 20.0) + " s");
+    throw Error(yaml::where(c.file, n, key), "time " + n.Scalar() + " s is outside the motion's " + std::to_string((c.length - 1) / kMotionFps) + " s");
   return f;
 }
 
@@ -325,7 +326,7 @@ static GoalSpec parse_goal_spec_impl(const std::string& text, const fs::path& pa
   s.file = path;
   if (root["prompt"]) s.prompt = yaml::string(file, root["prompt"], "prompt");
   if (root["length"]) s.length = yaml::integer(file, root["length"], "length");
-  else if (root["seconds"]) s.length = int(std::lround(yaml::number(file, root["seconds"], "seconds") * 20.0));
+  else if (root["seconds"]) s.length = int(std::lround(yaml::number(file, root["seconds"], "seconds") * kMotionFps));
   if (length_override > 0) s.length = length_override;
   if (s.length < 2 || s.length > 100000)
     throw Error(yaml::where(file, root["length"] ? root["length"] : root, "length"), "length must be 2..100000 frames (20 fps), found " + std::to_string(s.length));

@@ -8,6 +8,7 @@
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/generator.hpp"
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/motion_data.hpp"
 
 namespace maskctl::model {
@@ -45,7 +46,7 @@ EvalGenerationJob::Result EvalGenerationJob::Run() const {
     std::vector<const MotionClip*> gts;
     for (size_t k = b0; k < std::min(idx.size(), b0 + size_t(batch)); ++k) {
       const auto& c = d.clips[size_t(idx[k])];
-      int frames = std::min(196, int(c.joints.size(0))) / 4 * 4;
+      int frames = std::min(kMaxFrames, int(c.joints.size(0))) / kFramesPerToken * kFramesPerToken;
       reqs.push_back({c.captions[rng() % c.captions.size()], frames});
       gts.push_back(&c);
     }

@@ -10,6 +10,7 @@
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/evaluator.hpp"
 #include "maskctl/model/generator.hpp"
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/model_files.hpp"
 #include "maskctl/model/motion_data.hpp"
 
@@ -103,7 +104,7 @@ EvalTextMotionJob::Result EvalTextMotionJob::Run() const {
     std::vector<int> frames;
     for (int i : order) {
       const auto& c = d.clips[size_t(i)];
-      int f = std::min(196, int(c.joints.size(0))) / 4 * 4;
+      int f = std::min(kMaxFrames, int(c.joints.size(0))) / kFramesPerToken * kFramesPerToken;
       captions.push_back(c.captions[rng() % c.captions.size()]);
       truth.push_back(features::joints_from_tensor(c.joints.narrow(0, 0, f)));
       frames.push_back(f);

@@ -8,6 +8,7 @@
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/features/recover.hpp"
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/model_files.hpp"
 #include "maskctl/model/motion_data.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
@@ -63,7 +64,7 @@ EvalTokenizerJob::Result EvalTokenizerJob::Run() const {
   Progress bar("eval tokenizer", int64_t(idx.size()), true);
   for (int i : idx) {
     const auto& c = d.clips[size_t(i)];
-    int rows = std::min(c.rows(), max_rows) / 4 * 4;
+    int rows = std::min(c.rows(), max_rows) / kFramesPerToken * kFramesPerToken;
     // The tokenizer normalises with its own statistics; the dataset's features are denormalised
     // with the dataset's, so a tokenizer trained on other data is still evaluated correctly.
     torch::Tensor raw = d.norm.denormalise(c.features.narrow(0, 0, rows)).unsqueeze(0);

@@ -1,3 +1,4 @@
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/token_data.hpp"
 
 #include "maskctl/core/error.hpp"
@@ -9,7 +10,7 @@ std::vector<TokenClip> encode_clips(Tokenizer& tok, const MotionData& d, const V
   tok->eval();
   std::vector<TokenClip> out;
   for (const auto& c : d.clips) {
-    int rows = c.rows() / 4 * 4;
+    int rows = c.rows() / kFramesPerToken * kFramesPerToken;
     if (rows < 4) continue;
     TokenClip t;
     t.codes = tok->encode(c.features.narrow(0, 0, rows).unsqueeze(0)).squeeze(0).contiguous();

@@ -1,3 +1,4 @@
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/train_evaluator.hpp"
 
 #include <chrono>
@@ -30,7 +31,7 @@ EvaluatorBatch sample_evaluator_batch(const MotionData& d, const Vocabulary& voc
   std::vector<std::vector<int64_t>> ids;
   for (int k = 0; k < batch; ++k) {
     const auto& c = d.clips[size_t(pool[rng() % pool.size()])];
-    int rows = std::min(c.rows(), max_rows) / 4 * 4;
+    int rows = std::min(c.rows(), max_rows) / kFramesPerToken * kFramesPerToken;
     if (rows > 8 && rng() % 2) rows -= 4;
     int start = int(rng() % uint64_t(c.rows() - rows + 1));
     x.push_back(c.features.narrow(0, start, rows).narrow(1, 0, features::kContactBegin));

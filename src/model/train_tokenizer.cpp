@@ -1,3 +1,4 @@
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/train_tokenizer.hpp"
 
 #include <chrono>
@@ -34,7 +35,7 @@ double tokenizer_mpjpe_mm(Tokenizer& tok, const MotionData& d, int split, int ma
     if (int(c.split) != split || c.rows() < 8) continue;
     if (max_clips > 0 && used >= max_clips) break;
     ++used;
-    int rows = std::min(c.rows(), max_rows) / 4 * 4;
+    int rows = std::min(c.rows(), max_rows) / kFramesPerToken * kFramesPerToken;
     torch::Tensor x = c.features.narrow(0, 0, rows).unsqueeze(0);
     torch::Tensor rec = tok->forward(x).recon;
     err.add(features::recover_joints(d.norm.denormalise(x)).squeeze(0), features::recover_joints(d.norm.denormalise(rec)).squeeze(0));
@@ -86,7 +87,7 @@ TrainingResult TrainTokenizerJob::Run() {
   };
   loop.validate = [&] {
     double local = 0;
-    double v = tokenizer_mpjpe_mm(tok, d, int(data::Split::kVal), 64, 196, nullptr, &local);
+    double v = tokenizer_mpjpe_mm(tok, d, int(data::Split::kVal), 64, kMaxFrames, nullptr, &local);
     return std::vector<double>{v, local};
   };
   loop.meta = [&] {

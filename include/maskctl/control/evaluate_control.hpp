@@ -2,7 +2,7 @@
 // `maskctl eval control`: joint control on held-out clips, the OmniControl protocol as
 // MaskControl uses it (METHOD.md 6.1). For each sampled test clip and each density, targets are
 // the clip's own global joints at frames drawn uniformly without replacement inside its length
-// (at most 196 frames); one of its captions is the prompt. Reports Avg. err, Loc. err, Traj. err
+// (at most model::kMaxFrames); one of its captions is the prompt. Reports Avg. err, Loc. err, Traj. err
 // (0.5 m, and 0.2 m), foot skating and seconds per motion for the controlled motions, and the same
 // errors for motions generated from the same prompt and seed without control (the baseline that
 // says how much the control did).

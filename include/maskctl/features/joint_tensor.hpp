@@ -8,7 +8,7 @@
 namespace maskctl::features {
 
 // j: [T, J, 3] of any float layout (made contiguous float32 first); a copy, not a view.
-JointPositions joints_from_tensor(const torch::Tensor& j, float fps = 20.f);
+JointPositions joints_from_tensor(const torch::Tensor& j, float fps = kMotionFps);
 // The other way: [T, J, 3] float32, a copy.
 torch::Tensor joints_to_tensor(const JointPositions& j);
 

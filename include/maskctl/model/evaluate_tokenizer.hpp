@@ -10,6 +10,8 @@
 #include <nlohmann/json.hpp>
 #include <torch/torch.h>
 
+#include "maskctl/model/limits.hpp"
+
 namespace maskctl::model {
 
 // Sums of per-joint position errors over frames (metres): global, and root-aligned (each
@@ -26,7 +28,7 @@ struct EvalTokenizerJob {
   std::filesystem::path tokenizer;  // checkpoint
   std::filesystem::path data;       // built dataset folder
   std::string split = "test";
-  int max_rows = 196;               // each clip's first max_rows feature rows (multiple of 4)
+  int max_rows = kMaxFrames;        // each clip's first max_rows feature rows (a multiple of kFramesPerToken)
   std::string Validate() const;
   struct Result {
     int clips = 0;

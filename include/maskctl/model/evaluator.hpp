@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/motion_data.hpp"
 #include "maskctl/model/vocabulary.hpp"
 #include "maskctl/skeleton/motion.hpp"
@@ -27,7 +28,7 @@ struct EvaluatorConfig {
   int embed = 512;
   int word_dim = 128;
   int vocab = 2;
-  int max_rows = 196;
+  int max_rows = kMaxFrames;
   nlohmann::json to_json() const;
   static EvaluatorConfig from_json(const nlohmann::json& j);
 };

@@ -4,6 +4,7 @@
 // RUN/tokenizer.ckpt (latest, resumable), RUN/tokenizer_best.ckpt and RUN/tokenizer_log.csv.
 #include <string>
 
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/tokenizer.hpp"
 #include "maskctl/model/training.hpp"
 
@@ -21,7 +22,7 @@ struct TrainTokenizerJob {
 // Mean per-joint position error (mm) of reconstructions of up to `max_clips` clips of `split`.
 struct MotionData;
 struct Normaliser;
-double tokenizer_mpjpe_mm(Tokenizer& tok, const MotionData& data, int split, int max_clips, int max_rows = 196,
+double tokenizer_mpjpe_mm(Tokenizer& tok, const MotionData& data, int split, int max_clips, int max_rows = kMaxFrames,
                           std::vector<double>* per_joint = nullptr, double* root_aligned_mm = nullptr);
 
 }  // namespace maskctl::model

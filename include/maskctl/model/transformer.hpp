@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "maskctl/model/limits.hpp"
+
 namespace maskctl::model {
 
 struct TransformerConfig {
@@ -18,7 +20,7 @@ struct TransformerConfig {
   int layers = 4;
   int ff = 512;
   double dropout = 0.1;
-  int max_tokens = 49;     // 196 frames / 4
+  int max_tokens = kMaxTokens;
   int vocab = 2;           // words + pad + unknown
   int word_dim = 128;
   nlohmann::json to_json() const;

@@ -9,7 +9,7 @@
 
 namespace maskctl {
 
-JointPositions bvh_to_smpl22(const BvhClip& clip, const RetargetMap& map, float fps = 20.f);
-JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, const RetargetMap& map, float fps = 20.f);
+JointPositions bvh_to_smpl22(const BvhClip& clip, const RetargetMap& map, float fps = kMotionFps);
+JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, const RetargetMap& map, float fps = kMotionFps);
 
 }  // namespace maskctl

@@ -10,7 +10,7 @@
 namespace maskctl {
 
 void write_joints_npy(const std::filesystem::path& path, const JointPositions& joints);
-JointPositions read_joints_npy(const std::filesystem::path& path, float fps = 20.f);
+JointPositions read_joints_npy(const std::filesystem::path& path, float fps = kMotionFps);
 
 // Length, duration, root path length, height range, foot contact share...
 nlohmann::json motion_summary(const JointPositions& joints);

@@ -1,0 +1,41 @@
+#pragma once
+// What a caller asks of generation (prompt, length, sampling options) and what it gets back:
+// shared by plain generation (model/generator.hpp), the MaskGIT loop (model/maskgit.hpp) and
+// controlled generation.
+#include <torch/torch.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "maskctl/skeleton/motion.hpp"
+
+namespace maskctl::model {
+
+struct GenerateOptions {
+  int steps = 10;
+  double cfg = 4.0;
+  double cfg_residual = 5.0;
+  double temperature = 1.0;
+  double topk_ratio = 0.9;  // keep ceil((1 - ratio) * K) logits
+  uint64_t seed = 0;
+  // Prompts up to this many per call run on one intra-op thread (see ScopedThreadCap); 0 = never
+  // cap. Off by default: on an idle machine one prompt is faster on all threads than capped
+  // (bench/results/model.md); the cap helps only when other work holds the cores.
+  int single_thread_max_batch = 0;
+};
+
+struct GenerateRequest {
+  std::string prompt;
+  int frames = -1;  // -1: the length head chooses
+};
+
+struct GeneratedMotion {
+  std::string prompt;
+  int tokens = 0;
+  JointPositions joints;
+  torch::Tensor codes;       // [tokens, Q]
+  std::vector<std::string> unknown_words;
+};
+
+}  // namespace maskctl::model
