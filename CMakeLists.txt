@@ -90,10 +90,12 @@ if(MASKCTL_WITH_TORCH)
     src/features/recover.cpp src/features/joint_tensor.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
     src/model/motion_data.cpp src/model/training.cpp src/model/train_tokenizer.cpp src/model/vocabulary.cpp
     src/model/transformer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
-    src/model/maskgit.cpp src/model/generator.cpp src/model/evaluate_tokenizer.cpp src/model/evaluate_generation.cpp
-    src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp src/model/evaluate_text_motion.cpp
-    src/control/joint_targets.cpp src/control/des.cpp src/control/objective.cpp src/control/controlled_generator.cpp src/control/evaluate_control.cpp
-    src/control/body_prior.cpp src/control/objectives_for.cpp)
+    src/model/maskgit.cpp src/model/generator.cpp
+    src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp
+    src/control/joint_targets.cpp src/control/des.cpp src/control/objective.cpp src/control/controlled_generator.cpp
+    src/control/body_prior.cpp src/control/objectives_for.cpp src/model/joint_error_sums.cpp
+    src/evaluation/clip_sampler.cpp src/evaluation/tokenizer_reconstruction.cpp src/evaluation/generation_quality.cpp
+    src/evaluation/text_motion.cpp src/evaluation/joint_control.cpp)
   target_include_directories(maskctl_torch PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})

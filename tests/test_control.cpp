@@ -8,7 +8,7 @@
 
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/des.hpp"
-#include "maskctl/control/evaluate_control.hpp"
+#include "maskctl/evaluation/joint_control.hpp"
 #include "maskctl/control/joint_targets.hpp"
 #include "maskctl/core/error.hpp"
 #include "tiny_model.hpp"
@@ -193,7 +193,7 @@ TEST(ControlledGenerator, UserHingeLossPlugsInAndIsMetAtZero) {
 }
 
 TEST(EvalControl, DensitiesAndJointsAreCheckedBeforeAnyWork) {
-  EvalControlJob job;
+  evaluation::JointControlOptions job;
   EXPECT_EQ(job.Validate(), "");  // the protocol's five densities, pelvis
   for (const char* bad : {"0", "-2", "abc", "5x", "0%", "101%", "%"}) {
     job.densities = {"1", bad};

@@ -1,20 +1,14 @@
-#include <array>
-#include <iomanip>
-#include <random>
 #include <iostream>
-#include <sstream>
 
 #include "commands.hpp"
-#include "maskctl/control/evaluate_control.hpp"
 #include "schedule_options.hpp"
 #include "maskctl/core/atomic_file.hpp"
-#include "maskctl/model/evaluate_generation.hpp"
-#include "maskctl/model/evaluate_text_motion.hpp"
-#include "maskctl/model/evaluate_tokenizer.hpp"
+#include "maskctl/evaluation/generation_quality.hpp"
+#include "maskctl/evaluation/joint_control.hpp"
+#include "maskctl/evaluation/text_motion.hpp"
+#include "maskctl/evaluation/tokenizer_reconstruction.hpp"
 #include "maskctl/model/limits.hpp"
 #include "maskctl/model/runtime.hpp"
-#include "maskctl/skeleton/smpl22.hpp"
-#include "maskctl/data/dataset_file.hpp"
 #include "maskctl/model/motion_data.hpp"
 #ifdef MASKCTL_HAVE_GEOMETRY
 #include "maskctl/evaluation/hsi_benchmark.hpp"
@@ -23,104 +17,6 @@
 namespace maskctl::cli {
 
 namespace {
-
-std::string tokenizer_markdown(const model::EvalTokenizerJob& job, const model::EvalTokenizerJob::Result& r, const std::string& cmd,
-                               const std::string& runtime) {
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(2);
-  o << "# Tokenizer reconstruction quality (" << job.split << " split)\n\n"
-    << "Command: `" << cmd << "`\n\nMachine: " << runtime << "\n\n"
-    << "This project's tokenizer on this project's data (Bandai Namco Research Motion, built with\n"
-    << "`maskctl data build`), first " << job.max_rows << " rows (" << job.max_rows / kMotionFps << " s) of each clip; not HumanML3D numbers.\n\n"
-    << "| metric | value |\n| --- | --- |\n"
-    << "| clips | " << r.clips << " |\n| frames | " << r.frames << " |\n"
-    << "| MPJPE, global (mm) | " << r.mpjpe_mm << " |\n"
-    << "| MPJPE, root-aligned (mm) | " << r.root_aligned_mm << " |\n"
-    << "| FID_k (kinetic) | " << r.fid_k << " |\n| FID_g (geometric) | " << r.fid_g << " |\n"
-    << "| foot skating, ground truth | " << std::setprecision(4) << r.foot_skate_gt << " |\n"
-    << "| foot skating, reconstruction | " << r.foot_skate_recon << " |\n\n" << std::setprecision(1)
-    << "| joint | MPJPE global (mm) | root-aligned (mm) |\n| --- | --- | --- |\n";
-  for (int k = 0; k < 22; ++k)
-    o << "| " << smpl22::kNames[size_t(k)] << " | " << r.per_joint_mm[size_t(k)] << " | " << r.per_joint_root_aligned_mm[size_t(k)] << " |\n";
-  return o.str();
-}
-
-std::string text_motion_markdown(const model::EvalTextMotionJob& job, const model::EvalTextMotionJob::Result& r, const std::string& cmd,
-                                 const std::string& runtime) {
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(3);
-  auto cell = [&](const eval::MeanInterval& m) {
-    std::ostringstream c;
-    c << std::fixed << std::setprecision(3) << m.mean << " ± " << m.half_width;
-    return c.str();
-  };
-  o << "# Text-motion metrics (" << job.split << " split)\n\nCommand: `" << cmd << "`\n\nMachine: " << runtime << "\n\n"
-    << "**This project's evaluator (`maskctl train evaluator`, trained on this project's train split) on this\n"
-    << "project's data (Bandai Namco Research Motion); not HumanML3D numbers and not comparable with them.**\n\n"
-    << r.samples_per_repeat << " (caption, motion) pairs per repeat, " << r.repeats << " repeats (each a fresh shuffle, caption draw"
-    << (r.has_generated ? " and generation" : "") << "); R-precision in batches of " << job.batch
-    << "; mean ± 95% interval (1.96 std / sqrt(repeats)).\n\n"
-    << "| metric | ground truth |" << (r.has_generated ? " generated |" : "") << "\n| --- | --- |" << (r.has_generated ? " --- |" : "") << "\n";
-  auto row = [&](const char* name, const eval::MeanInterval& a, const eval::MeanInterval& b) {
-    o << "| " << name << " | " << cell(a) << " |" << (r.has_generated ? " " + cell(b) + " |" : "") << "\n";
-  };
-  row("R-precision top-1", r.ground_truth.top1, r.generated.top1);
-  row("R-precision top-2", r.ground_truth.top2, r.generated.top2);
-  row("R-precision top-3", r.ground_truth.top3, r.generated.top3);
-  row("FID (vs ground truth)", r.ground_truth.fid, r.generated.fid);
-  row("MM-Dist", r.ground_truth.mm_dist, r.generated.mm_dist);
-  row("Diversity", r.ground_truth.diversity, r.generated.diversity);
-  if (r.has_generated)
-    o << "\nGenerated top-3 / ground-truth top-3: " << r.generated.top3.mean / r.ground_truth.top3.mean << " (target >= 0.9).\n"
-      << "Generation: " << std::setprecision(1) << r.generation_ms_per_sample << " ms per sample (batch " << job.gen_batch << ").\n";
-  return o.str();
-}
-
-std::string generation_markdown(const model::EvalGenerationJob& job, const model::EvalGenerationJob::Result& r, const std::string& cmd,
-                                const std::string& runtime) {
-  std::ostringstream o;
-  o << std::fixed << std::setprecision(4);
-  o << "# Unconstrained generation vs ground truth (" << job.split << " split)\n\nCommand: `" << cmd << "`\n\nMachine: " << runtime
-    << "\n\nThis project's model on this project's data (Bandai Namco Research Motion); FID_k / FID_g use the\n"
-    << "hand-crafted kinetic and geometric features of src/eval/motion_metrics.cpp, not a learned evaluator,\n"
-    << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most " << model::kMaxFrames << " frames).\n\n"
-    << "| metric | ground truth | generated |\n| --- | --- | --- |\n"
-    << "| samples | " << r.samples << " | " << r.samples << " |\n"
-    << "| FID_k (vs ground truth) | 0 | " << r.fid_k << " |\n| FID_g (vs ground truth) | 0 | " << r.fid_g << " |\n"
-    << "| foot skating ratio | " << r.foot_skate_gt << " | " << r.foot_skate_gen << " |\n"
-    << "| max acceleration (m/frame^2) | " << r.max_accel_gt << " | " << r.max_accel_gen << " |\n"
-    << "| generation latency (ms/sample, batch " << job.batch << ") | | " << std::setprecision(1) << r.ms_per_sample << " |\n";
-  return o.str();
-}
-
-std::string control_markdown(const control::EvalControlJob& job, const control::EvalControlJob::Result& r, const std::string& cmd,
-                             const std::string& runtime) {
-  const auto& s = job.schedule;
-  std::ostringstream o;
-  o << "# Joint control (" << job.joints << ", " << job.split << " split)\n\nCommand: `" << cmd << "`\n\nMachine: " << runtime << "\n\n"
-    << "The OmniControl protocol as MaskControl uses it (METHOD.md 6.1) on this project's model and data (Bandai Namco\n"
-    << "Research Motion), not HumanML3D numbers: targets are each test clip's own global joints at frames drawn\n"
-    << "uniformly inside its length (at most " << model::kMaxFrames << " frames), one of its captions the prompt. Schedule: " << s.iterations_per_step
-    << " logits iterations per step at lr " << s.lr << ", " << s.final_iterations << " embedding iterations at lr " << s.final_lr;
-  if (s.lr_end_ratio < 1) o << " (each cosine-decayed to " << s.lr_end_ratio << "x)";
-  else o << " (constant)";
-  o << ", early stop at " << job.tolerance << " m (batch: every motion of it).\nNo Logits Regularizer (not trained yet). Uncontrolled: the same prompt and "
-    << "seed without control, scored against the same targets. The densities of one clip run as one batch; seconds per\n"
-    << "motion = the batch's time / its size.\n\n"
-    << "| density | motions | Avg. err (cm) | Loc. err | Traj. err (0.5 m) | Traj. err (0.2 m) | within tolerance | foot skate |"
-    << " decoder passes | s/motion | uncontrolled Avg. err (cm) | uncontrolled Traj. err |\n"
-    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n" << std::fixed;
-  auto row = [&](const control::EvalControlJob::Row& w) {
-    o << "| " << w.density << " | " << w.motions << " | " << std::setprecision(2) << 100 * w.controlled.avg << " ± " << 100 * w.avg_err_half_width
-      << " | " << std::setprecision(4) << w.controlled.loc << " | " << w.controlled.traj << " | " << w.controlled.traj_20cm << " | "
-      << std::setprecision(3) << w.met_fraction << " | " << std::setprecision(4) << w.foot_skate << " (" << w.foot_skate_uncontrolled
-      << " uncontrolled, " << w.foot_skate_ground_truth << " ground truth) | " << std::setprecision(0) << w.decoder_passes << " | " << std::setprecision(2) << w.seconds_per_motion << " | "
-      << 100 * w.uncontrolled.avg << " | " << std::setprecision(4) << w.uncontrolled.traj << " |\n";
-  };
-  for (const auto& w : r.rows) row(w);
-  row(r.mean);
-  return o.str();
-}
 
 // --out and --json, the same on every `eval` subcommand: JSON and table written whole (temporary
 // file, then rename), and one of them printed.
@@ -154,25 +50,6 @@ std::string command_line(int argc, char** argv) {
 
 
 #ifdef MASKCTL_HAVE_GEOMETRY
-// HSI prompts and head targets from a built dataset's split (originals only), in a seeded order.
-void hsi_inputs_from_data(const std::string& dir, const std::string& split, uint64_t seed, std::vector<evaluation::HsiPrompt>& prompts,
-                          std::vector<evaluation::HeadTargets>& head) {
-  auto data = model::MotionData::load(dir);
-  std::mt19937_64 rng(seed);
-  for (int i : data.evaluation_clips(data::split_from_name(split), 51, 0, rng)) {
-    const auto& c = data.clips[size_t(i)];
-    if (c.captions.empty()) continue;
-    const int L = std::min<int>(int(c.joints.size(0)), model::kMaxFrames);
-    evaluation::HeadTargets h;
-    h.prompt = {c.captions[0], L};
-    for (int k = 0; k < 3; ++k) h.heights[size_t(k)] = c.joints[std::array<int, 3>{0, L / 2, L - 1}[size_t(k)]][smpl22::kHead][1].item<double>();
-    head.push_back(h);
-    const auto& t = c.captions[0];
-    if (t.find("walk") != std::string::npos || t.find("run") != std::string::npos || t.find("jog") != std::string::npos)
-      prompts.push_back({t, std::max(52, L)});
-  }
-}
-
 void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   struct Opts {
     std::string model, data, split = "test";
@@ -205,14 +82,13 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
     for (const auto& s : o->specs) o->job.scene_specs.push_back(s);
     o->job.schedule = resolve_schedule(c, o->schedule);
     o->job.progress = !g.quiet;
-    std::vector<evaluation::HsiPrompt> prompts;
-    std::vector<evaluation::HeadTargets> head;
-    if (!o->data.empty()) hsi_inputs_from_data(o->data, o->split, o->job.seed, prompts, head);
-    if (prompts.empty())
-      prompts = {{"a person walks forward", 120}, {"a person runs forward", 100}, {"a person walks forward and turns left", 140},
+    evaluation::HsiInputs in;
+    if (!o->data.empty()) in = evaluation::hsi_inputs_from_data(model::MotionData::load(o->data), o->split, o->job.seed);
+    if (in.prompts.empty())
+      in.prompts = {{"a person walks forward", 120}, {"a person runs forward", 100}, {"a person walks forward and turns left", 140},
                  {"a person jogs forward", 120}};
     auto gen = model::Generator::load(o->model.empty() ? shipped_path("models/default") : o->model);
-    auto r = evaluation::run_hsi_benchmark(gen, prompts, head, o->job);
+    auto r = evaluation::run_hsi_benchmark(gen, in.prompts, in.head, o->job);
     emit_report(o->report, r.to_json(), cmd, runtime, "this project's model and data, no Logits Regularizer; not HumanML3D numbers",
                 r.to_markdown(cmd, runtime));
   });
@@ -224,89 +100,90 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
 void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   auto* e = app.add_subcommand("eval", "measure trained models on the held-out split");
   e->require_subcommand(1);
-  auto job = std::make_shared<model::EvalTokenizerJob>();
+  auto job = std::make_shared<evaluation::EvalTokenizerJob>();
   auto tok_report = std::make_shared<Report>();
   auto* t = e->add_subcommand("tokenizer", "reconstruction MPJPE (global, root-aligned, per joint), FID_k, FID_g, foot skating");
   t->add_option("--tokenizer", job->tokenizer, "tokenizer checkpoint")->required();
   t->add_option("--data", job->data, "built dataset folder")->required();
-  t->add_option("--split", job->split, "train, val or test")->capture_default_str();
-  t->add_option("--max-rows", job->max_rows, "rows per clip (multiple of 4)")->capture_default_str();
+  t->add_option("--split", job->options.split, "train, val or test")->capture_default_str();
+  t->add_option("--max-rows", job->options.max_rows, "rows per clip (multiple of 4)")->capture_default_str();
   add_report_options(t, *tok_report);
   std::string cmd = command_line(argc, argv);
   t->callback([job, tok_report, &g, cmd] {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
+    job->options.progress = !g.quiet;
     auto r = job->Run();
-    emit_report(*tok_report, r.to_json(), cmd, runtime, "this project's tokenizer and data, not HumanML3D numbers",
-                tokenizer_markdown(*job, r, cmd, runtime));
+    emit_report(*tok_report, r.to_json(), cmd, runtime, "this project's tokenizer and data, not HumanML3D numbers", r.to_markdown(cmd, runtime));
   });
 
-  auto gj = std::make_shared<model::EvalGenerationJob>();
+  auto gj = std::make_shared<evaluation::EvalGenerationJob>();
   auto gen_report = std::make_shared<Report>();
   auto* gc = e->add_subcommand("generate", "unconstrained generation vs ground truth: FID_k, FID_g, foot skating, max acceleration, latency");
   gc->add_option("--model", gj->model, "model folder (tokenizer.ckpt, t2m.ckpt, residual.ckpt)")->required();
   gc->add_option("--data", gj->data, "built dataset folder")->required();
-  gc->add_option("--split", gj->split, "train, val or test")->capture_default_str();
-  gc->add_option("--samples", gj->samples, "clips to generate for (0 = all)")->capture_default_str();
-  gc->add_option("--batch", gj->batch, "prompts per generation batch")->capture_default_str();
-  gc->add_option("--seed", gj->seed, "random seed")->capture_default_str();
-  gc->add_option("--cfg", gj->cfg, "classifier-free guidance scale")->capture_default_str();
+  gc->add_option("--split", gj->options.clips.split, "train, val or test")->capture_default_str();
+  gc->add_option("--samples", gj->options.clips.count, "clips to generate for (0 = all)")->capture_default_str();
+  gc->add_option("--batch", gj->options.batch, "prompts per generation batch")->capture_default_str();
+  gc->add_option("--seed", gj->options.seed, "random seed")->capture_default_str();
+  gc->add_option("--cfg", gj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   add_report_options(gc, *gen_report);
   gc->callback([gj, gen_report, &g, cmd] {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
+    gj->options.progress = !g.quiet;
     auto r = gj->Run();
     emit_report(*gen_report, r.to_json(), cmd, runtime, "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers",
-                generation_markdown(*gj, r, cmd, runtime));
+                r.to_markdown(cmd, runtime));
   });
 
-  auto tj = std::make_shared<model::EvalTextMotionJob>();
+  auto tj = std::make_shared<evaluation::EvalTextMotionJob>();
   auto tm_report = std::make_shared<Report>();
   auto* tc = e->add_subcommand("text-motion", "learnt-evaluator metrics: R-precision top-1/2/3, FID, MM-Dist, diversity, ground truth vs generated");
   tc->add_option("--evaluator", tj->evaluator, "evaluator checkpoint (maskctl train evaluator)")->required();
   tc->add_option("--data", tj->data, "built dataset folder")->required();
   tc->add_option("--model", tj->model, "generator folder (tokenizer.ckpt, t2m.ckpt, residual.ckpt); omit for ground truth only");
-  tc->add_option("--split", tj->split, "train, val or test")->capture_default_str();
-  tc->add_option("--repeats", tj->repeats, "repeats for the 95% interval")->capture_default_str();
-  tc->add_option("--batch", tj->batch, "R-precision batch size")->capture_default_str();
-  tc->add_option("--gen-batch", tj->gen_batch, "prompts per generation call")->capture_default_str();
-  tc->add_option("--samples", tj->max_samples, "pairs per repeat (0 = the whole split, in whole batches)")->capture_default_str();
-  tc->add_option("--diversity-pairs", tj->diversity_pairs, "random pairs for diversity")->capture_default_str();
-  tc->add_option("--seed", tj->seed, "random seed")->capture_default_str();
-  tc->add_option("--cfg", tj->cfg, "classifier-free guidance scale")->capture_default_str();
+  tc->add_option("--split", tj->options.clips.split, "train, val or test")->capture_default_str();
+  tc->add_option("--repeats", tj->options.repeats, "repeats for the 95% interval")->capture_default_str();
+  tc->add_option("--batch", tj->options.batch, "R-precision batch size")->capture_default_str();
+  tc->add_option("--gen-batch", tj->options.gen_batch, "prompts per generation call")->capture_default_str();
+  tc->add_option("--samples", tj->options.clips.count, "pairs per repeat (0 = the whole split, in whole batches)")->capture_default_str();
+  tc->add_option("--diversity-pairs", tj->options.diversity_pairs, "random pairs for diversity")->capture_default_str();
+  tc->add_option("--seed", tj->options.seed, "random seed")->capture_default_str();
+  tc->add_option("--cfg", tj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   add_report_options(tc, *tm_report);
   tc->callback([tj, tm_report, &g, cmd] {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
-    tj->progress = !g.quiet;
+    tj->options.progress = !g.quiet;
     auto r = tj->Run();
     emit_report(*tm_report, r.to_json(), cmd, runtime, "this project's evaluator trained on this project's data; not HumanML3D numbers",
-                text_motion_markdown(*tj, r, cmd, runtime));
+                r.to_markdown(cmd, runtime));
   });
-  auto cj = std::make_shared<control::EvalControlJob>();
+  auto cj = std::make_shared<evaluation::EvalControlJob>();
   auto ctl_report = std::make_shared<Report>();
   auto ctl_sched = std::make_shared<ScheduleOptions>();
   auto* cc = e->add_subcommand("control", "joint control on held-out clips (OmniControl protocol): Avg./Loc./Traj. err per density, foot skating, time");
   cc->add_option("--model", cj->model, "model folder (default: the shipped models/default)");
   cc->add_option("--data", cj->data, "built dataset folder")->required();
-  cc->add_option("--split", cj->split, "train, val or test")->capture_default_str();
-  cc->add_option("--samples", cj->samples, "clips (0 = all)")->capture_default_str();
-  cc->add_option("--joints", cj->joints, "pelvis, left_foot, right_foot, head, left_wrist, right_wrist or cross")->capture_default_str();
-  cc->add_option("--densities", cj->densities, "keyframe counts N or percentages P%, comma-separated")->delimiter(',')->capture_default_str();
-  cc->add_option("--tolerance", cj->tolerance, "early stop once every target is this close (metres)")->capture_default_str();
-  cc->add_option("--seed", cj->seed, "random seed")->capture_default_str();
-  cc->add_option("--cfg", cj->cfg, "classifier-free guidance scale")->capture_default_str();
+  cc->add_option("--split", cj->options.clips.split, "train, val or test")->capture_default_str();
+  cc->add_option("--samples", cj->options.clips.count, "clips (0 = all)")->capture_default_str();
+  cc->add_option("--joints", cj->options.joints, "pelvis, left_foot, right_foot, head, left_wrist, right_wrist or cross")->capture_default_str();
+  cc->add_option("--densities", cj->options.densities, "keyframe counts N or percentages P%, comma-separated")->delimiter(',')->capture_default_str();
+  cc->add_option("--tolerance", cj->options.tolerance, "early stop once every target is this close (metres)")->capture_default_str();
+  cc->add_option("--seed", cj->options.seed, "random seed")->capture_default_str();
+  cc->add_option("--cfg", cj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   add_schedule_options(cc, *ctl_sched);
   add_report_options(cc, *ctl_report);
   cc->callback([cj, ctl_report, ctl_sched, cc, &g, cmd] {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
     if (cj->model.empty()) cj->model = shipped_path("models/default");
-    cj->schedule = resolve_schedule(cc, *ctl_sched);
-    cj->progress = !g.quiet;
+    cj->options.schedule = resolve_schedule(cc, *ctl_sched);
+    cj->options.progress = !g.quiet;
     auto r = cj->Run();
     emit_report(*ctl_report, r.to_json(), cmd, runtime, "this project's model and data, no Logits Regularizer; not HumanML3D numbers",
-                control_markdown(*cj, r, cmd, runtime));
+                r.to_markdown(cmd, runtime));
   });
 #ifdef MASKCTL_HAVE_GEOMETRY
   add_eval_hsi(e, g, cmd);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <functional>
 #include <iomanip>
+#include <random>
 #include <memory>
 #include <sstream>
 
@@ -328,6 +329,25 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
   o << "\n";
   for (const auto& r : tasks) o << "- **" << r.name << "**: " << r.protocol << (r.routes_planned > 0 ? "; route planned" : "") << "\n";
   return o.str();
+}
+
+HsiInputs hsi_inputs_from_data(const model::MotionData& data, const std::string& split, uint64_t seed) {
+  ClipSampler sampler{.split = split, .min_rows = 51, .caption = CaptionPick::kFirst, .whole_tokens = false};
+  if (auto why = sampler.Validate(); !why.empty()) throw Error("eval hsi: " + why);
+  std::mt19937_64 rng(seed);
+  HsiInputs in;
+  for (const auto& s : sampler.draw(data, rng)) {
+    const auto& joints = data.clips[size_t(s.clip)].joints;
+    const int L = s.frames;
+    HeadTargets h;
+    h.prompt = {s.caption, L};
+    for (int k = 0; k < 3; ++k) h.heights[size_t(k)] = joints[std::array<int, 3>{0, L / 2, L - 1}[size_t(k)]][smpl22::kHead][1].item<double>();
+    in.head.push_back(h);
+    const auto& t = s.caption;
+    if (t.find("walk") != std::string::npos || t.find("run") != std::string::npos || t.find("jog") != std::string::npos)
+      in.prompts.push_back({t, std::max(52, L)});
+  }
+  return in;
 }
 
 }  // namespace maskctl::evaluation

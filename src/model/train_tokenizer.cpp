@@ -9,7 +9,7 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/features/recover.hpp"
-#include "maskctl/model/evaluate_tokenizer.hpp"
+#include "maskctl/model/joint_error_sums.hpp"
 #include "maskctl/model/training_loop.hpp"
 #include "maskctl/model/motion_data.hpp"
 

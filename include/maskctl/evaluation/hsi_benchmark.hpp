@@ -14,6 +14,7 @@
 
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/objectives_for.hpp"
+#include "maskctl/evaluation/clip_sampler.hpp"
 #include "maskctl/model/generator.hpp"
 
 namespace maskctl::evaluation {
@@ -73,5 +74,14 @@ struct HsiResult {
 // skipped with a note).
 HsiResult run_hsi_benchmark(model::Generator& generator, const std::vector<HsiPrompt>& prompts, const std::vector<HeadTargets>& head,
                             const HsiOptions& opt);
+
+// The benchmark's inputs from a dataset's split: every original clip of at least 51 rows in an
+// order shuffled by `seed`, with its first caption: HSI-1 targets from all of them, HSI-2/3
+// prompts from those whose caption walks, runs or jogs (at least 52 frames, the protocol's).
+struct HsiInputs {
+  std::vector<HsiPrompt> prompts;
+  std::vector<HeadTargets> head;
+};
+HsiInputs hsi_inputs_from_data(const model::MotionData& data, const std::string& split, uint64_t seed);
 
 }  // namespace maskctl::evaluation

@@ -1,11 +1,14 @@
-#include "maskctl/control/evaluate_control.hpp"
+#include "maskctl/evaluation/joint_control.hpp"
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <iomanip>
 #include <numeric>
 #include <random>
+#include <sstream>
 
+#include "maskctl/control/joint_targets.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
@@ -15,7 +18,10 @@
 #include "maskctl/model/motion_data.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
-namespace maskctl::control {
+namespace maskctl::evaluation {
+using control::ControlledGenerator;
+using control::JointTargets;
+using Row = JointControl::Row;
 
 namespace {
 
@@ -69,9 +75,8 @@ std::vector<double> distances(const JointPositions& q, const torch::Tensor& gt, 
 
 }  // namespace
 
-std::string EvalControlJob::Validate() const {
-  if (split != "train" && split != "val" && split != "test") return "--split must be train, val or test";
-  if (samples < 0) return "--samples must be >= 0";
+std::string JointControlOptions::Validate() const {
+  if (auto why = clips.Validate(); !why.empty()) return why;
   if (joints != "cross" && std::find(kProtocolJoints.begin(), kProtocolJoints.end(), smpl22::index_of(joints)) == kProtocolJoints.end())
     return "--joints must be pelvis, left_foot, right_foot, head, left_wrist, right_wrist or cross, not '" + joints + "'";
   if (densities.empty()) return "--densities needs at least one density";
@@ -82,7 +87,7 @@ std::string EvalControlJob::Validate() const {
   return "";
 }
 
-nlohmann::json EvalControlJob::Result::to_json() const {
+nlohmann::json JointControl::to_json() const {
   auto errors = [](const eval::ControlErrors& c) {
     return nlohmann::json{{"avg_err_m", c.avg}, {"loc_err", c.loc}, {"traj_err", c.traj}, {"traj_err_20cm", c.traj_20cm}};
   };
@@ -104,15 +109,19 @@ nlohmann::json EvalControlJob::Result::to_json() const {
   return {{"densities", rs}, {"mean", row(mean)}};
 }
 
-EvalControlJob::Result EvalControlJob::Run() const {
-  if (auto e = Validate(); !e.empty()) throw Error("eval control: " + e);
-  model::Generator gen = model::Generator::load(model);
+JointControl evaluate_joint_control(model::Generator& gen, const model::MotionData& d, const JointControlOptions& options) {
+  if (auto e = options.Validate(); !e.empty()) throw Error("eval control: " + e);
+  const auto& densities = options.densities;
+  const auto& joints = options.joints;
+  const auto& schedule = options.schedule;
+  const uint64_t seed = options.seed;
   ControlledGenerator cg(gen);
-  model::MotionData d = model::MotionData::load(data);
-  const auto want = data::split_from_name(split);
   std::mt19937_64 rng(seed);
-  auto idx = d.evaluation_clips(want, 24, samples, rng);
-  if (idx.empty()) throw Error({data.string()}, "no clip of 24 rows or more in the " + split + " split");
+  ClipSampler sampler = options.clips;
+  sampler.max_frames = gen.max_frames();
+  const auto samples = sampler.draw(d, rng);
+  if (samples.empty())
+    throw Error("eval control: no clip of " + std::to_string(options.clips.min_rows) + " rows or more in the " + options.clips.split + " split");
 
   const size_t D = densities.size();
   std::vector<std::vector<eval::ControlErrors>> ctl(D), free(D);
@@ -120,15 +129,15 @@ EvalControlJob::Result EvalControlJob::Run() const {
   std::vector<double> met(D, 0), skate(D, 0);
   // Per clip, not per density: the densities run as one batch, the baseline and the clip once.
   double seconds = 0, passes = 0, skate_free = 0, skate_gt = 0;
-  Progress bar("eval control", int64_t(idx.size()), progress);
-  for (size_t k = 0; k < idx.size(); ++k) {
-    const auto& clip = d.clips[size_t(idx[k])];
-    const int F = int(std::min<int64_t>(model::kMaxFrames, clip.joints.size(0)));
+  Progress bar("eval control", int64_t(samples.size()), options.progress);
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const auto& clip = d.clips[size_t(samples[k].clip)];
+    const int F = samples[k].frames;
     torch::Tensor gt = clip.joints.narrow(0, 0, F).to(torch::kFloat).contiguous();
-    const std::string prompt = clip.captions[rng() % clip.captions.size()];
+    const std::string& prompt = samples[k].caption;
     model::GenerateOptions opt;
     opt.seed = seed + k;
-    opt.cfg = cfg;
+    opt.cfg = options.cfg;
     // One controlled batch, a row per density; the uncontrolled motion is generated on its own.
     std::vector<Selection> sel(D);
     JointTargets targets{torch::zeros({int64_t(D), F, 22, 3}), torch::zeros({int64_t(D), F, 22}, torch::kBool)};
@@ -146,7 +155,7 @@ EvalControlJob::Result EvalControlJob::Run() const {
     auto uncontrolled = cg.generate({{prompt, F}}, opt, schedule, {});
     std::vector<model::GenerateRequest> reqs(D, {prompt, F});
     auto t0 = std::chrono::steady_clock::now();
-    auto out = cg.generate(reqs, opt, schedule, {joint_control_objective(targets, tolerance)});
+    auto out = cg.generate(reqs, opt, schedule, {control::joint_control_objective(targets, options.tolerance)});
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     skate_free += eval::foot_skating_ratio(uncontrolled[0].motion.joints);
     skate_gt += eval::foot_skating_ratio(features::joints_from_tensor(gt));
@@ -163,12 +172,13 @@ EvalControlJob::Result EvalControlJob::Run() const {
     bar.advance(1, prompt.substr(0, 40));
   }
   bar.finish();
-  Result res;
-  const double n = double(idx.size());
+  JointControl res;
+  res.options = options;
+  const double n = double(samples.size());
   for (size_t r = 0; r < D; ++r) {
     Row row;
     row.density = densities[r];
-    row.motions = int(idx.size());
+    row.motions = int(samples.size());
     row.controlled = eval::mean_control_errors(ctl[r]);
     row.uncontrolled = eval::mean_control_errors(free[r]);
     row.avg_err_half_width = eval::mean_ci95(avg[r]).half_width;
@@ -183,7 +193,7 @@ EvalControlJob::Result EvalControlJob::Run() const {
   // The tables' figure: the plain mean over densities of each column.
   Row& m = res.mean;
   m.density = "mean";
-  m.motions = int(idx.size());
+  m.motions = int(samples.size());
   m.foot_skate_uncontrolled = skate_free / n;
   m.foot_skate_ground_truth = skate_gt / n;
   m.seconds_per_motion = seconds / n;
@@ -200,4 +210,40 @@ EvalControlJob::Result EvalControlJob::Run() const {
   return res;
 }
 
-}  // namespace maskctl::control
+std::string JointControl::to_markdown(const std::string& command, const std::string& machine) const {
+  const auto& s = options.schedule;
+  std::ostringstream o;
+  o << "# Joint control (" << options.joints << ", " << options.clips.split << " split)\n\nCommand: `" << command << "`\n\nMachine: " << machine << "\n\n"
+    << "The OmniControl protocol as MaskControl uses it (METHOD.md 6.1) on this project's model and data (Bandai Namco\n"
+    << "Research Motion), not HumanML3D numbers: targets are each test clip's own global joints at frames drawn\n"
+    << "uniformly inside its length (at most " << model::kMaxFrames << " frames), one of its captions the prompt. Schedule: " << s.iterations_per_step
+    << " logits iterations per step at lr " << s.lr << ", " << s.final_iterations << " embedding iterations at lr " << s.final_lr;
+  if (s.lr_end_ratio < 1) o << " (each cosine-decayed to " << s.lr_end_ratio << "x)";
+  else o << " (constant)";
+  o << ", early stop at " << options.tolerance << " m (batch: every motion of it).\nNo Logits Regularizer (not trained yet). Uncontrolled: the same prompt and "
+    << "seed without control, scored against the same targets. The densities of one clip run as one batch; seconds per\n"
+    << "motion = the batch's time / its size.\n\n"
+    << "| density | motions | Avg. err (cm) | Loc. err | Traj. err (0.5 m) | Traj. err (0.2 m) | within tolerance | foot skate |"
+    << " decoder passes | s/motion | uncontrolled Avg. err (cm) | uncontrolled Traj. err |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n" << std::fixed;
+  auto row = [&](const Row& w) {
+    o << "| " << w.density << " | " << w.motions << " | " << std::setprecision(2) << 100 * w.controlled.avg << " ± " << 100 * w.avg_err_half_width
+      << " | " << std::setprecision(4) << w.controlled.loc << " | " << w.controlled.traj << " | " << w.controlled.traj_20cm << " | "
+      << std::setprecision(3) << w.met_fraction << " | " << std::setprecision(4) << w.foot_skate << " (" << w.foot_skate_uncontrolled
+      << " uncontrolled, " << w.foot_skate_ground_truth << " ground truth) | " << std::setprecision(0) << w.decoder_passes << " | "
+      << std::setprecision(2) << w.seconds_per_motion << " | " << 100 * w.uncontrolled.avg << " | " << std::setprecision(4) << w.uncontrolled.traj
+      << " |\n";
+  };
+  for (const auto& w : rows) row(w);
+  row(mean);
+  return o.str();
+}
+
+JointControl EvalControlJob::Run() const {
+  if (auto e = Validate(); !e.empty()) throw Error("eval control: " + e);
+  model::Generator gen = model::Generator::load(model);
+  model::MotionData d = model::MotionData::load(data);
+  return naming_dataset(data, [&] { return evaluate_joint_control(gen, d, options); });
+}
+
+}  // namespace maskctl::evaluation

@@ -1,5 +1,5 @@
 #pragma once
-// `maskctl eval control`: joint control on held-out clips, the OmniControl protocol as
+// Joint control on held-out clips (`maskctl eval control`), the OmniControl protocol as
 // MaskControl uses it (METHOD.md 6.1). For each sampled test clip and each density, targets are
 // the clip's own global joints at frames drawn uniformly without replacement inside its length
 // (at most model::kMaxFrames); one of its captions is the prompt. Reports Avg. err, Loc. err, Traj. err
@@ -14,26 +14,27 @@
 
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/eval/control_metrics.hpp"
+#include "maskctl/evaluation/clip_sampler.hpp"
+#include "maskctl/model/generator.hpp"
 
-namespace maskctl::control {
+namespace maskctl::evaluation {
 
-struct EvalControlJob {
-  std::filesystem::path model;  // folder with tokenizer.ckpt, t2m.ckpt, residual.ckpt
-  std::filesystem::path data;   // built dataset folder
-  std::string split = "test";
-  int samples = 32;             // clips (0 = all of the split)
+struct JointControlOptions {
+  ClipSampler clips{.count = 32, .whole_tokens = false};  // count 0 = all of the split
   // pelvis, left_foot, right_foot, head, left_wrist, right_wrist, or cross (a random non-empty
   // subset of those six per motion).
   std::string joints = "pelvis";
   // "N" keyframes or "P%" of the frames (at least one).
   std::vector<std::string> densities = {"1", "2", "5", "25%", "100%"};
-  ControlSchedule schedule = ControlSchedule::fast();
+  control::ControlSchedule schedule = control::ControlSchedule::fast();
   double tolerance = 0.01;      // early stop once every target is this close (metres)
   uint64_t seed = 1;
   double cfg = 4.0;
   bool progress = true;
   std::string Validate() const;
+};
 
+struct JointControl {
   struct Row {
     std::string density;
     int motions = 0;
@@ -43,12 +44,21 @@ struct EvalControlJob {
     double foot_skate = 0, foot_skate_uncontrolled = 0, foot_skate_ground_truth = 0;  // the clips' own, the natural level
     double seconds_per_motion = 0, decoder_passes = 0;
   };
-  struct Result {
-    std::vector<Row> rows;  // one per density
-    Row mean;               // the mean over densities (what the tables report)
-    nlohmann::json to_json() const;
-  };
-  Result Run() const;
+  JointControlOptions options;
+  std::vector<Row> rows;  // one per density
+  Row mean;               // the mean over densities (what the tables report)
+  nlohmann::json to_json() const;
+  std::string to_markdown(const std::string& command, const std::string& machine) const;
 };
 
-}  // namespace maskctl::control
+JointControl evaluate_joint_control(model::Generator& generator, const model::MotionData& data, const JointControlOptions& options);
+
+struct EvalControlJob {
+  std::filesystem::path model;  // folder with tokenizer.ckpt, t2m.ckpt, residual.ckpt
+  std::filesystem::path data;   // built dataset folder
+  JointControlOptions options;
+  std::string Validate() const { return options.Validate(); }
+  JointControl Run() const;
+};
+
+}  // namespace maskctl::evaluation

@@ -1,0 +1,47 @@
+#pragma once
+// Unconstrained text-to-motion quality without a learned evaluator (METHOD.md 6.3, `maskctl eval
+// generate`): for held-out clips, generate from one of each clip's captions at the clip's length
+// and compare with the ground truth: FID_k, FID_g, foot skating ratio, max acceleration, and the
+// generation latency per sample.
+#include <filesystem>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "maskctl/evaluation/clip_sampler.hpp"
+#include "maskctl/model/generator.hpp"
+
+namespace maskctl::evaluation {
+
+struct GenerationQualityOptions {
+  ClipSampler clips{.count = 256};  // count 0 = all of the split
+  int batch = 16;
+  uint64_t seed = 1;
+  double cfg = 4.0;
+  bool progress = true;
+  std::string Validate() const;
+};
+
+struct GenerationQuality {
+  GenerationQualityOptions options;
+  int samples = 0;
+  double fid_k = 0, fid_g = 0;
+  double foot_skate_gt = 0, foot_skate_gen = 0;
+  double max_accel_gt = 0, max_accel_gen = 0;
+  double ms_per_sample = 0, seconds = 0;
+  nlohmann::json to_json() const;
+  std::string to_markdown(const std::string& command, const std::string& machine) const;
+};
+
+GenerationQuality evaluate_generation_quality(model::Generator& generator, const model::MotionData& data,
+                                              const GenerationQualityOptions& options);
+
+struct EvalGenerationJob {
+  std::filesystem::path model;  // folder with tokenizer.ckpt, t2m.ckpt, residual.ckpt
+  std::filesystem::path data;   // built dataset folder
+  GenerationQualityOptions options;
+  std::string Validate() const { return options.Validate(); }
+  GenerationQuality Run() const;
+};
+
+}  // namespace maskctl::evaluation

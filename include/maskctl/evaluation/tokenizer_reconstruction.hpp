@@ -1,0 +1,49 @@
+#pragma once
+// Tokenizer reconstruction (METHOD.md 6.3, `maskctl eval tokenizer`): every clip of a split
+// through the tokenizer and back: MPJPE in mm (global, and root-aligned: the pelvis subtracted
+// per frame, which separates pose error from the drift of the integrated root trajectory),
+// per-joint MPJPE, FID_k and FID_g of reconstructions against ground truth, foot skating of both.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "maskctl/model/limits.hpp"
+#include "maskctl/model/model_files.hpp"
+#include "maskctl/model/motion_data.hpp"
+
+namespace maskctl::evaluation {
+
+struct TokenizerReconstructionOptions {
+  std::string split = "test";
+  int max_rows = model::kMaxFrames;  // each clip's first max_rows feature rows (a multiple of kFramesPerToken)
+  bool progress = true;
+  std::string Validate() const;
+};
+
+struct TokenizerReconstruction {
+  TokenizerReconstructionOptions options;
+  int clips = 0;
+  int64_t frames = 0;
+  double mpjpe_mm = 0, root_aligned_mm = 0, fid_k = 0, fid_g = 0;
+  double foot_skate_gt = 0, foot_skate_recon = 0;
+  std::vector<double> per_joint_mm, per_joint_root_aligned_mm;
+  double seconds = 0;
+  nlohmann::json to_json() const;
+  std::string to_markdown(const std::string& command, const std::string& machine) const;
+};
+
+TokenizerReconstruction evaluate_tokenizer_reconstruction(model::LoadedTokenizer& tokenizer, const model::MotionData& data,
+                                                          const TokenizerReconstructionOptions& options);
+
+// The job behind the CLI: loads the checkpoint and the dataset, then runs the protocol.
+struct EvalTokenizerJob {
+  std::filesystem::path tokenizer;  // checkpoint
+  std::filesystem::path data;       // built dataset folder
+  TokenizerReconstructionOptions options;
+  std::string Validate() const;
+  TokenizerReconstruction Run() const;
+};
+
+}  // namespace maskctl::evaluation

@@ -1,0 +1,101 @@
+#include "maskctl/evaluation/generation_quality.hpp"
+
+#include <chrono>
+#include <iomanip>
+#include <random>
+#include <sstream>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/core/progress.hpp"
+#include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/features/joint_tensor.hpp"
+
+namespace maskctl::evaluation {
+
+std::string GenerationQualityOptions::Validate() const {
+  if (auto why = clips.Validate(); !why.empty()) return why;
+  if (batch < 1 || batch > 1024) return "--batch must be in 1..1024";
+  return "";
+}
+
+nlohmann::json GenerationQuality::to_json() const {
+  return {{"samples", samples},           {"fid_k", fid_k},
+          {"fid_g", fid_g},               {"foot_skate_ground_truth", foot_skate_gt},
+          {"foot_skate_generated", foot_skate_gen}, {"max_accel_ground_truth", max_accel_gt},
+          {"max_accel_generated", max_accel_gen},   {"ms_per_sample", ms_per_sample},
+          {"seconds", seconds}};
+}
+
+std::string GenerationQuality::to_markdown(const std::string& command, const std::string& machine) const {
+  std::ostringstream o;
+  o << std::fixed << std::setprecision(4);
+  o << "# Unconstrained generation vs ground truth (" << options.clips.split << " split)\n\nCommand: `" << command << "`\n\nMachine: " << machine
+    << "\n\nThis project's model on this project's data (Bandai Namco Research Motion); FID_k / FID_g use the\n"
+    << "hand-crafted kinetic and geometric features of src/eval/motion_metrics.cpp, not a learned evaluator,\n"
+    << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most " << model::kMaxFrames << " frames).\n\n"
+    << "| metric | ground truth | generated |\n| --- | --- | --- |\n"
+    << "| samples | " << samples << " | " << samples << " |\n"
+    << "| FID_k (vs ground truth) | 0 | " << fid_k << " |\n| FID_g (vs ground truth) | 0 | " << fid_g << " |\n"
+    << "| foot skating ratio | " << foot_skate_gt << " | " << foot_skate_gen << " |\n"
+    << "| max acceleration (m/frame^2) | " << max_accel_gt << " | " << max_accel_gen << " |\n"
+    << "| generation latency (ms/sample, batch " << options.batch << ") | | " << std::setprecision(1) << ms_per_sample << " |\n";
+  return o.str();
+}
+
+GenerationQuality evaluate_generation_quality(model::Generator& gen, const model::MotionData& d, const GenerationQualityOptions& options) {
+  if (auto e = options.Validate(); !e.empty()) throw Error("eval generate: " + e);
+  auto t0 = std::chrono::steady_clock::now();
+  std::mt19937_64 rng(options.seed);
+  ClipSampler sampler = options.clips;
+  sampler.max_frames = gen.max_frames();
+  const auto samples = sampler.draw(d, rng);
+  if (samples.size() < 2) throw Error("eval generate: fewer than 2 clips in the " + options.clips.split + " split");
+  GenerationQuality r;
+  r.options = options;
+  std::vector<std::vector<double>> kg, kq, gg, gq;
+  double gen_seconds = 0;
+  Progress bar("eval generate", int64_t(samples.size()), options.progress);
+  const size_t batch = size_t(options.batch);
+  for (size_t b0 = 0; b0 < samples.size(); b0 += batch) {
+    std::vector<model::GenerateRequest> reqs;
+    for (size_t k = b0; k < std::min(samples.size(), b0 + batch); ++k) reqs.push_back({samples[k].caption, samples[k].frames});
+    model::GenerateOptions opt;
+    opt.seed = options.seed + b0;
+    opt.cfg = options.cfg;
+    auto tg = std::chrono::steady_clock::now();
+    auto out = gen.generate(reqs, opt);
+    gen_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count();
+    for (size_t k = 0; k < out.size(); ++k) {
+      const auto& truth = d.clips[size_t(samples[b0 + k].clip)].joints;
+      auto g = features::joints_from_tensor(truth.narrow(0, 0, std::min<int64_t>(truth.size(0), out[k].joints.frames)));
+      const auto& q = out[k].joints;
+      kg.push_back(eval::kinetic_features(g));
+      kq.push_back(eval::kinetic_features(q));
+      gg.push_back(eval::geometric_features(g));
+      gq.push_back(eval::geometric_features(q));
+      r.foot_skate_gt += eval::foot_skating_ratio(g);
+      r.foot_skate_gen += eval::foot_skating_ratio(q);
+      r.max_accel_gt += eval::max_acceleration(g);
+      r.max_accel_gen += eval::max_acceleration(q);
+      ++r.samples;
+    }
+    bar.advance(int64_t(out.size()));
+  }
+  bar.finish();
+  r.fid_k = eval::frechet_distance(kg, kq);
+  r.fid_g = eval::frechet_distance(gg, gq);
+  r.foot_skate_gt /= r.samples, r.foot_skate_gen /= r.samples;
+  r.max_accel_gt /= r.samples, r.max_accel_gen /= r.samples;
+  r.ms_per_sample = 1000 * gen_seconds / r.samples;
+  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return r;
+}
+
+GenerationQuality EvalGenerationJob::Run() const {
+  if (auto e = Validate(); !e.empty()) throw Error("eval generate: " + e);
+  model::Generator gen = model::Generator::load(model);
+  model::MotionData d = model::MotionData::load(data);
+  return naming_dataset(data, [&] { return evaluate_generation_quality(gen, d, options); });
+}
+
+}  // namespace maskctl::evaluation

@@ -1,0 +1,192 @@
+// The evaluation protocols over in-memory objects: a tiny random model and a tiny in-memory
+// dataset of synthetic walks, so each protocol runs in seconds and its figures can be checked
+// against what they must be (a motion against itself, hand-computed means, the sampler's rules).
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/evaluation/clip_sampler.hpp"
+#include "maskctl/evaluation/generation_quality.hpp"
+#include "maskctl/evaluation/joint_control.hpp"
+#include "maskctl/evaluation/text_motion.hpp"
+#include "maskctl/evaluation/tokenizer_reconstruction.hpp"
+#include "maskctl/features/humanml3d.hpp"
+#include "maskctl/features/joint_tensor.hpp"
+#include "maskctl/features/recover.hpp"
+#include "test_util.hpp"
+#include "tiny_model.hpp"
+
+namespace maskctl::evaluation {
+namespace {
+
+// `n` synthetic walks per split (the k-th turning by a different amount, `rows` feature rows
+// each) plus a mirrored copy of the first test clip and one test clip too short for anything.
+model::MotionData tiny_dataset(int n = 6, int rows = 40) {
+  model::MotionData d;
+  d.norm = model::Normaliser::from_vectors(std::vector<float>(263, 0.f), std::vector<float>(263, 1.f));
+  auto add = [&](const std::string& name, data::Split split, int r, double turn) {
+    JointPositions j = test::synthetic_turn(r + 1, turn);
+    std::vector<float> f = features::from_joints(features::canonicalize(j));
+    model::MotionClip c;
+    c.name = name;
+    c.split = split;
+    c.captions = {"a person walks forward", "a person runs"};
+    c.features = torch::from_blob(f.data(), {r, 263}, torch::kFloat).clone();
+    c.joints = torch::from_blob(j.xyz.data(), {r + 1, 22, 3}, torch::kFloat).clone();
+    d.clips.push_back(std::move(c));
+  };
+  for (auto split : {data::Split::kTrain, data::Split::kVal, data::Split::kTest})
+    for (int k = 0; k < n; ++k) add(std::string(data::split_name(split)) + std::to_string(k), split, rows, 0.3 * k);
+  add("test0#mirror", data::Split::kTest, rows, 0.0);
+  add("short", data::Split::kTest, 10, 0.0);
+  return d;
+}
+
+TEST(ClipSampler, OriginalsOfTheSplitLongEnoughShuffledBySeed) {
+  model::MotionData d = tiny_dataset();
+  ClipSampler s;  // test split, >= 24 rows, originals only
+  auto pool = s.pool(d);
+  ASSERT_EQ(pool.size(), 6u);
+  for (int i : pool) EXPECT_EQ(d.clips[size_t(i)].name.rfind("test", 0), 0u) << d.clips[size_t(i)].name;
+  s.originals_only = false;
+  EXPECT_EQ(s.pool(d).size(), 7u);  // the mirror joins; the 10-row clip never does
+  s.originals_only = true;
+  s.count = 4;
+  std::mt19937_64 a(5), b(5), c(6);
+  auto x = s.draw(d, a), y = s.draw(d, b), z = s.draw(d, c);
+  ASSERT_EQ(x.size(), 4u);
+  for (size_t k = 0; k < 4; ++k) {
+    EXPECT_EQ(x[k].clip, y[k].clip);
+    EXPECT_EQ(x[k].caption, y[k].caption);
+    EXPECT_EQ(x[k].frames, 40);  // 41 joint frames, rounded down to whole tokens
+  }
+  bool differs = false;
+  for (size_t k = 0; k < 4; ++k) differs |= x[k].clip != z[k].clip;
+  EXPECT_TRUE(differs) << "another seed drew the same clips in the same order";
+  s.whole_tokens = false;
+  s.max_frames = 30;
+  s.caption = CaptionPick::kFirst;
+  std::mt19937_64 e(5);
+  for (const auto& v : s.draw(d, e)) {
+    EXPECT_EQ(v.frames, 30);
+    EXPECT_EQ(v.caption, "a person walks forward");
+  }
+  s.split = "dev";
+  EXPECT_NE(s.Validate(), "");
+}
+
+TEST(TokenizerReconstruction, MeansAreTheHandComputedOnesOverTheSplit) {
+  model::MotionData d = tiny_dataset(2, 32);
+  model::Generator g = test::tiny_generator();
+  TokenizerReconstructionOptions o;
+  o.progress = false;
+  auto r = evaluate_tokenizer_reconstruction(g.tokenizer, d, o);
+  EXPECT_EQ(r.clips, 4);  // two tests, the mirror, the 10-row clip (8 rows are enough here)
+  EXPECT_EQ(r.frames, 32 + 32 + 32 + 8);
+  // By hand: joints of the raw and reconstructed features, mean distance over frames and joints.
+  torch::NoGradGuard ng;
+  double sum = 0, skate = 0;
+  int64_t frames = 0;
+  for (const auto& c : d.clips) {
+    if (c.split != data::Split::kTest) continue;
+    const int rows = c.rows() / 4 * 4;
+    torch::Tensor raw = c.features.narrow(0, 0, rows).unsqueeze(0);
+    torch::Tensor rec = g.tokenizer.norm.denormalise(g.tokenizer.model->forward(g.tokenizer.norm.normalise(raw)).recon);
+    torch::Tensor jg = features::recover_joints(raw).squeeze(0), jr = features::recover_joints(rec).squeeze(0);
+    sum += (jg - jr).norm(2, -1).sum().item<double>();
+    frames += jg.size(0);
+    skate += eval::foot_skating_ratio(features::joints_from_tensor(jg));
+  }
+  EXPECT_NEAR(r.mpjpe_mm, 1000 * sum / double(frames * 22), 1e-6 * r.mpjpe_mm);
+  EXPECT_NEAR(r.foot_skate_gt, skate / 4, 1e-9);
+  EXPECT_EQ(r.per_joint_mm.size(), 22u);
+  EXPECT_NE(r.to_markdown("cmd", "machine").find("| MPJPE, global (mm) |"), std::string::npos);
+  EXPECT_EQ(r.to_json()["clips"], 4);
+}
+
+TEST(GenerationQuality, CountsClipsAndReproducesItsOwnSeed) {
+  model::MotionData d = tiny_dataset();
+  model::Generator g = test::tiny_generator();
+  GenerationQualityOptions o;
+  o.clips.count = 5;
+  o.batch = 2;
+  o.progress = false;
+  auto a = evaluate_generation_quality(g, d, o), b = evaluate_generation_quality(g, d, o);
+  EXPECT_EQ(a.samples, 5);
+  EXPECT_EQ(a.fid_k, b.fid_k);
+  EXPECT_EQ(a.foot_skate_gen, b.foot_skate_gen);
+  EXPECT_GE(a.fid_k, 0);
+  EXPECT_GT(a.ms_per_sample, 0);
+  // Ground-truth foot skating by hand: the drawn clips at the generated length (the tiny model's
+  // 48-frame limit is above the clips' 40).
+  ClipSampler s = o.clips;
+  s.max_frames = g.max_frames();
+  std::mt19937_64 rng(o.seed);
+  double skate = 0;
+  for (const auto& c : s.draw(d, rng))
+    skate += eval::foot_skating_ratio(features::joints_from_tensor(d.clips[size_t(c.clip)].joints.narrow(0, 0, c.frames)));
+  EXPECT_NEAR(a.foot_skate_gt, skate / 5, 1e-12);
+  o.clips.split = "val";
+  o.clips.count = 1;
+  EXPECT_THROW(evaluate_generation_quality(g, d, o), Error);  // fewer than two clips: no FID
+}
+
+TEST(TextMotion, GroundTruthAgainstItselfHasZeroFid) {
+  model::MotionData d = tiny_dataset(8);
+  model::Generator g = test::tiny_generator();
+  torch::manual_seed(2);
+  model::EvaluatorConfig ec;
+  ec.hidden = 16;
+  ec.embed = 8;
+  ec.word_dim = 8;
+  model::LoadedEvaluator ev;
+  ev.vocab = model::Vocabulary({"a", "person", "walks", "forward", "runs"});
+  ec.vocab = ev.vocab.size();
+  ev.model = model::TextMotionEvaluator(ec);
+  ev.model->eval();
+  ev.norm = model::Normaliser::from_vectors(std::vector<float>(263, 0.f), std::vector<float>(263, 1.f));
+  TextMotionOptions o;
+  o.repeats = 2;
+  o.batch = 4;
+  o.gen_batch = 3;
+  o.diversity_pairs = 4;
+  o.progress = false;
+  auto r = evaluate_text_motion(ev, &g, d, o);
+  EXPECT_EQ(r.samples_per_repeat, 8);  // 9 test clips of >= 24 rows (the mirror counts) -> 2 whole batches
+  EXPECT_TRUE(r.has_generated);
+  EXPECT_NEAR(r.ground_truth.fid.mean, 0.0, 1e-6);
+  for (double v : {r.ground_truth.top1.mean, r.ground_truth.top3.mean, r.generated.top3.mean}) {
+    EXPECT_GE(v, 0.0);
+    EXPECT_LE(v, 1.0);
+  }
+  EXPECT_GE(r.ground_truth.top3.mean, r.ground_truth.top1.mean);
+  EXPECT_GT(r.generated.fid.mean, 0.0);
+  auto gt_only = evaluate_text_motion(ev, nullptr, d, o);
+  EXPECT_FALSE(gt_only.has_generated);
+  EXPECT_EQ(gt_only.to_markdown("c", "m").find("generated |"), std::string::npos);
+}
+
+TEST(JointControl, ControlBringsThePelvisCloserThanTheUncontrolledMotion) {
+  model::MotionData d = tiny_dataset(3);
+  model::Generator g = test::tiny_generator();
+  JointControlOptions o;
+  o.clips.count = 2;
+  o.densities = {"2", "100%"};
+  o.schedule.final_iterations = 200;
+  o.progress = false;
+  auto r = evaluate_joint_control(g, d, o);
+  ASSERT_EQ(r.rows.size(), 2u);
+  for (const auto& row : r.rows) {
+    EXPECT_EQ(row.motions, 2);
+    EXPECT_LT(row.controlled.avg, row.uncontrolled.avg) << row.density;
+    EXPECT_GE(row.met_fraction, 0.0);
+    EXPECT_LE(row.met_fraction, 1.0);
+    EXPECT_GT(row.decoder_passes, 0);
+  }
+  EXPECT_NEAR(r.mean.controlled.avg, (r.rows[0].controlled.avg + r.rows[1].controlled.avg) / 2, 1e-12);
+  EXPECT_NE(r.to_markdown("c", "m").find("| 100% | 2 |"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace maskctl::evaluation
