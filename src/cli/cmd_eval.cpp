@@ -1,3 +1,4 @@
+#include <functional>
 #include <iostream>
 
 #include "commands.hpp"
@@ -48,6 +49,21 @@ std::string command_line(int argc, char** argv) {
   return s;
 }
 
+
+// Every job-backed eval subcommand runs the same way: the runtime line, `prepare` (options that
+// need the parsed command line), the job, then the report.
+template <class Job>
+void run_on_callback(CLI::App* c, std::shared_ptr<Job> job, std::shared_ptr<Report> report, Globals& g, const std::string& cmd,
+                     const char* note, std::function<void()> prepare = {}) {
+  c->callback([=, &g] {
+    std::string runtime = model::configure_runtime(g.threads);
+    std::cerr << runtime << "\n";
+    job->options.progress = !g.quiet;
+    if (prepare) prepare();
+    auto r = job->Run();
+    emit_report(*report, r.to_json(), cmd, runtime, note, r.to_markdown(cmd, runtime));
+  });
+}
 
 #ifdef MASKCTL_HAVE_GEOMETRY
 void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
@@ -109,13 +125,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   t->add_option("--max-rows", job->options.max_rows, "rows per clip (multiple of 4)")->capture_default_str();
   add_report_options(t, *tok_report);
   std::string cmd = command_line(argc, argv);
-  t->callback([job, tok_report, &g, cmd] {
-    std::string runtime = model::configure_runtime(g.threads);
-    std::cerr << runtime << "\n";
-    job->options.progress = !g.quiet;
-    auto r = job->Run();
-    emit_report(*tok_report, r.to_json(), cmd, runtime, "this project's tokenizer and data, not HumanML3D numbers", r.to_markdown(cmd, runtime));
-  });
+  run_on_callback(t, job, tok_report, g, cmd, "this project's tokenizer and data, not HumanML3D numbers");
 
   auto gj = std::make_shared<evaluation::EvalGenerationJob>();
   auto gen_report = std::make_shared<Report>();
@@ -128,14 +138,8 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   gc->add_option("--seed", gj->options.seed, "random seed")->capture_default_str();
   gc->add_option("--cfg", gj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   add_report_options(gc, *gen_report);
-  gc->callback([gj, gen_report, &g, cmd] {
-    std::string runtime = model::configure_runtime(g.threads);
-    std::cerr << runtime << "\n";
-    gj->options.progress = !g.quiet;
-    auto r = gj->Run();
-    emit_report(*gen_report, r.to_json(), cmd, runtime, "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers",
-                r.to_markdown(cmd, runtime));
-  });
+  run_on_callback(gc, gj, gen_report, g, cmd,
+                  "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers");
 
   auto tj = std::make_shared<evaluation::EvalTextMotionJob>();
   auto tm_report = std::make_shared<Report>();
@@ -152,14 +156,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   tc->add_option("--seed", tj->options.seed, "random seed")->capture_default_str();
   tc->add_option("--cfg", tj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   add_report_options(tc, *tm_report);
-  tc->callback([tj, tm_report, &g, cmd] {
-    std::string runtime = model::configure_runtime(g.threads);
-    std::cerr << runtime << "\n";
-    tj->options.progress = !g.quiet;
-    auto r = tj->Run();
-    emit_report(*tm_report, r.to_json(), cmd, runtime, "this project's evaluator trained on this project's data; not HumanML3D numbers",
-                r.to_markdown(cmd, runtime));
-  });
+  run_on_callback(tc, tj, tm_report, g, cmd, "this project's evaluator trained on this project's data; not HumanML3D numbers");
   auto cj = std::make_shared<evaluation::EvalControlJob>();
   auto ctl_report = std::make_shared<Report>();
   auto ctl_sched = std::make_shared<ScheduleOptions>();
@@ -175,15 +172,9 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   cc->add_option("--cfg", cj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   add_schedule_options(cc, *ctl_sched);
   add_report_options(cc, *ctl_report);
-  cc->callback([cj, ctl_report, ctl_sched, cc, &g, cmd] {
-    std::string runtime = model::configure_runtime(g.threads);
-    std::cerr << runtime << "\n";
+  run_on_callback(cc, cj, ctl_report, g, cmd, "this project's model and data, no Logits Regularizer; not HumanML3D numbers", [cj, cc, ctl_sched] {
     if (cj->model.empty()) cj->model = shipped_path("models/default");
     cj->options.schedule = resolve_schedule(cc, *ctl_sched);
-    cj->options.progress = !g.quiet;
-    auto r = cj->Run();
-    emit_report(*ctl_report, r.to_json(), cmd, runtime, "this project's model and data, no Logits Regularizer; not HumanML3D numbers",
-                r.to_markdown(cmd, runtime));
   });
 #ifdef MASKCTL_HAVE_GEOMETRY
   add_eval_hsi(e, g, cmd);

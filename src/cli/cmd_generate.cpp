@@ -150,9 +150,7 @@ void add_generate(CLI::App& app, Globals& g) {
         if (!p.found) std::cerr << "maskctl: " << p.why << "; optimising the goals without a route\n";
       controlled = std::move(run.controlled);
 #else
-      oq.frames = all[0].frames;
-      oq.batch = int(all.size());
-      controlled = control::ControlledGenerator(gen).generate(all, o->gen, sched, control::objectives_for(oq));
+      controlled = control::generate_under_request(gen, all, o->gen, sched, oq);
 #endif
       for (auto& m : controlled) {
         motions.push_back(std::move(m.motion));

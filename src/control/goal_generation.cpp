@@ -1,6 +1,7 @@
 #include "maskctl/control/goal_generation.hpp"
 
 #include <algorithm>
+#include <utility>
 
 #include "maskctl/control/route_objective.hpp"
 #include "maskctl/core/error.hpp"
@@ -31,8 +32,7 @@ GoalGeneration generate_under_goals(model::Generator& generator, const std::vect
     if (std::all_of(out.plans.begin(), out.plans.end(), [](const goals::RoutePlan& p) { return p.found; }))
       for (const auto& p : out.plans) request.routes.push_back(p.pelvis);
   }
-  ControlledGenerator cg(generator);
-  out.controlled = cg.generate(reqs, opt, schedule, objectives_for(request));
+  out.controlled = generate_under_request(generator, reqs, opt, schedule, std::move(request));
   return out;
 }
 

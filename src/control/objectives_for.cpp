@@ -48,4 +48,13 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
   return out;
 }
 
+std::vector<ControlledMotion> generate_under_request(model::Generator& generator, const std::vector<model::GenerateRequest>& reqs,
+                                                     const model::GenerateOptions& opt, const ControlSchedule& schedule,
+                                                     ObjectiveRequest request) {
+  if (reqs.empty()) return {};
+  request.frames = reqs[0].frames;
+  request.batch = int(reqs.size());
+  return ControlledGenerator(generator).generate(reqs, opt, schedule, objectives_for(request));
+}
+
 }  // namespace maskctl::control

@@ -6,6 +6,7 @@
 #include <memory>
 #include <vector>
 
+#include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/joint_targets.hpp"
 #include "maskctl/control/objective.hpp"
 
@@ -43,5 +44,12 @@ struct ObjectiveRequest {
 };
 
 std::vector<JointObjective> objectives_for(const ObjectiveRequest& request);
+
+// Controlled generation of `reqs` (one length) under everything `request` asks; its frames and
+// batch are set from `reqs`. Builds without the geometry libraries use this directly;
+// control/goal_generation.hpp plans a route and sets the priors' reference first, then calls it.
+std::vector<ControlledMotion> generate_under_request(model::Generator& generator, const std::vector<model::GenerateRequest>& reqs,
+                                                     const model::GenerateOptions& opt, const ControlSchedule& schedule,
+                                                     ObjectiveRequest request);
 
 }  // namespace maskctl::control
