@@ -9,6 +9,7 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/scene/embree_scene.hpp"
 #include "maskctl/scene/mesh_check.hpp"
+#include "maskctl/scene/winding_number.hpp"
 
 namespace maskctl::scene {
 namespace {
@@ -190,8 +191,9 @@ SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOpt
     // Per connected component: overlapping closed parts (chair legs under a seat) would
     // cancel each other's crossings if scanned together.
     for (const auto& o : objects) {
-      if (!o.closed) continue;
       for (const auto& part : connected_components(*o.mesh)) {
+        // A watertight part of an open object (overlapping boxes) has an exact parity too.
+        if (!o.closed && !is_watertight(part)) continue;
         EmbreeScene es(part);
         Box3 pb = bounds(part);
         int i0 = std::max(0, int(std::floor((pb.min[0] - g.origin[0]) / g.voxel)));
@@ -244,6 +246,56 @@ SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOpt
     }
     for (size_t i = 0; i < total; ++i)
       if (inside[i]) g.values[i] = -g.values[i];
+  }
+  // Open parts (scans with holes, soups CGAL could not close) have no parity; their sign is the
+  // generalised winding number (METHOD.md 7.1), per connected part, over each part's box. Every
+  // voxel within 4 voxels of a surface gets its own w; farther ones take the sign of the nearest
+  // sample of a 4-voxel lattice (the sign varies slowly there, and 64x fewer queries).
+  if (opt.sign != SignMethod::kNone) {
+    std::vector<uint8_t> inside(total, 0);
+    constexpr int kStride = 4;
+    for (const auto& o : objects) {
+      if (o.closed && opt.sign != SignMethod::kWindingNumber) continue;
+      for (const auto& part : connected_components(*o.mesh)) {
+        if (opt.sign == SignMethod::kRayParity && is_watertight(part)) continue;  // signed by parity above
+        WindingNumber wn(part);
+        if (wn.encloses_nothing()) continue;  // a plane or a wall panel: no inside to sign
+        Box3 pb = bounds(part);
+        int lo[3], hi[3];
+        for (int c = 0; c < 3; ++c) {
+          lo[c] = std::max(0, int(std::floor((pb.min[c] - g.origin[c]) / g.voxel)));
+          hi[c] = std::min(g.dims[c] - 1, int(std::ceil((pb.max[c] - g.origin[c]) / g.voxel)));
+        }
+        if (hi[0] < lo[0] || hi[1] < lo[1] || hi[2] < lo[2]) continue;
+        const int cn[3] = {(hi[0] - lo[0]) / kStride + 1, (hi[1] - lo[1]) / kStride + 1, (hi[2] - lo[2]) / kStride + 1};
+        std::vector<uint8_t> coarse(size_t(cn[0]) * size_t(cn[1]) * size_t(cn[2]), 0);
+        parallel_for(cn[2], T, [&](int ck) {
+          for (int cj = 0; cj < cn[1]; ++cj)
+            for (int ci = 0; ci < cn[0]; ++ci)
+              coarse[(size_t(ck) * size_t(cn[1]) + size_t(cj)) * size_t(cn[0]) + size_t(ci)] =
+                  wn.inside(centre(lo[0] + ci * kStride, lo[1] + cj * kStride, lo[2] + ck * kStride));
+        });
+        const float band = float(kStride) * g.voxel;
+        parallel_for(hi[2] - lo[2] + 1, T, [&](int kk) {
+          const int k = lo[2] + kk;
+          for (int j = lo[1]; j <= hi[1]; ++j)
+            for (int i = lo[0]; i <= hi[0]; ++i) {
+              const size_t id = g.index(i, j, k);
+              bool in;
+              if (std::abs(g.values[id]) < band) {
+                in = wn.inside(centre(i, j, k));
+              } else {
+                auto nearest = [&](int v, int l, int n) { return std::clamp((v - l + kStride / 2) / kStride, 0, n - 1); };
+                in = coarse[(size_t(nearest(k, lo[2], cn[2])) * size_t(cn[1]) + size_t(nearest(j, lo[1], cn[1]))) * size_t(cn[0]) +
+                            size_t(nearest(i, lo[0], cn[0]))];
+              }
+              if (in) inside[id] = 1;
+            }
+        });
+      }
+    }
+    for (size_t i = 0; i < total; ++i)
+      if (inside[i] && g.values[i] > 0) g.values[i] = -g.values[i];
   }
   return g;
 }

@@ -11,6 +11,8 @@ float BakedScene::exact_signed_distance(const std::array<float, 3>& p) const {
   if (scene.bake.sign == SignMethod::kNone) return d;
   for (const auto& o : closed_objects)
     if (o->inside_parity(p)) return -d;
+  for (const auto& o : open_objects)
+    if (o->inside(p)) return -d;
   return d;
 }
 
@@ -33,9 +35,12 @@ std::shared_ptr<const BakedScene> bake_scene(const Scene& s, int threads) {
   }
   TriangleMesh all = b->scene.combined();
   b->embree = std::make_shared<EmbreeScene>(all);
+  const bool all_winding = s.bake.sign == SignMethod::kWindingNumber;
   for (const auto& obj : b->scene.objects)
-    if (obj.report.closed)
-      for (const auto& part : connected_components(obj.mesh)) b->closed_objects.push_back(std::make_shared<EmbreeScene>(part));
+    for (const auto& part : connected_components(obj.mesh)) {
+      if ((obj.report.closed || is_watertight(part)) && !all_winding) b->closed_objects.push_back(std::make_shared<EmbreeScene>(part));
+      else b->open_objects.push_back(std::make_shared<WindingNumber>(part));
+    }
   Box3 box = b->sdf.box();
   b->floor = bake_floor(*b->embree, box, s.height_cell, s.floor_probe, s.floor_height, threads);
   b->ceiling = bake_ceiling(*b->embree, box, s.height_cell, s.ceiling_probe, 1e4f, threads);  // "no ceiling" = very high, finite for gradients

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <limits>
 #include <numeric>
+#include <unordered_map>
 
 namespace maskctl::scene {
 
@@ -65,6 +66,22 @@ std::vector<TriangleMesh> connected_components(const TriangleMesh& m) {
     c.faces.push_back(t);
   }
   return out;
+}
+
+}  // namespace maskctl::scene
+
+namespace maskctl::scene {
+
+bool is_watertight(const TriangleMesh& m) {
+  if (m.faces.empty()) return false;
+  std::unordered_map<uint64_t, int> uses;
+  uses.reserve(m.faces.size() * 2);
+  for (const auto& f : m.faces)
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t a = f[size_t(k)], b = f[size_t((k + 1) % 3)];
+      ++uses[std::min(a, b) << 32 | std::max(a, b)];
+    }
+  return std::all_of(uses.begin(), uses.end(), [](const auto& e) { return e.second == 2; });
 }
 
 }  // namespace maskctl::scene

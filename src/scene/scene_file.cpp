@@ -94,8 +94,9 @@ static Scene parse_scene_impl(const std::string& text, const fs::path& path) {
     std::string m = yaml::string(file, root["sign"], "sign");
     if (m == "ray_parity") s.bake.sign = SignMethod::kRayParity;
     else if (m == "cgal") s.bake.sign = SignMethod::kCgalSide;
+    else if (m == "winding_number") s.bake.sign = SignMethod::kWindingNumber;
     else if (m == "none") s.bake.sign = SignMethod::kNone;
-    else throw Error(yaml::where(file, root["sign"], "sign"), "sign must be ray_parity, cgal or none, found '" + m + "'");
+    else throw Error(yaml::where(file, root["sign"], "sign"), "sign must be ray_parity, cgal, winding_number or none, found '" + m + "'");
   }
   if (root["bounds"]) {
     YAML::Node b = root["bounds"];

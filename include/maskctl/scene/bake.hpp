@@ -3,7 +3,8 @@
 //  1. exact distances in a narrow band around every triangle (closest points kept);
 //  2. every other voxel takes the closest point of its nearest band voxel (exact Euclidean
 //     distance transform, Felzenszwalb-Huttenlocher, with argmin);
-//  3. the sign by the chosen method, per closed object (a point inside any is inside).
+//  3. the sign by the chosen method, per closed object (a point inside any is inside); open
+//     objects (holes, soups) take theirs from the generalised winding number (winding_number.hpp).
 #include <vector>
 
 #include "maskctl/scene/mesh.hpp"
@@ -12,14 +13,15 @@
 namespace maskctl::scene {
 
 enum class SignMethod {
-  kRayParity,  // crossings along y columns, per closed object (fast; default)
-  kCgalSide,   // CGAL Side_of_triangle_mesh per voxel of each closed object's box (exact, slower)
-  kNone,       // unsigned distance (open meshes, soups)
+  kRayParity,      // crossings along y columns, per closed object (fast; default); open ones by winding number
+  kCgalSide,       // CGAL Side_of_triangle_mesh per voxel of each closed object's box (exact, slower); open ones by winding number
+  kWindingNumber,  // the generalised winding number for every object, closed or not (for comparison)
+  kNone,           // unsigned distance everywhere
 };
 
 struct SdfObject {
   const TriangleMesh* mesh;
-  bool closed;  // only closed objects contribute to the sign
+  bool closed;  // closed: ray parity or CGAL; open: the winding number
 };
 
 struct BakeOptions {

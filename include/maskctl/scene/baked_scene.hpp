@@ -6,6 +6,7 @@
 
 #include "maskctl/scene/bake.hpp"
 #include "maskctl/scene/embree_scene.hpp"
+#include "maskctl/scene/winding_number.hpp"
 #include "maskctl/scene/scene_file.hpp"
 #include "maskctl/scene/signed_distance_grid.hpp"
 
@@ -20,9 +21,11 @@ struct BakedScene {
   HeightMap floor, ceiling;
   std::shared_ptr<const EmbreeScene> embree;
   double bake_seconds = 0;
-  // Exact signed distance (Embree closest point; sign by ray parity over closed objects).
+  // Exact signed distance (Embree closest point; sign by ray parity over closed objects and by
+  // the winding number over open ones, as the bake).
   float exact_signed_distance(const std::array<float, 3>& p) const;
   std::vector<std::shared_ptr<const EmbreeScene>> closed_objects;
+  std::vector<std::shared_ptr<const WindingNumber>> open_objects;
 };
 
 std::shared_ptr<const BakedScene> bake_scene(const Scene& scene, int threads = 0);

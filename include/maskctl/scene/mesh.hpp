@@ -29,5 +29,8 @@ TriangleMesh transformed(const TriangleMesh& m, const Affine& a);
 
 // Splits into parts that share no vertex (furniture made of overlapping closed boxes).
 std::vector<TriangleMesh> connected_components(const TriangleMesh& m);
+// Every edge in exactly two faces: a part that bounds a volume even where the whole object
+// (overlapping boxes, non-manifold where they meet) does not.
+bool is_watertight(const TriangleMesh& m);
 
 }  // namespace maskctl::scene
