@@ -229,3 +229,81 @@ TEST(RouteForGoals, ACorridorOverSomeFramesKeepsTheRouteInside) {
   ASSERT_TRUE(p.found) << p.why;
   for (const auto& q : p.polyline) EXPECT_LE(std::abs(q[0]), 0.25 - RouteOptions{}.body_radius + 1e-6);
 }
+
+TEST(Goals, QuickGoalsAreTheYamlGoalsTheyStandFor) {
+  auto dir = test::temp_dir("quick_goals");
+  write_text_atomically(dir / "s.yaml", "objects:\n  - name: crate\n    box: {size: [0.8, 1.0, 0.8]}\n    translate: [0, 0.5, 2]\n");
+  GoalSpec yaml = parse_goal_spec(
+      "scene: s.yaml\nlength: 60\ngoals:\n"
+      "  - {name: avoid_scene, type: obstacle, capsules: true, margin: 0.03, frames: all}\n"
+      "  - {name: arrive, type: waypoint, joint: pelvis, frame: last, position: [0.5, null, 4], tolerance: 0.25}\n",
+      dir / "g.yaml");
+  GoalSpec quick;
+  quick.length = 60;
+  QuickGoals q;
+  q.avoid = true;
+  q.avoid_margin = 0.03;
+  q.arrive = true;
+  q.arrive_xz = {0.5, 4};
+  q.arrive_tolerance = 0.25;
+  add_quick_goals(quick, q);
+  ASSERT_EQ(quick.goals.size(), yaml.goals.size());
+  for (size_t i = 0; i < 2; ++i) {
+    const Goal &a = quick.goals[i], &b = yaml.goals[i];
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.type, b.type);
+    EXPECT_EQ(a.joints, b.joints);
+    EXPECT_EQ(a.frames, b.frames);
+    EXPECT_EQ(a.tolerance, b.tolerance);
+    EXPECT_EQ(a.margin, b.margin);
+    EXPECT_EQ(a.capsules, b.capsules);
+    EXPECT_EQ(a.axes, b.axes);
+    ASSERT_EQ(a.targets.size(), b.targets.size());
+    for (size_t k = 0; k < a.targets.size(); ++k) EXPECT_EQ(a.targets[k], b.targets[k]);
+  }
+  GoalSpec none;
+  EXPECT_THROW(add_quick_goals(none, q), Error);  // no length to resolve "every frame" against
+}
+
+TEST(Goals, ABareMeshBecomesASceneWithAFloorUnderItAndTheArrival) {
+  auto dir = test::temp_dir("bare_mesh");
+  // A crate 0.8 m wide and 1 m tall, 2 m away, in centimetres with z up, as an OBJ.
+  std::string obj;
+  const float X[2] = {-40, 40}, Y[2] = {160, 240}, Z[2] = {0, 100};  // file axes: y ahead, z up
+  for (float x : X)
+    for (float y : Y)
+      for (float z : Z) obj += "v " + std::to_string(x) + " " + std::to_string(y) + " " + std::to_string(z) + "\n";
+  // vertex index = 1 + 4i + 2j + k for (X[i], Y[j], Z[k]); faces of the cube, any orientation
+  obj += "f 1 2 4\nf 1 4 3\nf 5 7 8\nf 5 8 6\nf 1 5 6\nf 1 6 2\nf 3 4 8\nf 3 8 7\nf 1 3 7\nf 1 7 5\nf 2 6 8\nf 2 8 4\n";
+  write_text_atomically(dir / "crate.obj", obj);
+  GoalRequest r;
+  r.scene = dir / "crate.obj";
+  r.units = "cm";
+  r.up_axis = "z";
+  r.prompt = "a person walks forward";
+  r.length = 40;
+  r.quick.avoid = true;
+  r.quick.arrive = true;
+  r.quick.arrive_xz = {0, 5};
+  CompiledGoals c = compile_goal_request(r);
+  ASSERT_NE(c.scene(), nullptr);
+  const auto& objs = c.scene()->scene.objects;
+  ASSERT_EQ(objs.size(), 2u);
+  EXPECT_EQ(objs[0].name, "floor");
+  EXPECT_TRUE(objs[0].walkable);
+  EXPECT_TRUE(objs[1].report.closed);
+  // z up -> y up maps (x, y, z) to (x, z, -y): the crate stands on the floor, 1 m tall, 1.6..2.4 m behind.
+  scene::Box3 b = scene::bounds(objs[1].mesh);
+  EXPECT_NEAR(b.min[1], 0.0, 1e-5);
+  EXPECT_NEAR(b.max[1], 1.0, 1e-5);
+  EXPECT_NEAR(std::abs(b.min[2] + b.max[2]) / 2, 2.0, 1e-5);
+  scene::Box3 f = scene::bounds(objs[0].mesh);  // covers the start, the crate and the arrival by 1.5 m
+  EXPECT_LE(f.min[2], -1.5 + 1e-4);
+  EXPECT_GE(f.max[2], 5 + 1.5 - 1e-4);
+  EXPECT_LT(c.scene()->exact_signed_distance({0, 0.5f, (b.min[2] + b.max[2]) / 2}), -0.3f);  // inside the crate
+  EXPECT_EQ(c.spec().goals.size(), 2u);
+  r.scene = dir / "crate.txt";
+  EXPECT_THROW(compile_goal_request(r), Error);
+  r.scene.clear();
+  EXPECT_THROW(compile_goal_request(r), Error);  // --avoid without a scene
+}

@@ -61,12 +61,15 @@ void add_generate(CLI::App& app, Globals& g) {
     // control
     std::vector<std::string> waypoints;
     std::string goals;
+    goals::GoalRequest goal_request;  // --scene, --units, --up-axis, --avoid, --arrive
+    std::vector<double> arrive;
     double tolerance = 0.01;
     bool no_body_prior = false, no_plan = false;
     double body_weight = control::BodyPriorOptions{}.weight;
     double route_weight = control::ObjectiveRequest{}.route_weight, route_band = control::ObjectiveRequest{}.route_band;
     ScheduleOptions schedule;
-    bool controlled() const { return !waypoints.empty() || !goals.empty(); }
+    bool scene_goals() const { return !goals.empty() || !goal_request.scene.empty() || goal_request.quick.avoid || !arrive.empty(); }
+    bool controlled() const { return !waypoints.empty() || scene_goals(); }
   };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("generate", "text -> motion: writes OUT.npy [T,22,3], OUT.bvh and OUT.json per sample");
@@ -88,6 +91,13 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--waypoint", o->waypoints, "joint target JOINT:FRAME:X,Y,Z (SMPL name or index, frame at 20 fps, metres; repeatable)");
 #ifdef MASKCTL_HAVE_GEOMETRY
   c->add_option("--goals", o->goals, "goal spec YAML (docs/goals.md); its scene, prompt and length are used unless given here");
+  c->add_option("--scene", o->goal_request.scene, "scene YAML or a bare mesh (.obj/.ply/.off/.stl; a floor is added under it); replaces the spec's scene");
+  c->add_option("--units", o->goal_request.units, "units of a bare --scene mesh: m, cm, mm or in")->capture_default_str();
+  c->add_option("--up-axis", o->goal_request.up_axis, "up axis of a bare --scene mesh: y or z")->capture_default_str();
+  c->add_flag("--avoid", o->goal_request.quick.avoid, "add a goal: the whole body clear of the scene on every frame");
+  c->add_option("--avoid-margin", o->goal_request.quick.avoid_margin, "clearance of --avoid (m)")->capture_default_str();
+  c->add_option("--arrive", o->arrive, "add a goal: the pelvis at X,Z (m) on the last frame")->delimiter(',')->expected(2);
+  c->add_option("--arrive-tolerance", o->goal_request.quick.arrive_tolerance, "tolerance of --arrive (m)")->capture_default_str();
 #endif
   c->add_option("--tolerance", o->tolerance, "waypoint tolerance in metres")->capture_default_str();
   c->add_flag("--no-body-prior", o->no_body_prior, "optimise the goals alone, without the bone-length and acceleration priors");
@@ -99,9 +109,14 @@ void add_generate(CLI::App& app, Globals& g) {
   c->callback([o, &g, c] {
 #ifdef MASKCTL_HAVE_GEOMETRY
     std::shared_ptr<goals::CompiledGoals> compiled;
-    if (!o->goals.empty()) {
-      int frames = o->length > 0 ? o->length : o->seconds > 0 ? int(std::lround(o->seconds * kMotionFps)) : 0;
-      compiled = std::make_shared<goals::CompiledGoals>(goals::compile_goals(o->goals, frames, g.threads));
+    if (o->scene_goals()) {
+      auto& r = o->goal_request;
+      r.spec = o->goals;
+      r.prompt = o->prompt;
+      r.length = o->length > 0 ? o->length : o->seconds > 0 ? int(std::lround(o->seconds * kMotionFps)) : 0;
+      if (!o->arrive.empty()) r.quick.arrive = true, r.quick.arrive_xz = {o->arrive[0], o->arrive[1]};
+      r.threads = g.threads;
+      compiled = std::make_shared<goals::CompiledGoals>(goals::compile_goal_request(r));
       if (o->prompt.empty() && o->prompts.empty()) o->prompt = compiled->spec().prompt;
       o->length = compiled->spec().length;  // the spec's, or the one given (frame keywords resolved against it)
       o->seconds = -1;

@@ -359,4 +359,32 @@ GoalSpec parse_goal_spec(const std::string& text, const fs::path& path, int leng
   }
 }
 
+void add_quick_goals(GoalSpec& spec, const QuickGoals& q) {
+  if (spec.length < 2) throw Error("goals: a length is needed before --avoid or --arrive (--length, --seconds or the spec's)");
+  if (q.avoid) {
+    Goal g;
+    g.type = GoalType::kObstacle;
+    g.name = "avoid_scene";
+    g.joints.resize(22);
+    std::iota(g.joints.begin(), g.joints.end(), 0);
+    g.frames.resize(size_t(spec.length));
+    std::iota(g.frames.begin(), g.frames.end(), 0);
+    g.tolerance = 0.0;
+    g.margin = q.avoid_margin;
+    g.capsules = true;
+    spec.goals.push_back(g);
+  }
+  if (q.arrive) {
+    Goal g;
+    g.type = GoalType::kWaypoint;
+    g.name = "arrive";
+    g.joints = {int(smpl22::kPelvis)};
+    g.frames = {spec.length - 1};
+    g.targets = {{q.arrive_xz[0], 0.0, q.arrive_xz[1]}};
+    g.axes = {true, false, true};
+    g.tolerance = q.arrive_tolerance;
+    spec.goals.push_back(g);
+  }
+}
+
 }  // namespace maskctl::goals

@@ -19,6 +19,30 @@ CompiledGoals compile_goals(const std::filesystem::path& path, int length, int t
   return CompiledGoals(std::move(s), baked, loss);
 }
 
+CompiledGoals compile_goal_request(const GoalRequest& r) {
+  GoalSpec s;
+  if (!r.spec.empty()) {
+    s = read_goal_spec(r.spec, r.length);
+  } else {
+    s.prompt = r.prompt;
+    s.length = r.length;
+  }
+  add_quick_goals(s, r.quick);
+  std::shared_ptr<const scene::BakedScene> baked;
+  if (!r.scene.empty()) {
+    // The motion starts at the origin; a floor made for a bare mesh also covers the arrival.
+    std::vector<std::array<double, 2>> cover{{0, 0}};
+    if (r.quick.arrive) cover.push_back(r.quick.arrive_xz);
+    baked = scene::bake_scene(scene::read_scene_or_mesh(r.scene, r.units, r.up_axis, cover), r.threads);
+    s.scene = r.scene;
+  } else if (!s.scene.empty()) {
+    baked = scene::bake_scene(scene::read_scene(s.scene), r.threads);
+  }
+  if (s.needs_scene() && !baked) throw Error("goals: --avoid and obstacle goals need a scene (--scene FILE or the spec's 'scene')");
+  if (s.goals.empty()) throw Error("goals: nothing to optimise (give --goals, --avoid or --arrive)");
+  return CompiledGoals(std::move(s), baked, r.loss);
+}
+
 std::pair<torch::Tensor, torch::Tensor> capsule_points(const torch::Tensor& joints) {
   // Bones with radii (m): legs, torso, arms, head. Five samples per bone.
   static const std::vector<std::tuple<int, int, float>> bones = {

@@ -212,4 +212,37 @@ Scene parse_scene(const std::string& text, const fs::path& path) {
   }
 }
 
+Scene scene_from_mesh(const fs::path& mesh, const std::string& units, const std::string& up_axis,
+                      const std::vector<std::array<double, 2>>& also_cover) {
+  // Through the YAML reader, so units, axes, validation and repair are exactly a scene file's.
+  const std::string name = mesh.stem().string();
+  std::string yaml = "name: \"" + name + "\"\nunits: \"" + units + "\"\nup_axis: \"" + up_axis + "\"\nobjects:\n  - name: \"" + name +
+                     "\"\n    mesh: \"" + fs::absolute(mesh).string() + "\"\n";
+  Scene s = parse_scene(yaml, mesh.string() + " (as a scene)");
+  if (s.has_walkable()) return s;
+  Box3 b = bounds(s.objects[0].mesh);
+  double lo[2] = {std::min(0.0, double(b.min[0])), std::min(0.0, double(b.min[2]))};
+  double hi[2] = {std::max(0.0, double(b.max[0])), std::max(0.0, double(b.max[2]))};
+  for (const auto& p : also_cover)
+    for (int c = 0; c < 2; ++c) lo[c] = std::min(lo[c], p[size_t(c)]), hi[c] = std::max(hi[c], p[size_t(c)]);
+  SceneObject floor;
+  floor.name = "floor";
+  floor.source = "plane";
+  floor.walkable = true;
+  TriangleMesh plane = make_plane(float(hi[0] - lo[0] + 3.0), float(hi[1] - lo[1] + 3.0), 4);
+  for (auto& v : plane.vertices) v[0] += float(0.5 * (lo[0] + hi[0])), v[2] += float(0.5 * (lo[1] + hi[1]));
+  floor.report = check_and_repair(plane, floor.mesh);
+  s.objects.insert(s.objects.begin(), std::move(floor));
+  return s;
+}
+
+Scene read_scene_or_mesh(const fs::path& path, const std::string& units, const std::string& up_axis,
+                         const std::vector<std::array<double, 2>>& also_cover) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".yaml" || ext == ".yml") return read_scene(path);
+  if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") return scene_from_mesh(path, units, up_axis, also_cover);
+  throw Error({path.string()}, "a scene is a .yaml file or a mesh (.obj, .ply, .off, .stl), found '" + ext + "'");
+}
+
 }  // namespace maskctl::scene

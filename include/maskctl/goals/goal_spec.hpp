@@ -52,6 +52,19 @@ struct GoalLimits {
   size_t max_list = 100000;     // polygon vertices, trajectory points, frame lists
 };
 
+// Goals asked for on a command line, without a YAML file (`maskctl generate --avoid --arrive X,Z`).
+struct QuickGoals {
+  bool avoid = false;          // the whole body (capsules) clear of the scene, every frame
+  double avoid_margin = 0.02;  // m
+  bool arrive = false;         // the pelvis at `arrive_xz` on the last frame (height free)
+  std::array<double, 2> arrive_xz{0, 0};
+  double arrive_tolerance = 0.2;  // m
+};
+// Appends them to `spec` (its length must be set): the same goals as the YAML
+//   {name: avoid_scene, type: obstacle, capsules: true, margin: M, frames: all} and
+//   {name: arrive, type: waypoint, joint: pelvis, frame: last, position: [X, null, Z], tolerance: T}.
+void add_quick_goals(GoalSpec& spec, const QuickGoals& quick);
+
 // `length_override` > 0 replaces the spec's length (frame keywords resolve against it).
 GoalSpec read_goal_spec(const std::filesystem::path& path, int length_override = 0, const GoalLimits& lim = {});
 GoalSpec parse_goal_spec(const std::string& yaml_text, const std::filesystem::path& path, int length_override = 0,

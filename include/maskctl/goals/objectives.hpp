@@ -65,6 +65,20 @@ class CompiledGoals {
 // Reads the spec, bakes its scene (if any) and compiles. `length` > 0 overrides the spec's.
 CompiledGoals compile_goals(const std::filesystem::path& spec, int length = 0, int threads = 0, GoalLossOptions loss = {});
 
+// What `maskctl generate` may give instead of, or beside, a goal spec file: a scene YAML or a bare
+// mesh (replacing the spec's scene), and quick goals (appended to the spec's).
+struct GoalRequest {
+  std::filesystem::path spec;         // goal spec YAML; empty: none
+  std::filesystem::path scene;        // scene YAML or mesh (.obj/.ply/.off/.stl); empty: the spec's
+  std::string units = "m", up_axis = "y";  // of a bare mesh
+  std::string prompt;                 // without a spec
+  int length = 0;                     // > 0 overrides the spec's; needed without one
+  QuickGoals quick;
+  int threads = 0;
+  GoalLossOptions loss;
+};
+CompiledGoals compile_goal_request(const GoalRequest& request);
+
 // Capsule sample points along the body's bones [B, F, S, 3] and their radii [S].
 std::pair<torch::Tensor, torch::Tensor> capsule_points(const torch::Tensor& joints);
 

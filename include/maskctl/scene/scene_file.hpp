@@ -39,4 +39,14 @@ struct Scene {
 Scene read_scene(const std::filesystem::path& path);
 Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& path);
 
+// A scene from one bare mesh file (OBJ, PLY, OFF, STL), no YAML needed: the mesh in `units`
+// (m, cm, mm, in) with `up_axis` y or z, and, unless its name says it is walkable, a floor plane
+// at y = 0 under it that also covers every point of `also_cover` (xz: where the motion starts
+// and goes) by 1.5 m. The mesh is an obstacle.
+Scene scene_from_mesh(const std::filesystem::path& mesh, const std::string& units = "m", const std::string& up_axis = "y",
+                      const std::vector<std::array<double, 2>>& also_cover = {});
+// A scene YAML or a bare mesh, by extension (.yaml / .yml or a mesh format).
+Scene read_scene_or_mesh(const std::filesystem::path& path, const std::string& units = "m", const std::string& up_axis = "y",
+                         const std::vector<std::array<double, 2>>& also_cover = {});
+
 }  // namespace maskctl::scene
