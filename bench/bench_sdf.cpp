@@ -9,7 +9,10 @@
 #include <random>
 
 #include "maskctl/goals/scene_fields.hpp"
+#include "maskctl/core/atomic_file.hpp"
 #include "maskctl/scene/bake.hpp"
+#include "maskctl/scene/baked_scene.hpp"
+#include "maskctl/scene/mesh_io.hpp"
 #include "maskctl/scene/embree_scene.hpp"
 #include "maskctl/scene/mesh_check.hpp"
 #include "maskctl/scene/primitives.hpp"
@@ -73,6 +76,36 @@ void BM_BakeSdf_100k_2cm(benchmark::State& st) {
   st.counters["voxels"] = double(grid().values.size());
 }
 BENCHMARK(BM_BakeSdf_100k_2cm)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+
+// Issue 15's load target: a scene of one subdivided 1 m box of N triangles (an OBJ on disk) and a
+// floor: read, check, bake, as goal compilation does it (no self-intersection test, the
+// obstacles' SDF only) and as `scene check` does it (both). <= 10 s at 1 M, linear in N.
+std::filesystem::path scene_with_box(int subdivisions) {
+  auto dir = std::filesystem::temp_directory_path() / ("maskctl_bench_load_" + std::to_string(subdivisions));
+  std::filesystem::create_directories(dir);
+  if (!std::filesystem::exists(dir / "scene.yaml")) {
+    write_mesh(dir / "box.obj", make_box(1, 1, 1, subdivisions));
+    maskctl::write_text_atomically(dir / "scene.yaml", "objects:\n  - name: floor\n    plane: {size: [6, 6]}\n"
+                                                      "  - name: box\n    mesh: box.obj\n    translate: [0, 0.5, 2]\n");
+  }
+  return dir / "scene.yaml";
+}
+
+void BM_LoadCheckBakeScene(benchmark::State& st) {
+  const int sub = int(st.range(0));
+  const bool full = st.range(1) != 0;  // 1: scene check (self-intersections, full SDF); 0: goal compilation
+  auto path = scene_with_box(sub);
+  size_t tris = 0;
+  for (auto _ : st) {
+    Scene s = read_scene(path, full);
+    auto b = bake_scene(s, 2, full);
+    tris = s.objects[1].mesh.triangles();
+    benchmark::DoNotOptimize(b.get());
+  }
+  st.counters["triangles"] = double(tris);
+}
+BENCHMARK(BM_LoadCheckBakeScene)->ArgNames({"subdivisions", "scene_check"})->Args({91, 0})->Args({158, 0})->Args({290, 0})
+    ->Args({91, 1})->Args({290, 1})->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 // The raw kernel over every point, value and gradient, one thread.
 float lookup_all(const SignedDistanceGrid& g, const std::vector<float>& pts) {

@@ -15,10 +15,12 @@ CompiledGoals::CompiledGoals(GoalSpec spec, std::shared_ptr<const scene::BakedSc
 CompiledGoals compile_goals(const std::filesystem::path& path, int length, int threads, GoalLossOptions loss) {
   GoalSpec s = read_goal_spec(path, length);
   std::shared_ptr<const scene::BakedScene> baked;
-  if (!s.scene.empty()) baked = scene::bake_scene(scene::read_scene(s.scene), threads);
+  if (!s.scene.empty()) baked = scene::bake_scene(scene::read_scene(s.scene, false), threads, false);
   return CompiledGoals(std::move(s), baked, loss);
 }
 
+// Goals query the obstacles' SDF only and never report self-intersections: both are skipped
+// (scene/baked_scene.hpp, scene/scene_file.hpp), which halves the load of a large scene.
 CompiledGoals compile_goal_request(const GoalRequest& r) {
   GoalSpec s;
   if (!r.spec.empty()) {
@@ -33,10 +35,10 @@ CompiledGoals compile_goal_request(const GoalRequest& r) {
     // The motion starts at the origin; a floor made for a bare mesh also covers the arrival.
     std::vector<std::array<double, 2>> cover{{0, 0}};
     if (r.quick.arrive) cover.push_back(r.quick.arrive_xz);
-    baked = scene::bake_scene(scene::read_scene_or_mesh(r.scene, r.units, r.up_axis, cover), r.threads);
+    baked = scene::bake_scene(scene::read_scene_or_mesh(r.scene, r.units, r.up_axis, cover, false), r.threads, false);
     s.scene = r.scene;
   } else if (!s.scene.empty()) {
-    baked = scene::bake_scene(scene::read_scene(s.scene), r.threads);
+    baked = scene::bake_scene(scene::read_scene(s.scene, false), r.threads, false);
   }
   if (s.needs_scene() && !baked) throw Error("goals: --avoid and obstacle goals need a scene (--scene FILE or the spec's 'scene')");
   if (s.goals.empty()) throw Error("goals: nothing to optimise (give --goals, --avoid or --arrive)");

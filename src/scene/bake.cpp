@@ -77,15 +77,18 @@ void edt_1d(const float* f, int n, float* d, int* arg, std::vector<int>& v, std:
 }
 }  // namespace
 
-SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOptions& opt) {
+SignedDistanceGrid sdf_grid_frame(const std::vector<SdfObject>& objects, const BakeOptions& opt) {
   if (objects.empty()) throw Error("SDF bake: scene has no objects");
   if (!(opt.voxel > 0)) throw Error("SDF bake: voxel size must be > 0");
-  const int T = thread_count(opt.threads);
-  TriangleMesh all;
-  for (const auto& o : objects) append(all, *o.mesh);
   Box3 box = opt.box;
   if (box.empty()) {
-    box = bounds(all);
+    // The bounds of every object's vertices together (what bounds() of the appended meshes gives).
+    box.min = {kInf, kInf, kInf};
+    box.max = {-kInf, -kInf, -kInf};
+    for (const auto& o : objects) {
+      Box3 b = bounds(*o.mesh);
+      for (int c = 0; c < 3; ++c) box.min[c] = std::min(box.min[c], b.min[c]), box.max[c] = std::max(box.max[c], b.max[c]);
+    }
     for (int c = 0; c < 3; ++c) box.min[c] -= opt.padding, box.max[c] += opt.padding;
   }
   SignedDistanceGrid g;
@@ -97,6 +100,15 @@ SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOpt
     total *= size_t(g.dims[c]);
   }
   if (total > size_t(1) << 31) throw Error("SDF bake: grid of " + std::to_string(total) + " voxels is too large; use a larger voxel");
+  return g;
+}
+
+SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOptions& opt) {
+  SignedDistanceGrid g = sdf_grid_frame(objects, opt);
+  const int T = thread_count(opt.threads);
+  TriangleMesh all;
+  for (const auto& o : objects) append(all, *o.mesh);
+  const size_t total = size_t(g.dims[0]) * size_t(g.dims[1]) * size_t(g.dims[2]);
   const int nx = g.dims[0], ny = g.dims[1], nz = g.dims[2];
   auto centre = [&](int i, int j, int k) {
     return std::array<float, 3>{g.origin[0] + g.voxel * float(i), g.origin[1] + g.voxel * float(j), g.origin[2] + g.voxel * float(k)};

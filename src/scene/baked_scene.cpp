@@ -16,22 +16,23 @@ float BakedScene::exact_signed_distance(const std::array<float, 3>& p) const {
   return d;
 }
 
-std::shared_ptr<const BakedScene> bake_scene(const Scene& s, int threads) {
+std::shared_ptr<const BakedScene> bake_scene(const Scene& s, int threads, bool full_sdf) {
   auto t0 = std::chrono::steady_clock::now();
   auto b = std::make_shared<BakedScene>();
   b->scene = s;
   BakeOptions o = s.bake;
   o.threads = threads;
   // Objects must point at b->scene's meshes, which outlive the bake.
-  b->sdf = bake_sdf(b->scene.sdf_objects(), o);
-  if (!b->scene.has_walkable()) {
+  const bool walkables = b->scene.has_walkable();
+  b->sdf = full_sdf || !walkables ? bake_sdf(b->scene.sdf_objects(), o) : sdf_grid_frame(b->scene.sdf_objects(), o);
+  if (!walkables) {
     b->obstacle_sdf = b->sdf;
   } else if (auto obstacles = b->scene.obstacle_objects(); !obstacles.empty()) {
     b->obstacle_sdf = bake_sdf(obstacles, o);
   } else {
     // Nothing but floor: no obstacle anywhere (far, on the floor's grid).
     b->obstacle_sdf = b->sdf;
-    std::fill(b->obstacle_sdf.values.begin(), b->obstacle_sdf.values.end(), 1e3f);
+    b->obstacle_sdf.values.assign(size_t(b->sdf.dims[0]) * size_t(b->sdf.dims[1]) * size_t(b->sdf.dims[2]), 1e3f);
   }
   TriangleMesh all = b->scene.combined();
   b->embree = std::make_shared<EmbreeScene>(all);

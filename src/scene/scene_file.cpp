@@ -75,7 +75,7 @@ std::array<float, 9> rotation(float ax, float ay, float az) {
 }
 }  // namespace
 
-static Scene parse_scene_impl(const std::string& text, const fs::path& path) {
+static Scene parse_scene_impl(const std::string& text, const fs::path& path, bool self_intersections) {
   const std::string file = path.string();
   YAML::Node root = yaml::load(text, file);
   yaml::check_keys(file, root, kTop, "scene");
@@ -193,7 +193,7 @@ static Scene parse_scene_impl(const std::string& text, const fs::path& path) {
       a[size_t(4 * i + 3)] = tr[size_t(i)] * scene_units;
     }
     m = transformed(m, a);
-    so.report = check_and_repair(m, so.mesh);
+    so.report = check_and_repair(m, so.mesh, self_intersections);
     if (!so.report.usable)
       throw Error(yaml::where(file, o, so.name), "object '" + so.name + "' (" + so.source + ") cannot be used: " + so.report.reason);
     s.objects.push_back(std::move(so));
@@ -202,23 +202,23 @@ static Scene parse_scene_impl(const std::string& text, const fs::path& path) {
   return s;
 }
 
-Scene read_scene(const fs::path& path) { return parse_scene(read_text_file(path), path); }
+Scene read_scene(const fs::path& path, bool self_intersections) { return parse_scene(read_text_file(path), path, self_intersections); }
 
-Scene parse_scene(const std::string& text, const fs::path& path) {
+Scene parse_scene(const std::string& text, const fs::path& path, bool self_intersections) {
   try {
-    return parse_scene_impl(text, path);
+    return parse_scene_impl(text, path, self_intersections);
   } catch (const YAML::Exception& e) {
     throw Error({path.string(), e.mark.line + 1, e.mark.column + 1}, "YAML: " + e.msg);
   }
 }
 
 Scene scene_from_mesh(const fs::path& mesh, const std::string& units, const std::string& up_axis,
-                      const std::vector<std::array<double, 2>>& also_cover) {
+                      const std::vector<std::array<double, 2>>& also_cover, bool self_intersections) {
   // Through the YAML reader, so units, axes, validation and repair are exactly a scene file's.
   const std::string name = mesh.stem().string();
   std::string yaml = "name: \"" + name + "\"\nunits: \"" + units + "\"\nup_axis: \"" + up_axis + "\"\nobjects:\n  - name: \"" + name +
                      "\"\n    mesh: \"" + fs::absolute(mesh).string() + "\"\n";
-  Scene s = parse_scene(yaml, mesh.string() + " (as a scene)");
+  Scene s = parse_scene(yaml, mesh.string() + " (as a scene)", self_intersections);
   if (s.has_walkable()) return s;
   Box3 b = bounds(s.objects[0].mesh);
   double lo[2] = {std::min(0.0, double(b.min[0])), std::min(0.0, double(b.min[2]))};
@@ -237,11 +237,11 @@ Scene scene_from_mesh(const fs::path& mesh, const std::string& units, const std:
 }
 
 Scene read_scene_or_mesh(const fs::path& path, const std::string& units, const std::string& up_axis,
-                         const std::vector<std::array<double, 2>>& also_cover) {
+                         const std::vector<std::array<double, 2>>& also_cover, bool self_intersections) {
   std::string ext = path.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  if (ext == ".yaml" || ext == ".yml") return read_scene(path);
-  if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") return scene_from_mesh(path, units, up_axis, also_cover);
+  if (ext == ".yaml" || ext == ".yml") return read_scene(path, self_intersections);
+  if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") return scene_from_mesh(path, units, up_axis, also_cover, self_intersections);
   throw Error({path.string()}, "a scene is a .yaml file or a mesh (.obj, .ply, .off, .stl), found '" + ext + "'");
 }
 

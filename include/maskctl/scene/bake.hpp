@@ -34,6 +34,8 @@ struct BakeOptions {
 };
 
 SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOptions& opt);
+// The grid bake_sdf would make (origin, dims, voxel), without values: its extent, for free.
+SignedDistanceGrid sdf_grid_frame(const std::vector<SdfObject>& objects, const BakeOptions& opt);
 
 // A height field over xz: floor (highest surface below probe_y) or ceiling (lowest above).
 struct HeightMap {

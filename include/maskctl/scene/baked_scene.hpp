@@ -28,6 +28,8 @@ struct BakedScene {
   std::vector<std::shared_ptr<const WindingNumber>> open_objects;
 };
 
-std::shared_ptr<const BakedScene> bake_scene(const Scene& scene, int threads = 0);
+// `full_sdf` false: only the obstacles' SDF is baked (what goals and the planner query), and
+// `sdf` is left without values (its grid frame is kept); with walkables that halves the bake.
+std::shared_ptr<const BakedScene> bake_scene(const Scene& scene, int threads = 0, bool full_sdf = true);
 
 }  // namespace maskctl::scene

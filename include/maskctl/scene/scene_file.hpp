@@ -36,17 +36,19 @@ struct Scene {
   bool has_walkable() const;
 };
 
-Scene read_scene(const std::filesystem::path& path);
-Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& path);
+// `self_intersections` false skips CGAL's self-intersection test (only reported, never repaired;
+// on a 1 M-triangle mesh it is 4.8 of 8 s of the check): what goal compilation reads with.
+Scene read_scene(const std::filesystem::path& path, bool self_intersections = true);
+Scene parse_scene(const std::string& yaml_text, const std::filesystem::path& path, bool self_intersections = true);
 
 // A scene from one bare mesh file (OBJ, PLY, OFF, STL), no YAML needed: the mesh in `units`
 // (m, cm, mm, in) with `up_axis` y or z, and, unless its name says it is walkable, a floor plane
 // at y = 0 under it that also covers every point of `also_cover` (xz: where the motion starts
 // and goes) by 1.5 m. The mesh is an obstacle.
 Scene scene_from_mesh(const std::filesystem::path& mesh, const std::string& units = "m", const std::string& up_axis = "y",
-                      const std::vector<std::array<double, 2>>& also_cover = {});
+                      const std::vector<std::array<double, 2>>& also_cover = {}, bool self_intersections = true);
 // A scene YAML or a bare mesh, by extension (.yaml / .yml or a mesh format).
 Scene read_scene_or_mesh(const std::filesystem::path& path, const std::string& units = "m", const std::string& up_axis = "y",
-                         const std::vector<std::array<double, 2>>& also_cover = {});
+                         const std::vector<std::array<double, 2>>& also_cover = {}, bool self_intersections = true);
 
 }  // namespace maskctl::scene
