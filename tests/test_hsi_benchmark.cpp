@@ -1,7 +1,12 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/evaluation/hsi_benchmark.hpp"
+#include "maskctl/render/canvas.hpp"
+#include "maskctl/render/motion_picture.hpp"
 #include "tiny_model.hpp"
 
 using namespace maskctl;
@@ -36,6 +41,20 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
   EXPECT_EQ(r.to_json()["tasks"].size(), 3u);
   EXPECT_NE(r.to_markdown("cmd", "machine").find("| HSI-3 limited space | 2 |"), std::string::npos);
   EXPECT_THROW(evaluation::run_hsi_benchmark(gen, {}, {}, o), Error);
+  // Pictures: the first sample of each task, decoded back: a PNG of the picture's size.
+  auto dir = std::filesystem::temp_directory_path() / ("maskctl_hsi_pictures_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  o.tasks = {"hsi3"};
+  o.samples = 1;
+  o.picture_prefix = (dir / "hsi").string();
+  auto p = evaluation::run_hsi_benchmark(gen, prompts, {}, o);
+  ASSERT_EQ(p.tasks.size(), 1u);
+  EXPECT_EQ(p.tasks[0].picture, (dir / "hsi_hsi_3_limited_space.png").string());
+  auto png = render::read_png(p.tasks[0].picture);
+  EXPECT_EQ(png.width, render::MotionPicture{}.width);
+  EXPECT_NE(p.to_markdown("c", "m").find("](hsi_hsi_3_limited_space.png)"), std::string::npos);
+  std::filesystem::remove_all(dir);
+  o.picture_prefix.clear();
   o.tasks = {"hsi4"};
   EXPECT_THROW(evaluation::run_hsi_benchmark(gen, prompts, {}, o), Error);
 }

@@ -18,7 +18,7 @@ declare -A allowed=(
   [goals]="core skeleton scene"
   [render]="core skeleton scene goals"
   [control]="core skeleton features eval model goals scene"
-  [evaluation]="core skeleton features data eval model goals scene control"
+  [evaluation]="core skeleton features data eval model goals scene render control"
   [cli]="core skeleton features data eval model scene goals render control evaluation"
 )
 

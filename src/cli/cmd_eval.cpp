@@ -98,6 +98,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
     for (const auto& s : o->specs) o->job.scene_specs.push_back(s);
     o->job.schedule = resolve_schedule(c, o->schedule);
     o->job.progress = !g.quiet;
+    if (!o->report.out.empty()) o->job.picture_prefix = o->report.out;  // OUT_<task>.png beside OUT.md
     evaluation::HsiInputs in;
     if (!o->data.empty()) in = evaluation::hsi_inputs_from_data(model::MotionData::load(o->data), o->split, o->job.seed);
     if (in.prompts.empty())

@@ -1,6 +1,7 @@
 #include "maskctl/evaluation/hsi_benchmark.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <functional>
@@ -15,6 +16,7 @@
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/objectives.hpp"
+#include "maskctl/render/motion_picture.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::evaluation {
@@ -148,6 +150,22 @@ struct Accumulator {
 
 }  // namespace
 
+// The first sample of a task as a picture a person can judge: PREFIX_<task, lower case, _>.png.
+static std::string draw_sample(const std::string& prefix, const std::string& task, const goals::CompiledGoals& goals, const JointPositions& j,
+                        const control::GoalGeneration& run) {
+  std::string slug;
+  for (char c : task) slug += std::isalnum(static_cast<unsigned char>(c)) ? char(std::tolower(static_cast<unsigned char>(c))) : '_';
+  render::MotionPicture pic;
+  pic.motion = &j;
+  pic.spec = &goals.spec();
+  pic.scene = goals.scene();
+  if (!run.plans.empty() && run.plans[0].found) pic.route = run.plans[0].pelvis;
+  pic.title = task + ": '" + run.controlled[0].motion.prompt + "', " + (run.controlled[0].report.all_met ? "all goals met" : "NOT all goals met");
+  const std::string path = prefix + "_" + slug + ".png";
+  render::render_motion_picture(pic, path);
+  return path;
+}
+
 HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>& prompts, const std::vector<HeadTargets>& head,
                             const HsiOptions& opt) {
   if (auto why = opt.Validate(); !why.empty()) throw Error("eval hsi: " + why);
@@ -265,6 +283,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       acc.r.max_acceleration_unconstrained = std::max(acc.r.max_acceleration_unconstrained, a_plain);
       acc.skate += eval::foot_skating_ratio(j);
       acc.skate_plain += eval::foot_skating_ratio(plain_joints);
+      if (i == 0 && !opt.picture_prefix.empty()) acc.r.picture = draw_sample(opt.picture_prefix, task.name, *sample.goals, j, run);
       ++acc.r.samples;
       bar.advance(1, task.name);
     }
@@ -294,6 +313,7 @@ nlohmann::json HsiTaskResult::to_json() const {
           {"seconds_per_sample", seconds_per_sample},
           {"decoder_passes_per_sample", decoder_passes},
           {"routes_planned", routes_planned},
+          {"picture", picture},
           {"notes", notes}};
 }
 
@@ -328,6 +348,13 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
   }
   o << "\n";
   for (const auto& r : tasks) o << "- **" << r.name << "**: " << r.protocol << (r.routes_planned > 0 ? "; route planned" : "") << "\n";
+  bool any = false;
+  for (const auto& r : tasks)
+    if (!r.picture.empty()) {
+      if (!any) o << "\nThe first sample of each task (top view: scene, pelvis and feet, route, violations in red; side view: heights):\n\n";
+      any = true;
+      o << "![" << r.name << "](" << std::filesystem::path(r.picture).filename().string() << ")\n";
+    }
   return o.str();
 }
 

@@ -43,6 +43,9 @@ struct HsiOptions {
   double bone_slack = 0.01;
   std::vector<std::filesystem::path> scene_specs;  // one mesh task each (objectives/*.yaml with a scene)
   std::vector<std::string> tasks;                   // subset of hsi1, hsi2, hsi2_literal, hsi3, scenes; empty = all
+  // When set, the first sample of each task is drawn there (render/motion_picture.hpp) as
+  // PREFIX_<task>.png: its goals, scene, planned route and violations.
+  std::string picture_prefix;
   bool progress = true;
   std::string Validate() const;
 };
@@ -60,6 +63,7 @@ struct HsiTaskResult {
   double foot_skate = 0, foot_skate_unconstrained = 0;
   double seconds_per_sample = 0, decoder_passes = 0;
   double routes_planned = 0;        // fraction of samples with a route
+  std::string picture;              // the first sample's picture, when one was asked for
   std::vector<std::string> notes;
   nlohmann::json to_json() const;
 };
