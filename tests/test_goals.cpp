@@ -302,6 +302,10 @@ TEST(Goals, ABareMeshBecomesASceneWithAFloorUnderItAndTheArrival) {
   EXPECT_GE(f.max[2], 5 + 1.5 - 1e-4);
   EXPECT_LT(c.scene()->exact_signed_distance({0, 0.5f, (b.min[2] + b.max[2]) / 2}), -0.3f);  // inside the crate
   EXPECT_EQ(c.spec().goals.size(), 2u);
+  // A file name with a quote and a backslash is still one path.
+  fs::copy_file(dir / "crate.obj", dir / "odd \"crate\\.obj");
+  r.scene = dir / "odd \"crate\\.obj";
+  EXPECT_EQ(compile_goal_request(r).scene()->scene.objects.size(), 2u);
   r.scene = dir / "crate.txt";
   EXPECT_THROW(compile_goal_request(r), Error);
   r.scene.clear();

@@ -215,9 +215,15 @@ Scene parse_scene(const std::string& text, const fs::path& path, bool self_inter
 Scene scene_from_mesh(const fs::path& mesh, const std::string& units, const std::string& up_axis,
                       const std::vector<std::array<double, 2>>& also_cover, bool self_intersections) {
   // Through the YAML reader, so units, axes, validation and repair are exactly a scene file's.
-  const std::string name = mesh.stem().string();
-  std::string yaml = "name: \"" + name + "\"\nunits: \"" + units + "\"\nup_axis: \"" + up_axis + "\"\nobjects:\n  - name: \"" + name +
-                     "\"\n    mesh: \"" + fs::absolute(mesh).string() + "\"\n";
+  // Double-quoted YAML scalars: a path or name with quotes or backslashes stays one string.
+  auto quoted = [](const std::string& v) {
+    std::string q = "\"";
+    for (char c : v) q += c == '"' || c == '\\' ? std::string("\\") + c : std::string(1, c);
+    return q + "\"";
+  };
+  const std::string name = quoted(mesh.stem().string());
+  std::string yaml = "name: " + name + "\nunits: " + quoted(units) + "\nup_axis: " + quoted(up_axis) + "\nobjects:\n  - name: " + name +
+                     "\n    mesh: " + quoted(fs::absolute(mesh).string()) + "\n";
   Scene s = parse_scene(yaml, mesh.string() + " (as a scene)", self_intersections);
   if (s.has_walkable()) return s;
   Box3 b = bounds(s.objects[0].mesh);
