@@ -13,9 +13,7 @@ GoalGeneration generate_under_goals(model::Generator& generator, const std::vect
                                     const model::GenerateOptions& opt, const ControlSchedule& schedule, ObjectiveRequest request,
                                     bool plan, const goals::RouteOptions& route, const std::vector<model::GeneratedMotion>* plain) {
   if (reqs.empty()) return {};
-  GoalGeneration out;
-  request.frames = reqs[0].frames;
-  request.batch = int(reqs.size());
+  GoalGeneration out;  // generate_under_request sets the request's frames and batch
   const bool routed = plan && request.goals && needs_route(request.goals->spec());
   if (plain) out.plain = *plain;
   else if (routed || request.body.enabled) out.plain = generator.generate(reqs, opt);

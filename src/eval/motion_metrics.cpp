@@ -181,4 +181,13 @@ double frechet_distance(const std::vector<std::vector<double>>& a, const std::ve
   return std::max(0.0, (ma - mb).squaredNorm() + Sa.trace() + Sb.trace() - 2 * tr_sqrt);
 }
 
+void PairedMotionFeatures::add(const JointPositions& reference, const JointPositions& made) {
+  kinetic_ref.push_back(kinetic_features(reference));
+  kinetic_made.push_back(kinetic_features(made));
+  geometric_ref.push_back(geometric_features(reference));
+  geometric_made.push_back(geometric_features(made));
+  foot_skate_ref_sum += foot_skating_ratio(reference);
+  foot_skate_made_sum += foot_skating_ratio(made);
+}
+
 }  // namespace maskctl::eval

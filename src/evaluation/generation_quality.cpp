@@ -52,7 +52,7 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
   if (samples.size() < 2) throw Error("eval generate: fewer than 2 clips in the " + options.clips.split + " split");
   GenerationQuality r;
   r.options = options;
-  std::vector<std::vector<double>> kg, kq, gg, gq;
+  eval::PairedMotionFeatures pairs;
   double gen_seconds = 0;
   Progress bar("eval generate", int64_t(samples.size()), options.progress);
   const size_t batch = size_t(options.batch);
@@ -69,12 +69,7 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
       const auto& truth = d.clips[size_t(samples[b0 + k].clip)].joints;
       auto g = features::joints_from_tensor(truth.narrow(0, 0, std::min<int64_t>(truth.size(0), out[k].joints.frames)));
       const auto& q = out[k].joints;
-      kg.push_back(eval::kinetic_features(g));
-      kq.push_back(eval::kinetic_features(q));
-      gg.push_back(eval::geometric_features(g));
-      gq.push_back(eval::geometric_features(q));
-      r.foot_skate_gt += eval::foot_skating_ratio(g);
-      r.foot_skate_gen += eval::foot_skating_ratio(q);
+      pairs.add(g, q);
       r.max_accel_gt += eval::max_acceleration(g);
       r.max_accel_gen += eval::max_acceleration(q);
       ++r.samples;
@@ -82,9 +77,9 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
     bar.advance(int64_t(out.size()));
   }
   bar.finish();
-  r.fid_k = eval::frechet_distance(kg, kq);
-  r.fid_g = eval::frechet_distance(gg, gq);
-  r.foot_skate_gt /= r.samples, r.foot_skate_gen /= r.samples;
+  r.fid_k = pairs.fid_k();
+  r.fid_g = pairs.fid_g();
+  r.foot_skate_gt = pairs.foot_skate_ref(), r.foot_skate_gen = pairs.foot_skate_made();
   r.max_accel_gt /= r.samples, r.max_accel_gen /= r.samples;
   r.ms_per_sample = 1000 * gen_seconds / r.samples;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -70,7 +70,7 @@ TokenizerReconstruction evaluate_tokenizer_reconstruction(model::LoadedTokenizer
   TokenizerReconstruction r;
   r.options = options;
   model::JointErrorSums err;
-  std::vector<std::vector<double>> kin_gt, kin_rec, geo_gt, geo_rec;
+  eval::PairedMotionFeatures pairs;
   Progress bar("eval tokenizer", int64_t(idx.size()), options.progress);
   for (int i : idx) {
     const auto& c = d.clips[size_t(i)];
@@ -82,13 +82,7 @@ TokenizerReconstruction evaluate_tokenizer_reconstruction(model::LoadedTokenizer
     torch::Tensor jg = features::recover_joints(raw).squeeze(0), jr = features::recover_joints(rec).squeeze(0);
     err.add(jg, jr);
     ++r.clips;
-    JointPositions g = features::joints_from_tensor(jg), q = features::joints_from_tensor(jr);
-    kin_gt.push_back(eval::kinetic_features(g));
-    kin_rec.push_back(eval::kinetic_features(q));
-    geo_gt.push_back(eval::geometric_features(g));
-    geo_rec.push_back(eval::geometric_features(q));
-    r.foot_skate_gt += eval::foot_skating_ratio(g);
-    r.foot_skate_recon += eval::foot_skating_ratio(q);
+    pairs.add(features::joints_from_tensor(jg), features::joints_from_tensor(jr));
     bar.advance(1);
   }
   bar.finish();
@@ -99,10 +93,10 @@ TokenizerReconstruction evaluate_tokenizer_reconstruction(model::LoadedTokenizer
     r.per_joint_mm.push_back(1000 * err.global[size_t(k)] / double(r.frames));
     r.per_joint_root_aligned_mm.push_back(1000 * err.root_aligned[size_t(k)] / double(r.frames));
   }
-  r.fid_k = eval::frechet_distance(kin_gt, kin_rec);
-  r.fid_g = eval::frechet_distance(geo_gt, geo_rec);
-  r.foot_skate_gt /= r.clips;
-  r.foot_skate_recon /= r.clips;
+  r.fid_k = pairs.fid_k();
+  r.fid_g = pairs.fid_g();
+  r.foot_skate_gt = pairs.foot_skate_ref();
+  r.foot_skate_recon = pairs.foot_skate_made();
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;
 }

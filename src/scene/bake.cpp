@@ -197,22 +197,46 @@ SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOpt
         g.values[id] = std::sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]));
       }
   });
-  // 3. Sign: parity of crossings along +y columns, per closed object.
+  // 3. Sign. The voxels of a box, clamped to the grid: false when the box misses the grid.
+  auto voxel_range = [&](const Box3& b, int lo[3], int hi[3]) {
+    for (int c = 0; c < 3; ++c) {
+      lo[c] = std::max(0, int(std::floor((b.min[c] - g.origin[c]) / g.voxel)));
+      hi[c] = std::min(g.dims[c] - 1, int(std::ceil((b.max[c] - g.origin[c]) / g.voxel)));
+    }
+    return hi[0] >= lo[0] && hi[1] >= lo[1] && hi[2] >= lo[2];
+  };
+  // Each object's connected parts and whether each is watertight, found once for both passes.
+  struct Part {
+    TriangleMesh mesh;
+    bool watertight;
+  };
+  std::vector<std::vector<Part>> parts(objects.size());
+  std::vector<bool> parts_found(objects.size(), false);
+  auto parts_of = [&](size_t o) -> const std::vector<Part>& {
+    if (!parts_found[o]) {
+      for (auto& m : connected_components(*objects[o].mesh)) {
+        const bool w = is_watertight(m);
+        parts[o].push_back({std::move(m), w});
+      }
+      parts_found[o] = true;
+    }
+    return parts[o];
+  };
+  // Parity of crossings along +y columns, per closed object.
   if (opt.sign == SignMethod::kRayParity) {
     std::vector<uint8_t> inside(total, 0);
     // Per connected component: overlapping closed parts (chair legs under a seat) would
     // cancel each other's crossings if scanned together.
-    for (const auto& o : objects) {
-      for (const auto& part : connected_components(*o.mesh)) {
+    for (size_t oi = 0; oi < objects.size(); ++oi) {
+      for (const auto& part : parts_of(oi)) {
         // A watertight part of an open object (overlapping boxes) has an exact parity too.
-        if (!o.closed && !is_watertight(part)) continue;
-        EmbreeScene es(part);
-        Box3 pb = bounds(part);
-        int i0 = std::max(0, int(std::floor((pb.min[0] - g.origin[0]) / g.voxel)));
-        int i1 = std::min(nx - 1, int(std::ceil((pb.max[0] - g.origin[0]) / g.voxel)));
-        int k0 = std::max(0, int(std::floor((pb.min[2] - g.origin[2]) / g.voxel)));
-        int k1 = std::min(nz - 1, int(std::ceil((pb.max[2] - g.origin[2]) / g.voxel)));
-        if (i1 < i0 || k1 < k0) continue;
+        if (!objects[oi].closed && !part.watertight) continue;
+        EmbreeScene es(part.mesh);
+        Box3 pb = bounds(part.mesh);
+        pb.min[1] = g.origin[1], pb.max[1] = g.origin[1];  // whole columns: only x and z bound them
+        int lo[3], hi[3];
+        if (!voxel_range(pb, lo, hi)) continue;
+        const int i0 = lo[0], i1 = hi[0], k0 = lo[2], k1 = hi[2];
         parallel_for(k1 - k0 + 1, T, [&](int kk) {
           int k = k0 + kk;
           for (int i = i0; i <= i1; ++i) {
@@ -240,13 +264,8 @@ SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOpt
     for (const auto& o : objects) {
       if (!o.closed) continue;
       CgalReference ref(*o.mesh);
-      Box3 ob = bounds(*o.mesh);
       int lo[3], hi[3];
-      for (int c = 0; c < 3; ++c) {
-        lo[c] = std::max(0, int(std::floor((ob.min[c] - g.origin[c]) / g.voxel)));
-        hi[c] = std::min(g.dims[c] - 1, int(std::ceil((ob.max[c] - g.origin[c]) / g.voxel)));
-      }
-      if (hi[0] < lo[0] || hi[1] < lo[1] || hi[2] < lo[2]) continue;
+      if (!voxel_range(bounds(*o.mesh), lo, hi)) continue;
       parallel_for(hi[2] - lo[2] + 1, T, [&](int kk) {
         int k = lo[2] + kk;
         for (int j = lo[1]; j <= hi[1]; ++j)
@@ -266,19 +285,14 @@ SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOpt
   if (opt.sign != SignMethod::kNone) {
     std::vector<uint8_t> inside(total, 0);
     constexpr int kStride = 4;
-    for (const auto& o : objects) {
-      if (o.closed && opt.sign != SignMethod::kWindingNumber) continue;
-      for (const auto& part : connected_components(*o.mesh)) {
-        if (opt.sign == SignMethod::kRayParity && is_watertight(part)) continue;  // signed by parity above
-        WindingNumber wn(part);
+    for (size_t oi = 0; oi < objects.size(); ++oi) {
+      if (objects[oi].closed && opt.sign != SignMethod::kWindingNumber) continue;
+      for (const auto& part : parts_of(oi)) {
+        if (opt.sign == SignMethod::kRayParity && part.watertight) continue;  // signed by parity above
+        WindingNumber wn(part.mesh);
         if (wn.encloses_nothing()) continue;  // a plane or a wall panel: no inside to sign
-        Box3 pb = bounds(part);
         int lo[3], hi[3];
-        for (int c = 0; c < 3; ++c) {
-          lo[c] = std::max(0, int(std::floor((pb.min[c] - g.origin[c]) / g.voxel)));
-          hi[c] = std::min(g.dims[c] - 1, int(std::ceil((pb.max[c] - g.origin[c]) / g.voxel)));
-        }
-        if (hi[0] < lo[0] || hi[1] < lo[1] || hi[2] < lo[2]) continue;
+        if (!voxel_range(bounds(part.mesh), lo, hi)) continue;
         const int cn[3] = {(hi[0] - lo[0]) / kStride + 1, (hi[1] - lo[1]) / kStride + 1, (hi[2] - lo[2]) / kStride + 1};
         std::vector<uint8_t> coarse(size_t(cn[0]) * size_t(cn[1]) * size_t(cn[2]), 0);
         parallel_for(cn[2], T, [&](int ck) {

@@ -43,4 +43,17 @@ enum class FeatureScaling { kStandardiseByFirst, kNone };
 double frechet_distance(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b,
                         FeatureScaling scaling = FeatureScaling::kStandardiseByFirst);
 
+// Reference motions (ground truth) beside the motions made for them (reconstructed, generated),
+// a pair at a time: the features FID_k and FID_g compare and the mean foot skating of each side,
+// what every quality protocol reports.
+struct PairedMotionFeatures {
+  std::vector<std::vector<double>> kinetic_ref, kinetic_made, geometric_ref, geometric_made;
+  double foot_skate_ref_sum = 0, foot_skate_made_sum = 0;
+  void add(const JointPositions& reference, const JointPositions& made);
+  double fid_k() const { return frechet_distance(kinetic_ref, kinetic_made); }
+  double fid_g() const { return frechet_distance(geometric_ref, geometric_made); }
+  double foot_skate_ref() const { return foot_skate_ref_sum / double(kinetic_ref.size()); }
+  double foot_skate_made() const { return foot_skate_made_sum / double(kinetic_ref.size()); }
+};
+
 }  // namespace maskctl::eval
