@@ -37,18 +37,20 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
+find_package(Ceres REQUIRED)
 
 # The built-in Bandai Namco retarget map is generated from the shipped data file, so the two
 # can never disagree.
 file(READ ${CMAKE_SOURCE_DIR}/models/retarget/bandai_namco.yaml MASKCTL_BANDAI_MAP)
 configure_file(cmake/bandai_map.cpp.in ${CMAKE_BINARY_DIR}/generated/bandai_map.cpp @ONLY)
 
-# --- maskctl_base: skeleton, formats, features (joints side), data; no torch, no geometry.
+# --- maskctl_base: skeleton (its fit with Ceres), formats, features (joints side), data; no torch, no geometry.
 add_library(maskctl_base STATIC
   src/core/error.cpp src/core/atomic_file.cpp src/core/npy.cpp src/core/yaml_util.cpp
   src/core/progress.cpp src/core/stable_hash.cpp
   src/skeleton/smpl22.cpp src/skeleton/motion.cpp src/skeleton/bvh.cpp
   src/skeleton/forward_kinematics.cpp src/skeleton/retarget.cpp src/skeleton/smpl_bvh.cpp
+  src/skeleton/body_pose.cpp src/skeleton/ceres/skeleton_fit.cpp
   src/skeleton/bvh_to_smpl.cpp src/skeleton/motion_export.cpp src/features/recover_cpu.cpp
   src/features/humanml3d.cpp
   src/data/captions.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
@@ -56,7 +58,7 @@ add_library(maskctl_base STATIC
   ${CMAKE_BINARY_DIR}/generated/bandai_map.cpp)
 target_include_directories(maskctl_base PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(maskctl_base PRIVATE ${MASKCTL_WARNINGS})
-target_link_libraries(maskctl_base PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(maskctl_base PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads PRIVATE Ceres::ceres)
 
 set(MASKCTL_LIBS maskctl_base)
 
@@ -64,7 +66,6 @@ if(MASKCTL_WITH_GEOMETRY)
   find_package(embree 3 REQUIRED)
   find_package(OpenMesh CONFIG REQUIRED)
   find_package(CGAL REQUIRED)
-  find_package(Ceres REQUIRED)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
   # CGAL forces -frounding-math on whatever links it: it lives in its own internal target.

@@ -8,6 +8,7 @@ function(maskctl_bench name)
   target_compile_definitions(${name} PRIVATE MASKCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endfunction()
 
+maskctl_bench(bench_skeleton bench_skeleton.cpp)
 if(MASKCTL_WITH_GEOMETRY AND MASKCTL_WITH_TORCH)
   maskctl_bench(bench_sdf bench_sdf.cpp)
 endif()

@@ -44,13 +44,21 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
     endif()
   endforeach()
   run(0 ${MASKCTL} -q convert ${OUT}/gen.bvh --out ${OUT}/gen_back.npy)
+  # The BVH and the npy are one skeleton fit: an independent reader (plain Python) agrees to 1 mm,
+  # and the --raw-joints pair, whose bones change length, does not.
+  find_program(PYTHON3 python3)
+  if(PYTHON3)
+    run(0 ${PYTHON3} ${SRC}/tools/check_bvh_npy.py ${OUT}/gen.bvh ${OUT}/gen.npy --tolerance 0.001)
+    run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks forward" --length 80 --seed 3 --raw-joints --out ${OUT}/raw)
+    run(1 ${PYTHON3} ${SRC}/tools/check_bvh_npy.py ${OUT}/raw.bvh ${OUT}/raw.npy --tolerance 0.001)
+  endif()
   # Controlled generation: the summary carries the control report; a bad waypoint is exit 2.
   run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks forward" --length 40 --seed 3
-      --waypoint pelvis:39:0.3,0.9,1.5 --final-iterations 20 --out ${OUT}/ctl)
+      --waypoint pelvis:39:0.3,0.9,1.5 --final-iterations 20 --fit-rounds 2 --fit-round-iterations 5 --out ${OUT}/ctl)
   file(READ ${OUT}/ctl.json cj)
   string(JSON passes GET "${cj}" control decoder_passes)
   string(JSON goal GET "${cj}" control objectives 0 name)
-  if(passes LESS 1 OR passes GREATER 20 OR NOT goal STREQUAL "joint targets")
+  if(passes LESS 1 OR passes GREATER 30 OR NOT goal STREQUAL "joint targets")  # 20 + 2 fit rounds x 5
     message(FATAL_ERROR "control report wrong: ${cj}")
   endif()
   run(2 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks" --length 40 --waypoint pelvis:40:0,0,0 --out ${OUT}/bad_ctl)

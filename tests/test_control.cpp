@@ -4,6 +4,8 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <gtest/gtest.h>
 
+#include "maskctl/eval/motion_metrics.hpp"
+
 #include <cmath>
 
 #include "maskctl/control/controlled_generator.hpp"
@@ -160,6 +162,7 @@ TEST(ControlledGenerator, LogitsStageCountsItsPassesAndIsDeterministic) {
   ControlSchedule s;
   s.iterations_per_step = 3;
   s.final_iterations = 5;
+  s.fit_rounds = 0;  // counted exactly; the rounds after the skeleton fit are tested below
   auto a = cg.generate(reqs, opt, s, {joint_control_objective(t, 1e-4)});
   auto b = cg.generate(reqs, opt, s, {joint_control_objective(t, 1e-4)});
   ASSERT_EQ(a.size(), 2u);
@@ -178,6 +181,9 @@ TEST(ControlledGenerator, LogitsStageCountsItsPassesAndIsDeterministic) {
 // The docs/control.md example: a user's own hinge loss, no `met` (met when the loss is 0).
 TEST(ControlledGenerator, UserHingeLossPlugsInAndIsMetAtZero) {
   TinyControl tc(5);
+  // The optimiser itself, on the network's joints: a random model's bones change length so much
+  // that no fixed skeleton holds an exact-zero hinge (the fitted case is the next test).
+  tc.opt.fit_skeleton = false;
   std::vector<model::GenerateRequest> reqs{{"a person walks", 20}};
   auto free = tc.unconstrained(reqs);
   float top = -1e9f;
@@ -190,6 +196,28 @@ TEST(ControlledGenerator, UserHingeLossPlugsInAndIsMetAtZero) {
   EXPECT_TRUE(out[0].report.all_met) << out[0].report.one_line();
   EXPECT_EQ(out[0].report.objectives[0].loss, 0.0);
   for (int t = 0; t < 20; ++t) EXPECT_LE(out[0].motion.joints.at(t, 15)[1], limit + 1e-6) << "frame " << t;
+}
+
+TEST(ControlledGenerator, GoalsAreJudgedOnTheFittedMotionAndTheRoundsCount) {
+  TinyControl tc(4);
+  std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};
+  auto free = tc.unconstrained(reqs);
+  const float* p = free.joints.at(20, 20);  // the left wrist: not the fit's free root
+  Waypoint w{20, 20, {p[0] + 0.1f, p[1] + 0.05f, p[2]}};
+  ControlSchedule s;
+  s.final_iterations = 300;
+  auto out = tc.cg.generate(reqs, tc.opt, s, {joint_control_objective(targets_from_waypoints({w}, 30), 0.01)});
+  const auto& m = out[0].motion;
+  ASSERT_TRUE(m.fit.has_value());
+  // The report's error is the written (fitted) motion's distance, computed here by hand.
+  const float* q = m.joints.at(20, 20);
+  const double d = std::sqrt(std::pow(q[0] - w.xyz[0], 2) + std::pow(q[1] - w.xyz[1], 2) + std::pow(q[2] - w.xyz[2], 2));
+  EXPECT_NEAR(out[0].report.objectives[0].error, d, 1e-5);
+  EXPECT_EQ(out[0].report.all_met, d <= 0.01);
+  // Written bones are constant; the network's were not.
+  EXPECT_LT(eval::max_bone_length_change(m.joints), 1e-4);
+  EXPECT_GT(eval::max_bone_length_change(m.raw_joints), 1e-2);
+  EXPECT_EQ(out[0].report.decoder_passes, out[0].report.logits_iterations + out[0].report.final_iterations);
 }
 
 TEST(EvalControl, DensitiesAndJointsAreCheckedBeforeAnyWork) {

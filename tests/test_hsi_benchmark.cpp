@@ -18,6 +18,7 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
   evaluation::HsiOptions o;
   o.samples = 2;
   o.schedule.final_iterations = 5;
+  o.schedule.fit_round_iterations = 5;  // after the skeleton fit, up to fit_rounds more rounds
   o.progress = false;
   o.tasks = {"hsi1", "hsi2", "hsi3"};
   std::vector<evaluation::HsiPrompt> prompts{{"a person walks forward", 40}};
@@ -35,7 +36,7 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
     EXPECT_GE(t.failure_rate, t.goal_failure_rate) << t.name;  // implausible samples fail too
     EXPECT_GE(t.failure_rate, t.implausible_rate) << t.name;
     EXPECT_LE(t.failure_rate, 1.0) << t.name;
-    EXPECT_LE(t.decoder_passes, 5.0) << t.name;  // the schedule's cap
+    EXPECT_LE(t.decoder_passes, 5.0 + 5.0 * o.schedule.fit_rounds) << t.name;  // the schedule's cap
     EXPECT_GT(t.seconds_per_sample, 0) << t.name;
   }
   EXPECT_EQ(r.to_json()["tasks"].size(), 3u);

@@ -25,7 +25,7 @@ declare -A allowed=(
 # library -> an extended regex of the only files that may include it.
 declare -A wrappers=(
   ['embree3/']='^src/scene/embree_scene\.cpp$'
-  ['ceres/']='^src/goals/ceres/'
+  ['ceres/']='^src/[a-z]+/ceres/'
   ['CGAL/']='^src/[a-z]+/cgal/'
   ['OpenMesh/']='^src/scene/mesh_io\.cpp$'
   ['cairo']='^src/render/cairo/'

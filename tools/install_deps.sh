@@ -3,7 +3,7 @@
 # Idempotent: packages already present are left alone; safe to run again.
 set -euo pipefail
 PKGS=(
-  build-essential cmake ninja-build pkg-config git xz-utils
+  build-essential cmake ninja-build pkg-config git xz-utils python3
   libtorch-dev
   libembree-dev libcgal-dev libopenmesh-dev libeigen3-dev libceres-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libcairo2-dev

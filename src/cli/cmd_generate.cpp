@@ -64,7 +64,7 @@ void add_generate(CLI::App& app, Globals& g) {
     goals::GoalRequest goal_request;  // --scene, --units, --up-axis, --avoid, --arrive
     std::vector<double> arrive;
     double tolerance = 0.01;
-    bool no_body_prior = false, no_plan = false;
+    bool no_body_prior = false, no_plan = false, raw_joints = false;
     double body_weight = control::BodyPriorOptions{}.weight;
     double route_weight = control::ObjectiveRequest{}.route_weight, route_band = control::ObjectiveRequest{}.route_band;
     ScheduleOptions schedule;
@@ -100,6 +100,7 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--arrive-tolerance", o->goal_request.quick.arrive_tolerance, "tolerance of --arrive (m)")->capture_default_str();
 #endif
   c->add_option("--tolerance", o->tolerance, "waypoint tolerance in metres")->capture_default_str();
+  c->add_flag("--raw-joints", o->raw_joints, "write the network's joints, not their fit to a fixed skeleton (bones then change length, and the BVH differs from the npy)");
   c->add_flag("--no-body-prior", o->no_body_prior, "optimise the goals alone, without the bone-length and acceleration priors");
   c->add_flag("--no-plan", o->no_plan, "do not plan a pelvis route around the scene before optimising");
   c->add_option("--route-weight", o->route_weight, "weight of following the planned route")->capture_default_str();
@@ -124,6 +125,8 @@ void add_generate(CLI::App& app, Globals& g) {
 #endif
     if (o->prompt.empty() && o->prompts.empty()) throw Error("generate: give --prompt TEXT or --prompts FILE");
     if (o->samples < 1 || o->samples > 1024) throw Error("--num-samples must be in 1..1024");
+    o->gen.fit_skeleton = !o->raw_joints;
+    o->gen.fit.threads = g.threads;
     std::string info = model::configure_runtime(g.threads);
     if (!g.quiet) std::cerr << info << "\n";
     auto gen = model::Generator::load(o->model.empty() ? shipped_path("models/default") : o->model);
@@ -185,8 +188,9 @@ void add_generate(CLI::App& app, Globals& g) {
 #ifdef MASKCTL_HAVE_GEOMETRY
       if (i < plans.size()) meta["control"]["route"] = control::route_json(plans[i]);
 #endif
-      auto paths = export_motion(stem, m.joints, meta);
+      auto paths = export_motion(stem, m.joints, meta, m.fit ? &*m.fit : nullptr);
       nlohmann::json row{{"prompt", m.prompt}, {"frames", m.joints.frames}, {"npy", paths.npy.string()}, {"bvh", paths.bvh.string()}};
+      if (m.fit) row["skeleton_fit"] = {{"mean_residual_m", m.fit->mean_residual_m}, {"max_residual_m", m.fit->max_residual_m}};
       if (!reports.empty()) row["control"] = reports[i].to_json();
       summary.push_back(row);
       if (!g.quiet && !o->json) std::cout << paths.npy.string() << ": '" << m.prompt << "', " << m.joints.frames << " frames\n";

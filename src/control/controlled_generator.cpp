@@ -32,6 +32,9 @@ std::string ControlSchedule::Validate() const {
   if (!(lr > 0 && std::isfinite(lr)) || !(final_lr > 0 && std::isfinite(final_lr))) return "learning rates must be positive";
   if (!(tau > 0 && std::isfinite(tau))) return "tau must be positive";
   if (!(lr_end_ratio > 0 && lr_end_ratio <= 1)) return "the learning-rate end ratio must be in (0, 1]";
+  if (fit_rounds < 0 || fit_rounds > 100 || fit_round_iterations < 0 || fit_round_iterations > 100000)
+    return "fit rounds must be in 0..100 and their iterations in 0..100000";
+  if (!(fit_round_lr_ratio > 0 && fit_round_lr_ratio <= 1)) return "the fit rounds' learning-rate ratio must be in (0, 1]";
   return "";
 }
 
@@ -179,7 +182,49 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   } else {
     latent = tok.model->quantizer->embed(codes).transpose(1, 2);
   }
-  torch::Tensor joints = crop(decode_joints(tok, latent)).contiguous();
+  torch::Tensor joints = crop(decode_joints(tok, latent)).detach().contiguous();
+  // The goals are judged on what is written: the motion fitted to a fixed skeleton. The fit moves
+  // joints where the network bent a bone, which can undo a goal met on the raw joints; then the
+  // embeddings are optimised again against raw + (fit - raw), the fit's displacement held fixed,
+  // and the motion refitted, for up to `fit_rounds` rounds.
+  // Entries an objective pins weigh kPinWeight more in the fit.
+  constexpr float kPinWeight = 50.f;
+  torch::Tensor pins;
+  for (const auto& o : objectives)
+    if (o.pins.defined()) {
+      torch::Tensor p = o.pins.to(torch::kFloat).expand({B, F, 22});
+      pins = pins.defined() ? torch::maximum(pins, p) : p;
+    }
+  auto fit_all = [&] {
+    for (int64_t b = 0; b < B; ++b) {
+      auto& m = out[size_t(b)];
+      m.motion.codes = codes[b];
+      m.motion.joints = features::joints_from_tensor(joints[b]);
+      model::GenerateOptions o = opt;
+      if (pins.defined()) {
+        torch::Tensor w = (1 + kPinWeight * pins[b]).contiguous();
+        o.fit.weights.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+      }
+      model::fit_output_skeleton(m.motion, o);
+    }
+    torch::Tensor fitted = joints.clone();
+    for (int64_t b = 0; b < B; ++b)
+      if (out[size_t(b)].motion.fit) fitted[b].copy_(features::joints_to_tensor(out[size_t(b)].motion.joints));
+    return fitted;
+  };
+  torch::Tensor fitted = fit_all();
+  for (int round = 0; final_stage && opt.fit_skeleton && round < schedule.fit_rounds; ++round) {
+    {
+      torch::NoGradGuard ng;
+      if (evaluate_all(objectives, fitted).converged.all().item<bool>()) break;
+    }
+    const torch::Tensor shift = fitted - joints;
+    final_iterations += optimise(latent, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, schedule.fit_round_iterations, objectives,
+                                 [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)) + shift; }, begun);
+    joints = crop(decode_joints(tok, latent)).detach().contiguous();
+    fitted = fit_all();
+  }
+  joints = fitted;
   auto t2 = Clock::now();
   ControlReport shared;
   shared.logits_iterations = logits_iterations;
@@ -191,8 +236,6 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   for (const auto& o : objectives) values.push_back(o.evaluate(joints));
   for (int64_t b = 0; b < B; ++b) {
     auto& m = out[size_t(b)];
-    m.motion.codes = codes[b];
-    m.motion.joints = features::joints_from_tensor(joints[b]);
     m.report = shared;
     m.report.all_met = true;
     for (size_t o = 0; o < objectives.size(); ++o) {

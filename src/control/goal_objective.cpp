@@ -13,6 +13,16 @@ std::vector<JointObjective> goal_objectives(std::shared_ptr<const goals::Compile
       goals::GoalEval e = compiled->evaluate_one(*g, j);
       return ObjectiveValue{e.loss, e.pass.detach(), e.error, e.worst, e.converged};
     };
+    // Goals that put given joints at given places and frames pin them for the skeleton fit; the
+    // others (obstacles, regions, ceilings) constrain the whole body and pin nothing.
+    const bool pinning = goal.type == goals::GoalType::kWaypoint || goal.type == goals::GoalType::kTrajectory ||
+                         goal.type == goals::GoalType::kJointHeight;
+    if (pinning && compiled->spec().length > 0) {
+      o.pins = torch::zeros({1, compiled->spec().length, 22});
+      for (int f : goal.frames)
+        for (int jt : goal.joints)
+          if (f >= 0 && f < compiled->spec().length) o.pins[0][f][jt] = 1.f;
+    }
     out.push_back(std::move(o));
   }
   return out;

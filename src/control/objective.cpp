@@ -23,6 +23,7 @@ JointObjective joint_control_objective(JointTargets targets, double tolerance_m)
   if (auto why = targets.Validate(); !why.empty()) throw Error(why);
   JointObjective o;
   o.name = "joint targets";
+  o.pins = targets.mask.to(torch::kFloat);
   o.evaluate = [targets = std::move(targets), tolerance_m](const torch::Tensor& j) {
     ObjectiveValue v;
     v.loss = joint_control_loss(j, targets);

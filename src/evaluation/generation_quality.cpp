@@ -23,7 +23,10 @@ nlohmann::json GenerationQuality::to_json() const {
           {"fid_g", fid_g},               {"foot_skate_ground_truth", foot_skate_gt},
           {"foot_skate_generated", foot_skate_gen}, {"max_accel_ground_truth", max_accel_gt},
           {"max_accel_generated", max_accel_gen},   {"ms_per_sample", ms_per_sample},
-          {"seconds", seconds}};
+          {"bone_length_change_raw", bone_change_raw}, {"bone_length_change_generated", bone_change_gen},
+          {"fit_residual_mean_m", fit_residual_mean}, {"fit_residual_max_mean_m", fit_residual_max_mean},
+          {"fit_residual_max_m", fit_residual_max}, {"fid_k_raw", fid_k_raw}, {"fid_g_raw", fid_g_raw},
+          {"foot_skate_raw", foot_skate_raw},      {"seconds", seconds}};
 }
 
 std::string GenerationQuality::to_markdown(const std::string& command, const std::string& machine) const {
@@ -38,6 +41,9 @@ std::string GenerationQuality::to_markdown(const std::string& command, const std
     << "| FID_k (vs ground truth) | 0 | " << fid_k << " |\n| FID_g (vs ground truth) | 0 | " << fid_g << " |\n"
     << "| foot skating ratio | " << foot_skate_gt << " | " << foot_skate_gen << " |\n"
     << "| max acceleration (m/frame^2) | " << max_accel_gt << " | " << max_accel_gen << " |\n"
+    << "| bone-length change (largest relative change from the median, mean over samples) | | " << bone_change_gen << " (network's raw joints " << bone_change_raw << ") |\n"
+    << "| skeleton-fit residual mean / mean of max / max (m) | | " << fit_residual_mean << " / " << fit_residual_max_mean << " / " << fit_residual_max << " |\n"
+    << "| raw joints: FID_k / FID_g / foot skating | | " << fid_k_raw << " / " << fid_g_raw << " / " << foot_skate_raw << " |\n"
     << "| generation latency (ms/sample, batch " << options.batch << ") | | " << std::setprecision(1) << ms_per_sample << " |\n";
   return o.str();
 }
@@ -52,7 +58,7 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
   if (samples.size() < 2) throw Error("eval generate: fewer than 2 clips in the " + options.clips.split + " split");
   GenerationQuality r;
   r.options = options;
-  eval::PairedMotionFeatures pairs;
+  eval::PairedMotionFeatures pairs, raw_pairs;
   double gen_seconds = 0;
   Progress bar("eval generate", int64_t(samples.size()), options.progress);
   const size_t batch = size_t(options.batch);
@@ -70,6 +76,14 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
       auto g = features::joints_from_tensor(truth.narrow(0, 0, std::min<int64_t>(truth.size(0), out[k].joints.frames)));
       const auto& q = out[k].joints;
       pairs.add(g, q);
+      raw_pairs.add(g, out[k].raw_joints);
+      r.bone_change_raw += eval::max_bone_length_change(out[k].raw_joints);
+      r.bone_change_gen += eval::max_bone_length_change(q);
+      if (out[k].fit) {
+        r.fit_residual_mean += out[k].fit->mean_residual_m;
+        r.fit_residual_max_mean += out[k].fit->max_residual_m;
+        r.fit_residual_max = std::max(r.fit_residual_max, out[k].fit->max_residual_m);
+      }
       r.max_accel_gt += eval::max_acceleration(g);
       r.max_accel_gen += eval::max_acceleration(q);
       ++r.samples;
@@ -81,6 +95,9 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
   r.fid_g = pairs.fid_g();
   r.foot_skate_gt = pairs.foot_skate_ref(), r.foot_skate_gen = pairs.foot_skate_made();
   r.max_accel_gt /= r.samples, r.max_accel_gen /= r.samples;
+  r.bone_change_raw /= r.samples, r.bone_change_gen /= r.samples;
+  r.fit_residual_mean /= r.samples, r.fit_residual_max_mean /= r.samples;
+  r.fid_k_raw = raw_pairs.fid_k(), r.fid_g_raw = raw_pairs.fid_g(), r.foot_skate_raw = raw_pairs.foot_skate_made();
   r.ms_per_sample = 1000 * gen_seconds / r.samples;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

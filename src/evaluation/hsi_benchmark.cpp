@@ -23,7 +23,7 @@ namespace maskctl::evaluation {
 
 std::string HsiOptions::Validate() const {
   if (samples < 1 || samples > 100000) return "samples per task must be in 1..100000";
-  if (!(acceleration_limit > 0) || !(bone_slack >= 0)) return "acceleration limit > 0 and bone slack >= 0 expected";
+  if (!(acceleration_limit > 0) || !(bone_slack >= 0) || !(fit_slack >= 0)) return "acceleration limit > 0, bone slack and fit slack >= 0 expected";
   for (const auto& t : tasks)
     if (t != "hsi1" && t != "hsi2" && t != "hsi2_literal" && t != "hsi3" && t != "scenes")
       return "unknown task '" + t + "' (hsi1, hsi2, hsi2_literal, hsi3, scenes)";
@@ -131,7 +131,7 @@ torch::Tensor as_batch(const JointPositions& j) { return features::joints_to_ten
 
 struct Accumulator {
   HsiTaskResult r;
-  double seconds = 0, passes = 0, error = 0, skate = 0, skate_plain = 0;
+  double seconds = 0, passes = 0, error = 0, skate = 0, skate_plain = 0, fit_mean = 0, fit_mean_plain = 0;
   int goal_failed = 0, failed = 0, implausible = 0, implausible_plain = 0, routed = 0;
   void finish() {
     const double n = std::max(1, r.samples);
@@ -145,6 +145,8 @@ struct Accumulator {
     r.seconds_per_sample = seconds / n;
     r.decoder_passes = passes / n;
     r.routes_planned = routed / n;
+    r.fit_residual_mean = fit_mean / n;
+    r.fit_residual_mean_unconstrained = fit_mean_plain / n;
   }
 };
 
@@ -271,7 +273,15 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       }
       const double bone = eval::max_bone_length_change(j), bone_plain = eval::max_bone_length_change(plain_joints);
       const double a = eval::max_acceleration(j), a_plain = eval::max_acceleration(plain_joints);
-      const bool implausible = a > opt.acceleration_limit || bone > bone_plain + opt.bone_slack;
+      const bool fitted = m.motion.fit && plain_motion[0].fit;
+      const double fit_max = fitted ? m.motion.fit->max_residual_m : 0, fit_plain = fitted ? plain_motion[0].fit->max_residual_m : 0;
+      const bool implausible = a > opt.acceleration_limit || (fitted ? fit_max > fit_plain + opt.fit_slack : bone > bone_plain + opt.bone_slack);
+      if (fitted) {
+        acc.r.fit_residual_max = std::max(acc.r.fit_residual_max, fit_max);
+        acc.r.fit_residual_max_unconstrained = std::max(acc.r.fit_residual_max_unconstrained, fit_plain);
+        acc.fit_mean += m.motion.fit->mean_residual_m;
+        acc.fit_mean_plain += plain_motion[0].fit->mean_residual_m;
+      }
       acc.error += sample.error(j);
       acc.goal_failed += goal_failed ? 1 : 0;
       acc.failed += goal_failed || implausible ? 1 : 0;
@@ -306,6 +316,10 @@ nlohmann::json HsiTaskResult::to_json() const {
           {"deepest_penetration_cm", deepest_penetration_cm},
           {"bone_length_change_max", bone_change},
           {"bone_length_change_max_unconstrained", bone_change_unconstrained},
+          {"fit_residual_max_m", fit_residual_max},
+          {"fit_residual_max_unconstrained_m", fit_residual_max_unconstrained},
+          {"fit_residual_mean_m", fit_residual_mean},
+          {"fit_residual_mean_unconstrained_m", fit_residual_mean_unconstrained},
           {"max_acceleration", max_acceleration},
           {"max_acceleration_unconstrained", max_acceleration_unconstrained},
           {"foot_skate", foot_skate},
@@ -328,11 +342,13 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
   o << std::fixed;
   o << "# HSI benchmark (METHOD.md 6.4) and scene tasks\n\nCommand: `" << command << "`\n\nMachine: " << machine << "\n\n"
     << "This project's model and data (Bandai Namco Research Motion), not HumanML3D numbers. A sample fails when a goal fails "
-       "or its body is implausible (an acceleration above the data's 99.9th percentile, or a bone-length change more than 1% "
-       "above the unconstrained motion's of the same prompt and seed); the same acceleration rule on the unconstrained motions "
-       "says how much of it is the base model's.\n\n"
+       "or its body is implausible: an acceleration above the data's 99.9th percentile, or a skeleton-fit residual more than 1 cm "
+       "above the unconstrained motion's of the same prompt and seed (every output is fitted to a fixed skeleton, so bones keep "
+       "their length; a residual is where the network bent a bone and the skeleton could not follow). The same acceleration rule "
+       "on the unconstrained motions says how much of it is the base model's. Goals are judged on the fitted motion, which is "
+       "what `generate` writes.\n\n"
     << "| task | samples | constraint err (m) | failure | goal failure | implausible (unconstrained) | deepest penetration (cm) "
-       "| bone change max (unconstr.) | max accel (unconstr.) | foot skate (unconstr.) | s / sample | passes |\n"
+       "| fit residual max, cm (unconstr.) | max accel (unconstr.) | foot skate (unconstr.) | s / sample | passes |\n"
     << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& r : tasks) {
     if (r.samples == 0) {
@@ -341,8 +357,8 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
     }
     o << "| " << r.name << " | " << r.samples << " | " << std::setprecision(4) << r.constraint_error << " | " << std::setprecision(2)
       << 100 * r.failure_rate << "% | " << 100 * r.goal_failure_rate << "% | " << 100 * r.implausible_rate << "% ("
-      << 100 * r.implausible_rate_unconstrained << "%) | " << r.deepest_penetration_cm << " | " << std::setprecision(3) << r.bone_change
-      << " (" << r.bone_change_unconstrained << ") | " << r.max_acceleration << " (" << r.max_acceleration_unconstrained << ") | "
+      << 100 * r.implausible_rate_unconstrained << "%) | " << r.deepest_penetration_cm << " | " << std::setprecision(1) << 100 * r.fit_residual_max
+      << " (" << 100 * r.fit_residual_max_unconstrained << ") | " << std::setprecision(3) << r.max_acceleration << " (" << r.max_acceleration_unconstrained << ") | "
       << r.foot_skate << " (" << r.foot_skate_unconstrained << ") | " << std::setprecision(2) << r.seconds_per_sample << " | "
       << std::setprecision(0) << r.decoder_passes << " |\n";
   }

@@ -71,8 +71,16 @@ std::vector<GeneratedMotion> Generator::generate(const std::vector<GenerateReque
     auto& g = out[size_t(b)];
     g.codes = cb.squeeze(0);
     g.joints = features::joints_from_tensor(features::recover_joints(feat).squeeze(0));
+    fit_output_skeleton(g, opt);
   }
   return out;
+}
+
+void fit_output_skeleton(GeneratedMotion& motion, const GenerateOptions& options) {
+  motion.raw_joints = motion.joints;
+  if (!options.fit_skeleton) return;
+  motion.fit = fit_skeleton(motion.raw_joints, options.fit);
+  motion.joints = motion.fit->joints;
 }
 
 }  // namespace maskctl::model

@@ -6,6 +6,8 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/npy.hpp"
 #include "maskctl/skeleton/bvh.hpp"
+#include "maskctl/skeleton/body_pose.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
 #include "maskctl/skeleton/smpl_bvh.hpp"
 
 namespace maskctl {
@@ -50,14 +52,29 @@ nlohmann::json motion_summary(const JointPositions& j) {
   return s;
 }
 
-ExportPaths export_motion(const std::filesystem::path& stem, const JointPositions& joints, const nlohmann::json& extra) {
+nlohmann::json skeleton_fit_json(const SkeletonFitResult& f) {
+  nlohmann::json bones;
+  for (int j = 1; j < smpl22::kJoints; ++j) bones[std::string(smpl22::kNames[size_t(j)])] = f.pose.body.bone_length(j);
+  return {{"mean_residual_m", f.mean_residual_m},
+          {"max_residual_m", f.max_residual_m},
+          {"worst_joint", std::string(smpl22::kNames[size_t(f.worst_joint)])},
+          {"worst_frame", f.worst_frame},
+          {"bone_lengths_m", bones},
+          {"iterations", f.iterations},
+          {"seconds", f.seconds}};
+}
+
+ExportPaths export_motion(const std::filesystem::path& stem, const JointPositions& joints, const nlohmann::json& extra,
+                          const SkeletonFitResult* fit) {
   ExportPaths p{stem, stem, stem};
   p.npy += ".npy";
   p.bvh += ".bvh";
   p.json += ".json";
   write_joints_npy(p.npy, joints);
-  write_bvh(p.bvh, smpl_positions_to_bvh(joints));
+  write_bvh(p.bvh, fit ? pose_to_bvh(fit->pose) : smpl_positions_to_bvh(joints));
   nlohmann::json s = motion_summary(joints);
+  s["skeleton"] = fit ? "fitted: the npy holds the fitted joints, which the BVH reproduces" : "raw joints; the BVH is their closed-form pose";
+  if (fit) s["skeleton_fit"] = skeleton_fit_json(*fit);
   for (auto it = extra.begin(); it != extra.end(); ++it) s[it.key()] = it.value();
   s["files"] = {{"npy", p.npy.filename().string()}, {"bvh", p.bvh.filename().string()}};
   write_text_atomically(p.json, s.dump(2) + "\n");

@@ -37,6 +37,10 @@ struct JointObjective {
   // Called once per generation with the joints [B, T, 22, 3] the optimiser starts from (before its
   // first step), so a prior can hold the motion to what it was rather than to a fixed bound.
   std::function<void(const torch::Tensor& joints)> begin;
+  // Optional [B or 1, T, 22] float: the entries this objective pins to a place (joint targets,
+  // a head height at given frames). The output's skeleton fit holds them closer than the rest,
+  // so fixing the bones does not undo them.
+  torch::Tensor pins;
 };
 
 using JointFunction = std::function<torch::Tensor(const torch::Tensor& joints)>;

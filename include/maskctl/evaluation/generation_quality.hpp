@@ -28,6 +28,12 @@ struct GenerationQuality {
   double fid_k = 0, fid_g = 0;
   double foot_skate_gt = 0, foot_skate_gen = 0;
   double max_accel_gt = 0, max_accel_gen = 0;
+  // Bodies (issue 17): the network's joints change bone lengths; outputs are fitted to a fixed
+  // skeleton. Bone-length change = largest |length / median - 1| over bones and frames, mean over
+  // samples; the fit's residual in metres; and the quality of the raw joints beside the fitted.
+  double bone_change_raw = 0, bone_change_gen = 0;
+  double fit_residual_mean = 0, fit_residual_max_mean = 0, fit_residual_max = 0;
+  double fid_k_raw = 0, fid_g_raw = 0, foot_skate_raw = 0;
   double ms_per_sample = 0, seconds = 0;
   nlohmann::json to_json() const;
   std::string to_markdown(const std::string& command, const std::string& machine) const;

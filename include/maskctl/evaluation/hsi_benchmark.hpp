@@ -38,8 +38,12 @@ struct HsiOptions {
   uint64_t seed = 1;
   double cfg = 4.0;
   // An implausible sample: acceleration above this (the data's 99.9th percentile, m/frame^2), or a
-  // bone-length change more than `bone_slack` above the unconstrained motion's.
+  // skeleton-fit residual (outputs are fitted to a fixed skeleton, skeleton/skeleton_fit.hpp) more
+  // than `fit_slack` metres above the unconstrained motion's of the same prompt and seed: the
+  // network bent its bones to reach the goal and the fixed skeleton could not follow. Without a
+  // fit (GenerateOptions::fit_skeleton false), a bone-length change more than `bone_slack` above.
   double acceleration_limit = 0.133;
+  double fit_slack = 0.01;
   double bone_slack = 0.01;
   std::vector<std::filesystem::path> scene_specs;  // one mesh task each (objectives/*.yaml with a scene)
   std::vector<std::string> tasks;                   // subset of hsi1, hsi2, hsi2_literal, hsi3, scenes; empty = all
@@ -59,6 +63,8 @@ struct HsiTaskResult {
   double implausible_rate = 0, implausible_rate_unconstrained = 0;  // the same rule on the plain motions
   double deepest_penetration_cm = 0;  // scene tasks: largest obstacle / ceiling violation
   double bone_change = 0, bone_change_unconstrained = 0;  // max over samples of max relative change
+  double fit_residual_max = 0, fit_residual_max_unconstrained = 0;    // m, max over samples
+  double fit_residual_mean = 0, fit_residual_mean_unconstrained = 0;  // m, mean over samples of the fit's mean
   double max_acceleration = 0, max_acceleration_unconstrained = 0;  // m/frame^2
   double foot_skate = 0, foot_skate_unconstrained = 0;
   double seconds_per_sample = 0, decoder_passes = 0;

@@ -8,7 +8,10 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
 #include "maskctl/skeleton/motion.hpp"
+#include "maskctl/skeleton/skeleton_fit.hpp"
 
 namespace maskctl::model {
 
@@ -23,6 +26,11 @@ struct GenerateOptions {
   // cap. Off by default: on an idle machine one prompt is faster on all threads than capped
   // (bench/results/model.md); the cap helps only when other work holds the cores.
   int single_thread_max_batch = 0;
+  // Outputs on a fixed skeleton (issue 17): the network's joints are fitted with the Ceres
+  // skeleton fit, and `joints` holds the fitted ones, which the BVH reproduces exactly. False
+  // keeps the network's joints (`--raw-joints`).
+  bool fit_skeleton = true;
+  SkeletonFitOptions fit;
 };
 
 struct GenerateRequest {
@@ -33,9 +41,14 @@ struct GenerateRequest {
 struct GeneratedMotion {
   std::string prompt;
   int tokens = 0;
-  JointPositions joints;
+  JointPositions joints;            // fitted to a fixed skeleton unless GenerateOptions::fit_skeleton is false
+  JointPositions raw_joints;        // what the network decoded
+  std::optional<SkeletonFitResult> fit;  // the fit behind `joints` (pose, residual), when made
   torch::Tensor codes;       // [tokens, Q]
   std::vector<std::string> unknown_words;
 };
+
+// Sets raw_joints from joints and, when options.fit_skeleton, fits: joints become the fit's.
+void fit_output_skeleton(GeneratedMotion& motion, const GenerateOptions& options);
 
 }  // namespace maskctl::model

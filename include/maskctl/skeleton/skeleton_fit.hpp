@@ -1,0 +1,59 @@
+#pragma once
+// Fits a fixed skeleton to joint positions [T,22,3] (issue 17): bone offsets that never change
+// and per-frame joint rotations that minimise the joint-position error, plus priors that make
+// the answer unique and animator-shaped:
+//   smoothness  each joint's rotation changes little from frame to frame (|vec(q_t^-1 q_t+1)|)
+//   twist       a bone does not spin about itself when nothing observes it (|vec(q) . bone|)
+//   hinges      knees and elbows bend in their plane (no sideways component) and one way
+// Solved with Ceres (Levenberg-Marquardt, sparse normal Cholesky, automatic differentiation)
+// over increments on the closed-form swing pose (body_pose.hpp), on `threads` cores.
+#include <string>
+#include <vector>
+
+#include "maskctl/skeleton/body_pose.hpp"
+
+namespace maskctl {
+
+enum class BoneLengths {
+  kPerMotion,  // the motion's own median bone lengths (estimate_proportions)
+  kGiven,      // `SkeletonFitOptions::body`, e.g. the data's mean skeleton
+};
+
+struct SkeletonFitOptions {
+  BoneLengths bones = BoneLengths::kPerMotion;
+  BodyProportions body;        // used with kGiven
+  double smoothness = 0.02;    // metres of joint error one unit of rotation change is worth
+  double twist = 0.01;
+  double hinge = 0.05;
+  int max_iterations = 8;  // per frame and pass: positions settle in 3, a thigh's twist the hinge decides in ~8
+  int threads = 0;  // 0: all cores
+  // Optional per joint and frame weights of the position error [T*22] (empty: all 1), so that
+  // joints a goal pins are kept closer than the rest.
+  std::vector<float> weights;
+  std::string Validate(const JointPositions& joints) const;  // "" when fine
+};
+
+struct SkeletonFitResult {
+  BodyPose pose;
+  JointPositions joints;           // pose_joints(pose)
+  double mean_residual_m = 0;      // mean distance fitted-to-input over joints and frames
+  double max_residual_m = 0;       // the largest
+  int worst_frame = 0, worst_joint = 0;
+  int iterations = 0;
+  double seconds = 0;
+};
+
+// Distance statistics between two [T,22,3] motions (the fit's residual).
+void residual_between(const JointPositions& a, const JointPositions& b, SkeletonFitResult& into);
+
+struct SkeletonFitJob {
+  const JointPositions* joints = nullptr;
+  SkeletonFitOptions options;
+  std::string Validate() const;
+  SkeletonFitResult Run() const;  // throws maskctl::Error when Validate() fails
+};
+
+// Shorthand for SkeletonFitJob{&joints, options}.Run().
+SkeletonFitResult fit_skeleton(const JointPositions& joints, const SkeletonFitOptions& options = {});
+
+}  // namespace maskctl

@@ -1,0 +1,238 @@
+// The Ceres skeleton fit against references it does not share code with: a forward kinematics
+// written here with rotation matrices, the BVH writer + reader + their own forward kinematics,
+// and hand-made stretches whose least-squares answer is known.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/skeleton/bvh.hpp"
+#include "maskctl/skeleton/bvh_to_smpl.hpp"
+#include "maskctl/skeleton/forward_kinematics.hpp"
+#include "maskctl/skeleton/skeleton_fit.hpp"
+#include "test_util.hpp"
+
+using namespace maskctl;
+using Eigen::AngleAxisd;
+using Eigen::Matrix3d;
+using Eigen::Vector3d;
+namespace sj = smpl22;
+
+namespace {
+
+const double kLen[22] = {0, 0.1, 0.1, 0.12, 0.4, 0.4, 0.13, 0.4, 0.4, 0.06, 0.14, 0.14, 0.12, 0.08, 0.08, 0.1, 0.12, 0.12, 0.27, 0.27, 0.25, 0.25};
+
+BodyProportions body() {
+  BodyProportions b;
+  for (int j = 1; j < 22; ++j) {
+    Vector3d d(sj::kRestDirections[size_t(j)][0], sj::kRestDirections[size_t(j)][1], sj::kRestDirections[size_t(j)][2]);
+    b.offsets[size_t(j)] = d * kLen[j];
+  }
+  b.offsets[sj::kLeftHip] = Vector3d(0.09, -0.06, 0.01);  // hips below and beside the pelvis
+  b.offsets[sj::kRightHip] = Vector3d(-0.09, -0.06, 0.01);
+  b.offsets[sj::kLeftCollar] = Vector3d(0.07, 0.1, -0.01);
+  b.offsets[sj::kRightCollar] = Vector3d(-0.07, 0.1, -0.01);
+  return b;
+}
+
+// Local rotations at frame t: smooth sinusoids; knees bend back and elbows forward (hinges
+// about x), the left hip twisted by `hip_twist` about its thigh.
+Matrix3d local_rotation(int j, int t, double hip_twist) {
+  const double ph = 0.21 * t + 0.37 * j;
+  switch (j) {
+    case sj::kPelvis: return AngleAxisd(0.6 + 0.02 * t, Vector3d::UnitY()).toRotationMatrix() * AngleAxisd(0.05 * std::sin(ph), Vector3d::UnitX()).toRotationMatrix();
+    case sj::kLeftKnee: case sj::kRightKnee: return AngleAxisd(0.6 + 0.5 * std::sin(ph), Vector3d::UnitX()).toRotationMatrix();
+    case sj::kLeftElbow: case sj::kRightElbow: return AngleAxisd(-0.7 - 0.4 * std::sin(ph), Vector3d::UnitX()).toRotationMatrix();
+    case sj::kLeftHip:
+      return AngleAxisd(0.4 * std::sin(ph), Vector3d::UnitX()).toRotationMatrix() * AngleAxisd(hip_twist, Vector3d::UnitY()).toRotationMatrix();
+    default:
+      if (!has_rotation(j)) return Matrix3d::Identity();
+      return AngleAxisd(0.25 * std::sin(ph), Vector3d(0.3, 0.2, 1).normalized()).toRotationMatrix();
+  }
+}
+
+// Independent forward kinematics with matrices.
+JointPositions rigid_motion(int frames, double hip_twist = 0) {
+  const BodyProportions b = body();
+  JointPositions p = JointPositions::zeros(frames, 22);
+  for (int t = 0; t < frames; ++t) {
+    Matrix3d R[22];
+    Vector3d P[22];
+    for (int j = 0; j < 22; ++j) {
+      const int a = sj::kParents[size_t(j)];
+      if (a < 0) {
+        R[0] = local_rotation(0, t, hip_twist);
+        P[0] = Vector3d(0.03 * t, 0.92 + 0.01 * std::sin(0.4 * t), 0.05 * t);
+      } else {
+        R[j] = R[a] * local_rotation(j, t, hip_twist);
+        P[j] = P[a] + R[a] * b.offsets[size_t(j)];
+      }
+      for (int c = 0; c < 3; ++c) p.at(t, j)[c] = float(P[j][c]);
+    }
+  }
+  return p;
+}
+
+Vector3d at(const JointPositions& p, int t, int j) { return Vector3d(p.at(t, j)[0], p.at(t, j)[1], p.at(t, j)[2]); }
+
+// Largest standard deviation of any bone's length over the frames.
+double worst_bone_std(const JointPositions& p) {
+  double worst = 0;
+  for (int j = 1; j < 22; ++j) {
+    double s = 0, s2 = 0;
+    for (int t = 0; t < p.frames; ++t) {
+      const double l = (at(p, t, j) - at(p, t, sj::kParents[size_t(j)])).norm();
+      s += l, s2 += l * l;
+    }
+    const double m = s / p.frames;
+    worst = std::max(worst, std::sqrt(std::max(0.0, s2 / p.frames - m * m)));
+  }
+  return worst;
+}
+
+// BVH text -> our reader -> its forward kinematics, in metres on the 22 joints.
+JointPositions via_bvh(const BodyPose& pose) {
+  BvhClip c = parse_bvh(format_bvh(pose_to_bvh(pose)), "fit.bvh");
+  JointPositions all = forward_kinematics(c);
+  JointPositions out = JointPositions::zeros(all.frames, 22, all.fps);
+  for (int t = 0; t < all.frames; ++t)
+    for (int j = 0; j < 22; ++j)
+      for (int k = 0; k < 3; ++k) out.at(t, j)[k] = all.at(t, c.skeleton.find(std::string(sj::kNames[size_t(j)])))[k] / 100.f;
+  return out;
+}
+
+// The motion with one bone stretched by `factor` on frames [t0, t1): the child and everything
+// below it move out along the bone.
+JointPositions stretched(JointPositions p, int joint, double factor, int t0, int t1) {
+  for (int t = t0; t < t1; ++t) {
+    const Vector3d shift = (at(p, t, joint) - at(p, t, sj::kParents[size_t(joint)])) * (factor - 1);
+    for (int k = joint; k < 22; ++k) {
+      bool below = false;
+      for (int a = k; a >= 0; a = sj::kParents[size_t(a)]) below |= a == joint;
+      if (below)
+        for (int c = 0; c < 3; ++c) p.at(t, k)[c] += float(shift[c]);
+    }
+  }
+  return p;
+}
+
+}  // namespace
+
+TEST(SkeletonFit, RecoversARigidMotion) {
+  const JointPositions p = rigid_motion(60);
+  SkeletonFitOptions given;
+  given.bones = BoneLengths::kGiven;
+  given.body = body();
+  const SkeletonFitResult g = fit_skeleton(p, given);
+  EXPECT_LT(g.max_residual_m, 5e-4);
+  for (int j = 1; j < 22; ++j) EXPECT_NEAR(g.pose.body.bone_length(j), body().bone_length(j), 1e-12);
+  // Per-motion proportions of a rigid motion are its own: the fit is as exact.
+  const SkeletonFitResult m = fit_skeleton(p);
+  EXPECT_LT(m.max_residual_m, 1e-3);
+  for (int j = 1; j < 22; ++j) EXPECT_NEAR(m.pose.body.bone_length(j), body().bone_length(j), 1e-5) << sj::kNames[size_t(j)];
+}
+
+TEST(SkeletonFit, BvhReadBackEqualsTheFittedJoints) {
+  const JointPositions p = stretched(rigid_motion(80), sj::kLeftWrist, 1.3, 20, 25);
+  const SkeletonFitResult f = fit_skeleton(p);
+  EXPECT_LT(test::max_abs_diff(via_bvh(f.pose), f.joints), 1e-3);
+  EXPECT_LT(worst_bone_std(f.joints), 1e-4);
+  EXPECT_GT(worst_bone_std(p), 1e-2);  // the input's forearm did change length
+}
+
+TEST(SkeletonFit, AStretchedBoneIsFittedNotFollowed) {
+  const JointPositions rigid = rigid_motion(80);
+  const JointPositions p = stretched(rigid, sj::kLeftWrist, 1.3, 20, 25);
+  SkeletonFitOptions o;
+  o.bones = BoneLengths::kGiven;
+  o.body = body();
+  const SkeletonFitResult f = fit_skeleton(p, o);
+  // The wrist is 0.3 x 0.25 = 7.5 cm off the reachable sphere. The closed-form swing pose leaves
+  // all of it at the wrist; least squares spreads it over the arm: a smaller worst error and a
+  // smaller sum of squares.
+  const JointPositions swing = pose_joints(swing_pose(p, body()));
+  auto sum_sq = [&](const JointPositions& q) {
+    double s = 0;
+    for (int t = 0; t < p.frames; ++t)
+      for (int j = 0; j < 22; ++j) s += (at(q, t, j) - at(p, t, j)).squaredNorm();
+    return s;
+  };
+  SkeletonFitResult sw;
+  residual_between(swing, p, sw);
+  EXPECT_NEAR(sw.max_residual_m, 0.075, 1e-3);
+  EXPECT_LT(f.max_residual_m, sw.max_residual_m - 0.01);
+  EXPECT_LT(sum_sq(f.joints), sum_sq(swing));
+  EXPECT_EQ(f.worst_joint == sj::kLeftWrist || f.worst_joint == sj::kLeftElbow, true);
+  EXPECT_GE(f.worst_frame, 20);
+  EXPECT_LT(f.worst_frame, 25);
+  // Frames away from the stretch stay exact.
+  for (int t : {0, 10, 40, 79})
+    for (int j = 0; j < 22; ++j) EXPECT_LT((at(f.joints, t, j) - at(rigid, t, j)).norm(), 2e-3) << t << " " << j;
+}
+
+TEST(SkeletonFit, TheKneeHingeDecidesTheHipTwist) {
+  // Positions cannot see a twist of the thigh; the hinge prior makes the knee bend in its plane,
+  // which the zero-twist swing pose does not.
+  const JointPositions p = rigid_motion(30, 0.7);
+  SkeletonFitOptions o;
+  o.bones = BoneLengths::kGiven;
+  o.body = body();
+  const SkeletonFitResult f = fit_skeleton(p, o);
+  const BodyPose swing = swing_pose(p, body());
+  const Vector3d shin = body().offsets[sj::kLeftAnkle].normalized();
+  double worst_fit = 0, worst_swing = 0;
+  for (int t = 0; t < p.frames; ++t) {
+    worst_fit = std::max(worst_fit, std::abs((f.pose.local[size_t(t)][sj::kLeftKnee] * shin).x()));
+    worst_swing = std::max(worst_swing, std::abs((swing.local[size_t(t)][sj::kLeftKnee] * shin).x()));
+    EXPECT_LT((f.pose.local[size_t(t)][sj::kLeftKnee] * shin).z(), 0.0);  // bends backwards
+  }
+  EXPECT_LT(worst_fit, 0.05);
+  EXPECT_GT(worst_swing, 0.2);
+  EXPECT_LT(f.max_residual_m, 1e-3);
+}
+
+TEST(SkeletonFit, WeightsKeepPinnedJointsCloser) {
+  const JointPositions p = stretched(rigid_motion(40), sj::kLeftWrist, 1.3, 20, 25);
+  SkeletonFitOptions o;
+  o.bones = BoneLengths::kGiven;
+  o.body = body();
+  const SkeletonFitResult plain = fit_skeleton(p, o);
+  o.weights.assign(size_t(p.frames) * 22, 1.f);
+  for (int t = 20; t < 25; ++t) o.weights[size_t(t) * 22 + sj::kLeftWrist] = 30.f;
+  const SkeletonFitResult pinned = fit_skeleton(p, o);
+  double plain_wrist = 0, pinned_wrist = 0;
+  for (int t = 20; t < 25; ++t) {
+    plain_wrist = std::max(plain_wrist, (at(plain.joints, t, sj::kLeftWrist) - at(p, t, sj::kLeftWrist)).norm());
+    pinned_wrist = std::max(pinned_wrist, (at(pinned.joints, t, sj::kLeftWrist) - at(p, t, sj::kLeftWrist)).norm());
+  }
+  EXPECT_LT(pinned_wrist, 0.5 * plain_wrist);
+}
+
+TEST(SkeletonFit, RealCaptureFitsWithinMillimetres) {
+  auto dir = test::sample_dir();
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no data";
+  // At 20 fps interpolated chords shorten bones a little; the fit absorbs that.
+  JointPositions p = bvh_file_to_smpl22(dir / "dataset-2_walk-turn-right_normal_001.bvh", bandai_namco_map(), 20.f);
+  const SkeletonFitResult f = fit_skeleton(p);
+  EXPECT_LT(f.mean_residual_m, 2e-3);
+  EXPECT_LT(f.max_residual_m, 1e-2);
+  EXPECT_LT(worst_bone_std(f.joints), 1e-4);
+}
+
+TEST(SkeletonFit, BadInputIsRejectedWithItsReason) {
+  JointPositions p = rigid_motion(5);
+  JointPositions wrong = JointPositions::zeros(5, 21);
+  EXPECT_NE((SkeletonFitJob{&wrong, {}}).Validate().find("22 joints"), std::string::npos);
+  JointPositions nan = p;
+  nan.at(2, 3)[1] = std::nanf("");
+  EXPECT_NE((SkeletonFitJob{&nan, {}}).Validate().find("non-finite"), std::string::npos);
+  SkeletonFitOptions o;
+  o.weights.assign(7, 1.f);
+  EXPECT_NE((SkeletonFitJob{&p, o}).Validate().find("weights"), std::string::npos);
+  SkeletonFitOptions g;
+  g.bones = BoneLengths::kGiven;  // no body given
+  EXPECT_NE((SkeletonFitJob{&p, g}).Validate().find("no length"), std::string::npos);
+  EXPECT_THROW(fit_skeleton(nan), Error);
+  EXPECT_EQ((SkeletonFitJob{&p, {}}).Validate(), "");
+}
