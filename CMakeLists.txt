@@ -39,10 +39,14 @@ find_package(nlohmann_json REQUIRED)
 find_package(Threads REQUIRED)
 find_package(Ceres REQUIRED)
 
-# The built-in Bandai Namco retarget map is generated from the shipped data file, so the two
-# can never disagree.
-file(READ ${CMAKE_SOURCE_DIR}/models/retarget/bandai_namco.yaml MASKCTL_BANDAI_MAP)
-configure_file(cmake/bandai_map.cpp.in ${CMAKE_BINARY_DIR}/generated/bandai_map.cpp @ONLY)
+# The built-in retarget maps are generated from the shipped data files (models/retarget/*.yaml),
+# so the two can never disagree; a changed or added map regenerates the source.
+file(GLOB MASKCTL_MAP_FILES ${CMAKE_SOURCE_DIR}/models/retarget/*.yaml)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/generated/builtin_maps.cpp
+  COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR} -DOUT=${CMAKE_BINARY_DIR}/generated/builtin_maps.cpp -P ${CMAKE_SOURCE_DIR}/cmake/builtin_maps.cmake
+  DEPENDS ${MASKCTL_MAP_FILES} ${CMAKE_SOURCE_DIR}/cmake/builtin_maps.cmake
+  COMMENT "Embedding the built-in retarget maps")
+set_source_files_properties(${CMAKE_BINARY_DIR}/generated/builtin_maps.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # --- maskctl_base: skeleton (its fit with Ceres), formats, features (joints side), data; no torch, no geometry.
 add_library(maskctl_base STATIC
@@ -55,7 +59,7 @@ add_library(maskctl_base STATIC
   src/features/humanml3d.cpp
   src/data/captions.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
   src/data/humanml3d_source.cpp src/eval/motion_metrics.cpp src/eval/text_motion_metrics.cpp src/eval/control_metrics.cpp
-  ${CMAKE_BINARY_DIR}/generated/bandai_map.cpp)
+  ${CMAKE_BINARY_DIR}/generated/builtin_maps.cpp)
 target_include_directories(maskctl_base PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(maskctl_base PRIVATE ${MASKCTL_WARNINGS})
 target_link_libraries(maskctl_base PUBLIC Eigen3::Eigen yaml-cpp nlohmann_json::nlohmann_json Threads::Threads PRIVATE Ceres::ceres)

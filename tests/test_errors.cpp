@@ -98,7 +98,7 @@ std::vector<Case> cases() {
   rmap("not YAML", "joints: [unclosed", {"map.yaml"});
   rmap("unknown top-level key (suggestion)", "units_per_metr: 100\nup_axis: y\njoints: {}\n", {"map.yaml:1", "units_per_metr", "units_per_metre"});
   rmap("unknown SMPL joint (suggestion)", "units_per_metre: 100\nup_axis: y\njoints:\n  pelvs: Hips\n", {"map.yaml:4", "pelvs", "pelvis"});
-  rmap("bad up axis", "units_per_metre: 100\nup_axis: w\njoints: {}\n", {"map.yaml:2", "up_axis must be 'y' or 'z'"});
+  rmap("bad up axis", "units_per_metre: 100\nup_axis: w\njoints: {}\n", {"map.yaml:2", "up_axis must be 'y', 'z' or 'auto'"});
   rmap("zero unit scale", "units_per_metre: 0\nup_axis: y\njoints: {}\n", {"map.yaml:1", "units_per_metre must be > 0"});
   rmap("SMPL joint without a source", "units_per_metre: 100\nup_axis: y\njoints:\n  spine3: {between: [Chest, Neck], t: 0.5}\n", {"map.yaml:4", "no source given for SMPL joint 'pelvis'"});
 

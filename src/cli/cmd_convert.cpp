@@ -17,15 +17,22 @@ void add_convert(CLI::App& app, Globals& g) {
   auto* c = app.add_subcommand("convert", "BVH mocap -> global joint positions [T,22,3] (.npy, metres, Y up, 20 fps)");
   c->add_option("input", o->in, "input .bvh file")->required();
   c->add_option("--out", o->out, "output .npy file")->required();
-  c->add_option("--map", o->map, "retarget map YAML (default: built-in, chosen by joint names: maskctl's SMPL-22 export or Bandai Namco)");
+  c->add_option("--map", o->map, "retarget map YAML (default: the built-in map the joint names pick: maskctl's SMPL-22 export, Bandai Namco, Mixamo, CMU, Biovision/MotionBuilder, SMPL; docs/retarget.md)");
   c->add_option("--fps", o->fps, "output frame rate")->capture_default_str();
   c->callback([o, &g] {
     BvhClip clip = read_bvh(o->in);
-    RetargetMap map = o->map.empty() ? builtin_map_for(clip.skeleton) : read_retarget_map(o->map);
-    JointPositions j = bvh_to_smpl22(clip, map, o->fps);
+    RetargetMap map = o->map.empty() ? builtin_map_for(clip.skeleton, o->in) : read_retarget_map(o->map);
+    RetargetReport rep;
+    JointPositions j = bvh_to_smpl22(clip, map, o->fps, &rep);
     write_joints_npy(o->out, j);
-    if (!g.quiet)
-      std::cout << o->in << " -> " << o->out << ": " << j.frames << " frames at " << o->fps << " fps, 22 joints\n";
+    for (const auto& w : rep.warnings) std::cerr << "maskctl: warning: " << o->in << ": " << w << "\n";
+    if (!g.quiet) {
+      std::cout << o->in << " -> " << o->out << ": " << j.frames << " frames at " << o->fps << " fps, 22 joints\n"
+                << "  map '" << rep.map << "'" << (o->map.empty() ? " (picked by joint names)" : "") << "; " << rep.unit_name
+                << (rep.units_detected ? " (detected)" : "") << ", " << rep.up_axis << " up" << (rep.up_detected ? " (detected)" : "")
+                << "; hip height " << rep.hip_height_m << " m\n";
+      for (const auto& n : rep.notes) std::cout << "  filled: " << n << "\n";
+    }
   });
 }
 

@@ -20,7 +20,7 @@ void add_data(CLI::App& app, Globals& g) {
   b->add_option("--source", o->source, "bvh:DIR or humanml3d:DIR")->required();
   b->add_option("--out", o->out, "output folder")->required();
   b->add_option("--phrases", o->phrases, "caption phrasing table (YAML)")->default_str(shipped_path("data/captions/bandai_namco.yaml"));
-  b->add_option("--map", o->retarget_map, "retarget map YAML (default: built-in Bandai Namco map)");
+  b->add_option("--map", o->retarget_map, "retarget map YAML (default: for each file, the built-in map its joint names pick; docs/retarget.md)");
   b->add_option("--captions-per-clip", o->captions_per_clip, "captions generated per clip")->capture_default_str();
   b->add_option("--min-frames", o->min_frames, "skip clips shorter than this (20 fps)")->capture_default_str();
   b->add_flag("!--no-mirror", o->mirror, "do not add mirrored copies");

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -102,7 +103,8 @@ std::vector<Clip> from_bvh_tree(const fs::path& dir, const BuildOptions& opt, Bu
   rep.files_seen = int(files.size());
   if (files.empty()) throw Error({dir.string()}, "no .bvh files found under the source folder");
   PhraseTable table = read_phrase_table(opt.phrases);
-  RetargetMap map = opt.retarget_map.empty() ? bandai_namco_map() : read_retarget_map(opt.retarget_map);
+  // Without a map, each file gets the built-in map its joint names pick (a folder may mix rigs).
+  const std::optional<RetargetMap> given = opt.retarget_map.empty() ? std::nullopt : std::optional(read_retarget_map(opt.retarget_map));
   std::vector<std::vector<Clip>> per_file(files.size());
   std::vector<std::string> why(files.size());
   std::vector<long long> frames(files.size(), 0);
@@ -115,7 +117,7 @@ std::vector<Clip> from_bvh_tree(const fs::path& dir, const BuildOptions& opt, Bu
       try {
         Label lab;
         if (!parse_label(stem, lab)) throw Error("file name is not dataset-N_content_style_id");
-        JointPositions j = bvh_file_to_smpl22(f, map, kMotionFps);
+        JointPositions j = given ? bvh_file_to_smpl22(f, *given, kMotionFps) : bvh_file_to_smpl22(f, kMotionFps);
         if (j.frames < opt.min_frames)
           throw Error(std::to_string(j.frames) + " frames at 20 fps, fewer than the minimum " + std::to_string(opt.min_frames));
         Split sp = split_of_take(stem, opt.val_fraction, opt.test_fraction);

@@ -52,6 +52,19 @@ class Lexer {
     }
     return {s_.substr(b, p_ - b), line_};
   }
+  // A joint name: the rest of the line up to a '{', trimmed, so names with spaces (3ds Max's
+  // "Bip01 Pelvis") read whole.
+  Token name(const char* expected) {
+    Token first = next(expected);
+    if (first.text == "{" || first.text == "}") return first;
+    size_t e = p_;
+    while (e < s_.size() && s_[e] != '\n' && s_[e] != '\r' && s_[e] != '{' && s_[e] != '}') ++e;
+    size_t end = e;
+    while (end > p_ && std::isspace(static_cast<unsigned char>(s_[end - 1]))) --end;
+    first.text += s_.substr(p_, end - p_);
+    p_ = end;
+    return first;
+  }
   void expect(const std::string& word) {
     Token t = next(("'" + word + "'").c_str());
     if (t.text != word) fail(t, "expected '" + word + "'");
@@ -132,7 +145,7 @@ void parse_joint(Lexer& lx, Skeleton& sk, int parent, std::string name, bool end
       }
     } else if (t.text == "JOINT") {
       if (end_site) lx.fail(t, "End Site cannot have children");
-      Token nm = lx.next("a joint name");
+      Token nm = lx.name("a joint name");
       if (nm.text == "{" || nm.text == "}") lx.fail(nm, "expected a joint name");
       parse_joint(lx, sk, self, nm.text, false, lim, depth + 1);
     } else if (t.text == "End") {
@@ -155,7 +168,7 @@ BvhClip parse_bvh(const std::string& text, const std::string& name, const BvhLim
   Token t = lx.next("ROOT");
   if (t.text != "ROOT") lx.fail(t, "expected 'ROOT'");
   for (;;) {
-    Token nm = lx.next("a root joint name");
+    Token nm = lx.name("a root joint name");
     parse_joint(lx, clip.skeleton, -1, nm.text, false, lim, 0);
     Token k = lx.next("'MOTION' or another 'ROOT'");
     if (k.text == "MOTION") break;

@@ -4,12 +4,17 @@
 
 namespace maskctl {
 
-JointPositions bvh_to_smpl22(const BvhClip& clip, const RetargetMap& map, float fps) {
-  return resample(apply_retarget(map, clip.skeleton, forward_kinematics(clip)), fps);
+JointPositions bvh_to_smpl22(const BvhClip& clip, const RetargetMap& map, float fps, RetargetReport* report) {
+  return resample(apply_retarget(map, clip.skeleton, forward_kinematics(clip), report), fps);
 }
 
-JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, const RetargetMap& map, float fps) {
-  return bvh_to_smpl22(read_bvh(path), map, fps);
+JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, const RetargetMap& map, float fps, RetargetReport* report) {
+  return bvh_to_smpl22(read_bvh(path), map, fps, report);
+}
+
+JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, float fps, RetargetReport* report) {
+  const BvhClip clip = read_bvh(path);
+  return bvh_to_smpl22(clip, builtin_map_for(clip.skeleton, path.string()), fps, report);
 }
 
 }  // namespace maskctl

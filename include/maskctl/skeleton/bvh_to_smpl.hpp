@@ -9,7 +9,10 @@
 
 namespace maskctl {
 
-JointPositions bvh_to_smpl22(const BvhClip& clip, const RetargetMap& map, float fps = kMotionFps);
-JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, const RetargetMap& map, float fps = kMotionFps);
+JointPositions bvh_to_smpl22(const BvhClip& clip, const RetargetMap& map, float fps = kMotionFps, RetargetReport* report = nullptr);
+JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, const RetargetMap& map, float fps = kMotionFps,
+                                  RetargetReport* report = nullptr);
+// The same with the built-in map the file's joint names pick (builtin_map_for).
+JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, float fps = kMotionFps, RetargetReport* report = nullptr);
 
 }  // namespace maskctl
