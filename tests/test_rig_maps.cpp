@@ -242,6 +242,49 @@ TEST(RigMaps, AForeignRigGetsOneHelpfulError) {
   }
 }
 
+// docs/retarget.md's user map, taken from the page itself, on a 3ds Max Biped layout (names with
+// spaces, centimetres, Z up): the page's example works as shown.
+TEST(RigMaps, TheDocumentedUserMapConvertsABipedFile) {
+  std::ifstream doc(std::filesystem::path(MASKCTL_SOURCE_DIR) / "docs" / "retarget.md");
+  std::stringstream ss;
+  ss << doc.rdbuf();
+  const std::string page = ss.str();
+  const size_t a = page.find("```yaml\n# biped.yaml");
+  ASSERT_NE(a, std::string::npos);
+  const size_t b = page.find("```", a + 7);
+  const std::string yaml = page.substr(a + 8, b - a - 8);
+  const RetargetMap map = parse_retarget_map(yaml, "docs/retarget.md");
+  const JointPositions p = test::synthetic_turn(20, 0.8);
+  std::vector<RigJoint> rig = {
+      {"Bip01 Pelvis", "", smpl(sj::kPelvis)},
+      {"Bip01 Spine", "Bip01 Pelvis", smpl(sj::kSpine1)},
+      {"Bip01 Spine1", "Bip01 Spine", smpl(sj::kSpine2)},
+      {"Bip01 Spine2", "Bip01 Spine1", blend(sj::kNeck, sj::kSpine3, 2.0)},  // spine3 halfway to the neck
+      {"Bip01 Neck", "Bip01 Spine2", smpl(sj::kNeck)},
+      {"Bip01 Head", "Bip01 Neck", smpl(sj::kHead)},
+  };
+  for (const char* side : {"L", "R"}) {
+    const bool l = side[0] == 'L';
+    auto s = [&](const char* part) { return std::string("Bip01 ") + side + " " + part; };
+    rig.push_back({s("Thigh"), "Bip01 Pelvis", smpl(l ? sj::kLeftHip : sj::kRightHip)});
+    rig.push_back({s("Calf"), s("Thigh"), smpl(l ? sj::kLeftKnee : sj::kRightKnee)});
+    rig.push_back({s("Foot"), s("Calf"), smpl(l ? sj::kLeftAnkle : sj::kRightAnkle)});
+    rig.push_back({s("Toe0"), s("Foot"), smpl(l ? sj::kLeftFoot : sj::kRightFoot)});
+    rig.push_back({s("Clavicle"), "Bip01 Spine2", smpl(l ? sj::kLeftCollar : sj::kRightCollar)});
+    rig.push_back({s("UpperArm"), s("Clavicle"), smpl(l ? sj::kLeftShoulder : sj::kRightShoulder)});
+    rig.push_back({s("Forearm"), s("UpperArm"), smpl(l ? sj::kLeftElbow : sj::kRightElbow)});
+    rig.push_back({s("Hand"), s("Forearm"), smpl(l ? sj::kLeftWrist : sj::kRightWrist)});
+  }
+  const auto path = test::temp_dir("rig_biped") / "biped.bvh";
+  std::ofstream(path) << rig_bvh(rig, p, 100, true, "ZXY");
+  EXPECT_THROW(bvh_file_to_smpl22(path), Error);  // no built-in map fits
+  RetargetReport rep;
+  const JointPositions back = bvh_file_to_smpl22(path, map, 20.f, &rep);
+  EXPECT_EQ(rep.up_axis, 'z');
+  EXPECT_DOUBLE_EQ(rep.units_per_metre, 100.0);
+  EXPECT_LT(worst_over(back, p, all_but({}), p.frames), 1e-4);
+}
+
 TEST(RigMaps, EveryShippedMapParsesAndNamesAreMatchedWithoutCaseOrPrefix) {
   EXPECT_GE(builtin_maps().size(), 6u);
   Skeleton sk;
