@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "maskctl/skeleton/joint_position.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/skeleton/motion.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
@@ -12,11 +13,6 @@ namespace maskctl::eval {
 namespace {
 
 constexpr double kFps = kMotionFps;
-
-Eigen::Vector3d at(const JointPositions& j, int t, int k) {
-  const float* p = j.at(t, k);
-  return {p[0], p[1], p[2]};
-}
 
 void require_22(const JointPositions& j, const char* what) {
   if (j.joints != smpl22::kJoints) throw Error(std::string(what) + ": 22-joint motion expected");
@@ -32,7 +28,7 @@ double foot_skating_ratio(const JointPositions& j) {
   for (int foot : {smpl22::kLeftFoot, smpl22::kRightFoot}) {
     std::vector<double> v(static_cast<size_t>(n));
     for (int t = 0; t < n; ++t) {
-      Eigen::Vector3d d = at(j, t + 1, foot) - at(j, t, foot);
+      Eigen::Vector3d d = joint_position(j, t + 1, foot) - joint_position(j, t, foot);
       v[size_t(t)] = std::hypot(d.x(), d.z()) * kFps;
     }
     for (int t = 0; t < n; ++t) {
@@ -40,7 +36,7 @@ double foot_skating_ratio(const JointPositions& j) {
       int c = 0;
       for (int u = std::max(0, t - 2); u <= std::min(n - 1, t + 2); ++u) s += v[size_t(u)], ++c;
       const double smooth = s / c;
-      const bool low = at(j, t, foot).y() < 0.05 && at(j, t + 1, foot).y() < 0.05;
+      const bool low = joint_position(j, t, foot).y() < 0.05 && joint_position(j, t + 1, foot).y() < 0.05;
       if (low && v[size_t(t)] > 0.5 && smooth > 0.5) skate[size_t(t)] = true;
     }
   }
@@ -50,7 +46,7 @@ double foot_skating_ratio(const JointPositions& j) {
 double max_acceleration(const JointPositions& j) {
   double m = 0;
   for (int t = 1; t + 1 < j.frames; ++t)
-    for (int k = 0; k < j.joints; ++k) m = std::max(m, (at(j, t + 1, k) - 2 * at(j, t, k) + at(j, t - 1, k)).norm());
+    for (int k = 0; k < j.joints; ++k) m = std::max(m, (joint_position(j, t + 1, k) - 2 * joint_position(j, t, k) + joint_position(j, t - 1, k)).norm());
   return m;
 }
 
@@ -59,7 +55,7 @@ double acceleration_quantile(const std::vector<JointPositions>& motions, double 
   std::vector<float> a;
   for (const auto& j : motions)
     for (int t = 1; t + 1 < j.frames; ++t)
-      for (int k = 0; k < j.joints; ++k) a.push_back(float((at(j, t + 1, k) - 2 * at(j, t, k) + at(j, t - 1, k)).norm()));
+      for (int k = 0; k < j.joints; ++k) a.push_back(float((joint_position(j, t + 1, k) - 2 * joint_position(j, t, k) + joint_position(j, t - 1, k)).norm()));
   if (a.empty()) throw Error("acceleration quantile: no motion of 3 frames or more");
   const size_t rank = std::min(a.size() - 1, size_t(std::ceil(q * double(a.size()))) - (q > 0 ? 1 : 0));
   std::nth_element(a.begin(), a.begin() + std::ptrdiff_t(rank), a.end());
@@ -72,7 +68,7 @@ double max_bone_length_change(const JointPositions& j) {
   std::vector<double> len(size_t(j.frames));
   for (int k = 1; k < smpl22::kJoints; ++k) {
     const int p = smpl22::kParents[size_t(k)];
-    for (int t = 0; t < j.frames; ++t) len[size_t(t)] = (at(j, t, k) - at(j, t, p)).norm();
+    for (int t = 0; t < j.frames; ++t) len[size_t(t)] = (joint_position(j, t, k) - joint_position(j, t, p)).norm();
     std::vector<double> sorted = len;
     // The lower median, as torch::median (control/body_prior) takes it.
     const size_t mid = (sorted.size() - 1) / 2;
@@ -90,11 +86,11 @@ std::vector<double> kinetic_features(const JointPositions& j) {
   for (int k = 0; k < j.joints; ++k) {
     double kh = 0, kv = 0, acc = 0;
     for (int t = 0; t + 1 < j.frames; ++t) {
-      Eigen::Vector3d v = (at(j, t + 1, k) - at(j, t, k)) * kFps;
+      Eigen::Vector3d v = (joint_position(j, t + 1, k) - joint_position(j, t, k)) * kFps;
       kh += 0.5 * (v.x() * v.x() + v.z() * v.z());
       kv += 0.5 * v.y() * v.y();
     }
-    for (int t = 1; t + 1 < j.frames; ++t) acc += ((at(j, t + 1, k) - 2 * at(j, t, k) + at(j, t - 1, k)) * kFps * kFps).norm();
+    for (int t = 1; t + 1 < j.frames; ++t) acc += ((joint_position(j, t + 1, k) - 2 * joint_position(j, t, k) + joint_position(j, t - 1, k)) * kFps * kFps).norm();
     f[size_t(3 * k)] = kh / (j.frames - 1);
     f[size_t(3 * k + 1)] = kv / (j.frames - 1);
     f[size_t(3 * k + 2)] = acc / (j.frames - 2);
@@ -108,18 +104,18 @@ std::vector<double> geometric_features(const JointPositions& j) {
   std::vector<double> f(size_t(kGeometricFeatures), 0.0);
   if (j.frames < 1) return f;
   auto angle = [&](int t, int a, int b, int c) {  // angle at b, degrees
-    Eigen::Vector3d u = at(j, t, a) - at(j, t, b), w = at(j, t, c) - at(j, t, b);
+    Eigen::Vector3d u = joint_position(j, t, a) - joint_position(j, t, b), w = joint_position(j, t, c) - joint_position(j, t, b);
     return std::acos(std::clamp(u.dot(w) / std::max(1e-9, u.norm() * w.norm()), -1.0, 1.0)) * 180.0 / M_PI;
   };
   for (int t = 0; t < j.frames; ++t) {
     // Body frame: right = left hip -> right hip, up = +y, forward = up x right.
-    Eigen::Vector3d right = at(j, t, kRightHip) - at(j, t, kLeftHip);
+    Eigen::Vector3d right = joint_position(j, t, kRightHip) - joint_position(j, t, kLeftHip);
     right.y() = 0;
     right = right.normalized();
     Eigen::Vector3d forward = Eigen::Vector3d::UnitY().cross(right);
-    auto fwd = [&](int k) { return (at(j, t, k) - at(j, t, kPelvis)).dot(forward); };
-    auto y = [&](int k) { return at(j, t, k).y(); };
-    const double shoulder_w = (at(j, t, kLeftShoulder) - at(j, t, kRightShoulder)).norm();
+    auto fwd = [&](int k) { return (joint_position(j, t, k) - joint_position(j, t, kPelvis)).dot(forward); };
+    auto y = [&](int k) { return joint_position(j, t, k).y(); };
+    const double shoulder_w = (joint_position(j, t, kLeftShoulder) - joint_position(j, t, kRightShoulder)).norm();
     const bool rel[kGeometricFeatures] = {
         y(kLeftWrist) > y(kHead),                                               // 0 left hand above head
         y(kRightWrist) > y(kHead),                                              // 1 right hand above head
@@ -133,8 +129,8 @@ std::vector<double> geometric_features(const JointPositions& j) {
         angle(t, kRightHip, kRightKnee, kRightAnkle) < 120,                     // 9 right knee bent
         angle(t, kLeftShoulder, kLeftElbow, kLeftWrist) < 110,                  // 10 left elbow bent
         angle(t, kRightShoulder, kRightElbow, kRightWrist) < 110,               // 11 right elbow bent
-        (at(j, t, kLeftWrist) - at(j, t, kRightWrist)).norm() < 0.25,           // 12 hands together
-        (at(j, t, kLeftAnkle) - at(j, t, kRightAnkle)).norm() > 1.2 * shoulder_w,  // 13 feet apart
+        (joint_position(j, t, kLeftWrist) - joint_position(j, t, kRightWrist)).norm() < 0.25,           // 12 hands together
+        (joint_position(j, t, kLeftAnkle) - joint_position(j, t, kRightAnkle)).norm() > 1.2 * shoulder_w,  // 13 feet apart
         y(kLeftFoot) > 0.15,                                                    // 14 left foot raised
         y(kRightFoot) > 0.15,                                                   // 15 right foot raised
         y(kHead) < 1.2,                                                         // 16 head low (crouch, bend, lie)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "maskctl/skeleton/joint_position.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
@@ -15,11 +16,6 @@ namespace sj = smpl22;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-
-Vector3d P(const JointPositions& p, int t, int j) {
-  const float* a = p.at(t, j);
-  return {a[0], a[1], a[2]};
-}
 
 // Rotation about +y by angle a applied to v (right-handed).
 Vector3d rot_y(double a, const Vector3d& v) {
@@ -57,8 +53,8 @@ std::vector<double> facing_yaw(const JointPositions& p, const Options& opt) {
   std::vector<Vector3d> fwd(size_t(p.frames));
   Vector3d last(0, 0, 1);
   for (int t = 0; t < p.frames; ++t) {
-    Vector3d across = (P(p, t, sj::kRightHip) - P(p, t, sj::kLeftHip)) +
-                      (P(p, t, sj::kRightShoulder) - P(p, t, sj::kLeftShoulder));
+    Vector3d across = (joint_position(p, t, sj::kRightHip) - joint_position(p, t, sj::kLeftHip)) +
+                      (joint_position(p, t, sj::kRightShoulder) - joint_position(p, t, sj::kLeftShoulder));
     Vector3d f = Vector3d::UnitY().cross(across);
     if (f.norm() < 1e-9) f = last;  // degenerate pose: keep the previous facing
     fwd[size_t(t)] = last = f.normalized();
@@ -101,13 +97,13 @@ std::vector<float> from_joints(const JointPositions& p, const Options& opt) {
     float* r = f.data() + size_t(t) * kDim;
     double a0 = -yaw[size_t(t)], a1 = -yaw[size_t(t + 1)];
     r[kRootYawRate] = float(0.5 * (a1 - a0));  // half-angle, as the delta quaternion's y part
-    Vector3d root0 = P(p, t, 0), root1 = P(p, t + 1, 0);
+    Vector3d root0 = joint_position(p, t, 0), root1 = joint_position(p, t + 1, 0);
     Vector3d v = rot_y(a1, root1 - root0);
     r[kRootVelXZ] = float(v.x());
     r[kRootVelXZ + 1] = float(v.z());
     r[kRootHeight] = float(root0.y());
     for (int j = 1; j < sj::kJoints; ++j) {
-      Vector3d q = rot_y(a0, P(p, t, j) - Vector3d(root0.x(), 0, root0.z()));
+      Vector3d q = rot_y(a0, joint_position(p, t, j) - Vector3d(root0.x(), 0, root0.z()));
       for (int c = 0; c < 3; ++c) r[kRicBegin + 3 * (j - 1) + c] = float(q[c]);
     }
     // Local rotations along the kinematic chains (swing only: positions carry no twist).
@@ -120,7 +116,7 @@ std::vector<float> from_joints(const JointPositions& p, const Options& opt) {
         int a = chain[k], b = chain[k + 1];
         Vector3d u(sj::kRestDirections[size_t(b)][0], sj::kRestDirections[size_t(b)][1],
                    sj::kRestDirections[size_t(b)][2]);
-        Vector3d d = P(p, t, b) - P(p, t, a);
+        Vector3d d = joint_position(p, t, b) - joint_position(p, t, a);
         Vector3d v2 = d.norm() > 1e-9 ? Vector3d(d.normalized()) : Vector3d(global[size_t(a)] * u);
         Matrix3d swing = between(u, v2);
         local[size_t(b)] = global[size_t(a)].transpose() * swing;
@@ -131,12 +127,12 @@ std::vector<float> from_joints(const JointPositions& p, const Options& opt) {
       for (int c = 0; c < 2; ++c)
         for (int rr = 0; rr < 3; ++rr) r[kRotBegin + 6 * (j - 1) + 3 * c + rr] = float(local[size_t(j)](rr, c));
     for (int j = 0; j < sj::kJoints; ++j) {
-      Vector3d q = rot_y(a0, P(p, t + 1, j) - P(p, t, j));
+      Vector3d q = rot_y(a0, joint_position(p, t + 1, j) - joint_position(p, t, j));
       for (int c = 0; c < 3; ++c) r[kVelBegin + 3 * j + c] = float(q[c]);
     }
     const int feet[4] = {sj::kLeftAnkle, sj::kLeftFoot, sj::kRightAnkle, sj::kRightFoot};
     for (int k = 0; k < 4; ++k) {
-      double d2 = (P(p, t + 1, feet[k]) - P(p, t, feet[k])).squaredNorm();
+      double d2 = (joint_position(p, t + 1, feet[k]) - joint_position(p, t, feet[k])).squaredNorm();
       r[kContactBegin + k] = d2 < opt.contact_threshold ? 1.f : 0.f;
     }
   }

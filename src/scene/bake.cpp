@@ -6,6 +6,7 @@
 #include <limits>
 #include <thread>
 
+#include "maskctl/core/parallel_for.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/scene/embree_scene.hpp"
 #include "maskctl/scene/mesh_check.hpp"
@@ -14,20 +15,6 @@
 namespace maskctl::scene {
 namespace {
 constexpr float kInf = std::numeric_limits<float>::infinity();
-
-int thread_count(int t) { return t > 0 ? t : int(std::max(1u, std::thread::hardware_concurrency())); }
-
-template <class F>
-void parallel_for(int n, int threads, F f) {
-  std::atomic<int> next{0};
-  std::vector<std::thread> pool;
-  pool.reserve(size_t(threads));
-  for (int t = 0; t < threads; ++t)
-    pool.emplace_back([&] {
-      for (int i; (i = next++) < n;) f(i);
-    });
-  for (auto& th : pool) th.join();
-}
 
 // 1D squared-distance transform with argmin (Felzenszwalb & Huttenlocher 2012) over positions
 // 0..n-1 with cost f (inf = no seed); writes d and the index of the minimising input.

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "maskctl/skeleton/joint_position.hpp"
 #include "maskctl/core/error.hpp"
 
 namespace maskctl {
@@ -16,10 +17,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kCm = 100.0;
 
-Vector3d pos(const JointPositions& p, int t, int j) {
-  const float* a = p.at(t, j);
-  return Vector3d(a[0], a[1], a[2]);
-}
 Vector3d rest_direction(int j) {
   const auto& d = sj::kRestDirections[size_t(j)];
   return Vector3d(d[0], d[1], d[2]);
@@ -43,8 +40,8 @@ Matrix3d frame_from(const Vector3d& up, const Vector3d& across, const Matrix3d& 
 // Global frames of the pelvis (up: spine1, across: the hips) and spine3 (up: neck, across: the collars).
 Matrix3d full_frame(const JointPositions& p, int t, int j, const Matrix3d& fallback) {
   if (j == sj::kPelvis)
-    return frame_from(pos(p, t, sj::kSpine1) - pos(p, t, 0), pos(p, t, sj::kLeftHip) - pos(p, t, sj::kRightHip), fallback);
-  return frame_from(pos(p, t, sj::kNeck) - pos(p, t, sj::kSpine3), pos(p, t, sj::kLeftCollar) - pos(p, t, sj::kRightCollar), fallback);
+    return frame_from(joint_position(p, t, sj::kSpine1) - joint_position(p, t, 0), joint_position(p, t, sj::kLeftHip) - joint_position(p, t, sj::kRightHip), fallback);
+  return frame_from(joint_position(p, t, sj::kNeck) - joint_position(p, t, sj::kSpine3), joint_position(p, t, sj::kLeftCollar) - joint_position(p, t, sj::kRightCollar), fallback);
 }
 
 // R = Rz(z) Rx(x) Ry(y); returns the solution (z, x, y) nearest to `prev` (degrees).
@@ -96,13 +93,13 @@ BodyProportions estimate_proportions(const JointPositions& p) {
     f9 = full_frame(p, t, sj::kSpine3, f9);
     for (int k = 1; k < sj::kJoints; ++k) {
       const int a = sj::kParents[size_t(k)];
-      if (a == sj::kPelvis) mean_local[size_t(k)] += f0.transpose() * (pos(p, t, k) - pos(p, t, a));
-      if (a == sj::kSpine3) mean_local[size_t(k)] += f9.transpose() * (pos(p, t, k) - pos(p, t, a));
+      if (a == sj::kPelvis) mean_local[size_t(k)] += f0.transpose() * (joint_position(p, t, k) - joint_position(p, t, a));
+      if (a == sj::kSpine3) mean_local[size_t(k)] += f9.transpose() * (joint_position(p, t, k) - joint_position(p, t, a));
     }
   }
   for (int k = 1; k < sj::kJoints; ++k) {
     const int a = sj::kParents[size_t(k)];
-    for (int t = 0; t < T; ++t) lengths[size_t(t)] = (pos(p, t, k) - pos(p, t, a)).norm();
+    for (int t = 0; t < T; ++t) lengths[size_t(t)] = (joint_position(p, t, k) - joint_position(p, t, a)).norm();
     std::nth_element(lengths.begin(), lengths.begin() + T / 2, lengths.end());
     const double median = lengths[size_t(T / 2)];
     Vector3d dir = is_multi_child(a) && mean_local[size_t(k)].norm() > 1e-9 ? Vector3d(mean_local[size_t(k)].normalized())
@@ -133,14 +130,14 @@ BodyPose swing_pose(const JointPositions& p, const BodyProportions& body) {
       } else if (k < 0) {
         F[size_t(j)] = Fp;  // leaf: no rotation of its own
       } else {
-        const Vector3d from = Fp * body.offsets[size_t(k)], to = pos(p, t, k) - pos(p, t, j);
+        const Vector3d from = Fp * body.offsets[size_t(k)], to = joint_position(p, t, k) - joint_position(p, t, j);
         F[size_t(j)] = from.norm() < 1e-11 || to.norm() < 1e-11 ? Fp
                                                                 : Matrix3d(Quaterniond::FromTwoVectors(from, to).toRotationMatrix() * Fp);
       }
       pose.local[size_t(t)][size_t(j)] = Quaterniond(par < 0 ? F[0] : Matrix3d(Fp.transpose() * F[size_t(j)])).normalized();
     }
     prev = F;
-    pose.root[size_t(t)] = pos(p, t, sj::kPelvis);
+    pose.root[size_t(t)] = joint_position(p, t, sj::kPelvis);
   }
   return pose;
 }

@@ -4,12 +4,10 @@
 #include <ceres/rotation.h>
 
 #include <chrono>
-#include <cstdio>
-#include <cstdlib>
 #include <cmath>
-#include <thread>
 #include <tuple>
 
+#include "maskctl/core/parallel_for.hpp"
 #include "maskctl/core/error.hpp"
 
 namespace maskctl {
@@ -232,19 +230,6 @@ Quaterniond fitted_rotation(const FrameTarget& f, const FrameParameters& x, int 
   return Quaterniond(q[0], q[1], q[2], q[3]).normalized();
 }
 
-// Runs fn(t) for every frame on `threads` threads (contiguous ranges, so results do not depend
-// on the thread count).
-template <class Fn> void for_frames(int T, int threads, Fn fn) {
-  if (threads == 0) threads = int(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::max(1, std::min(threads, T));
-  std::vector<std::thread> pool;
-  for (int k = 0; k < threads; ++k)
-    pool.emplace_back([&, k] {
-      for (int t = T * k / threads; t < T * (k + 1) / threads; ++t) fn(t);
-    });
-  for (auto& th : pool) th.join();
-}
-
 bool finite_motion(const JointPositions& p) {
   for (float v : p.xyz)
     if (!std::isfinite(v)) return false;
@@ -324,7 +309,7 @@ SkeletonFitResult SkeletonFitJob::Run() const {
   // rotations. Coupling all frames in one sparse problem gave the same answer 10x slower.
   std::vector<int> iterations(static_cast<size_t>(T), 0);
   if (options.max_iterations > 0) {
-    for_frames(T, options.threads, [&](int t) { iterations[size_t(t)] = solve_frame(targets[size_t(t)], body, options, nullptr, x[size_t(t)]); });
+    parallel_for(T, options.threads, [&](int t) { iterations[size_t(t)] = solve_frame(targets[size_t(t)], body, options, nullptr, x[size_t(t)]); });
     if (options.smoothness > 0 && T > 1) {
       std::vector<std::array<std::array<double, 4>, kRotating>> smooth_to(static_cast<size_t>(T));
       for (int t = 0; t < T; ++t)
@@ -335,7 +320,7 @@ SkeletonFitResult SkeletonFitJob::Run() const {
           const Quaterniond m = Quaterniond(qa.coeffs() + qb.coeffs()).normalized();
           smooth_to[size_t(t)][size_t(s)] = {m.w(), m.x(), m.y(), m.z()};
         }
-      for_frames(T, options.threads,
+      parallel_for(T, options.threads,
                  [&](int t) { iterations[size_t(t)] += solve_frame(targets[size_t(t)], body, options, &smooth_to[size_t(t)], x[size_t(t)]); });
     }
   }
