@@ -54,7 +54,7 @@ add_library(maskctl_base STATIC
   src/core/progress.cpp src/core/stable_hash.cpp
   src/skeleton/smpl22.cpp src/skeleton/motion.cpp src/skeleton/bvh.cpp
   src/skeleton/forward_kinematics.cpp src/skeleton/retarget.cpp src/skeleton/smpl_bvh.cpp
-  src/skeleton/body_pose.cpp src/skeleton/ceres/skeleton_fit.cpp
+  src/skeleton/body_pose.cpp src/skeleton/self_collision.cpp src/skeleton/ceres/skeleton_fit.cpp
   src/skeleton/bvh_to_smpl.cpp src/skeleton/motion_export.cpp src/features/recover_cpu.cpp
   src/features/humanml3d.cpp
   src/data/captions.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
@@ -105,7 +105,7 @@ if(MASKCTL_WITH_TORCH)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})
   if(MASKCTL_WITH_GEOMETRY)
-    target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/objectives.cpp src/control/goal_objective.cpp
+    target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/objectives.cpp src/goals/physical.cpp src/control/goal_objective.cpp
                                          src/control/route_objective.cpp src/control/goal_generation.cpp
                                          src/evaluation/hsi_benchmark.cpp)
     target_link_libraries(maskctl_torch PUBLIC maskctl_geometry)

@@ -15,7 +15,7 @@ endfunction()
 
 maskctl_test(test_base
   test_npy.cpp test_bvh.cpp test_retarget.cpp test_features.cpp test_captions.cpp
-  test_dataset.cpp test_smpl_bvh.cpp test_skeleton_fit.cpp test_rig_maps.cpp test_atomic.cpp test_metrics.cpp test_text_motion_metrics.cpp test_util.cpp)
+  test_dataset.cpp test_smpl_bvh.cpp test_skeleton_fit.cpp test_self_collision.cpp test_rig_maps.cpp test_atomic.cpp test_metrics.cpp test_text_motion_metrics.cpp test_util.cpp)
 
 if(MASKCTL_WITH_TORCH)
   maskctl_test(test_torch test_recover.cpp test_model.cpp test_evaluator.cpp test_control.cpp test_body_prior.cpp test_evaluation.cpp tiny_model.cpp test_util.cpp)
@@ -24,7 +24,7 @@ if(MASKCTL_WITH_GEOMETRY)
   maskctl_test(test_geometry test_scene.cpp test_sdf.cpp test_winding_number.cpp test_route_planner.cpp test_render.cpp)
   if(MASKCTL_WITH_TORCH)
     target_compile_definitions(test_geometry PRIVATE MASKCTL_TEST_TORCH=1)
-    maskctl_test(test_goal_layer test_goals.cpp test_hsi_benchmark.cpp tiny_model.cpp test_util.cpp)
+    maskctl_test(test_goal_layer test_goals.cpp test_physical_goals.cpp test_hsi_benchmark.cpp tiny_model.cpp test_util.cpp)
   endif()
 endif()
 if(MASKCTL_WITH_TORCH)

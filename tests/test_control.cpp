@@ -13,6 +13,8 @@
 #include "maskctl/evaluation/joint_control.hpp"
 #include "maskctl/control/joint_targets.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/control/body_prior.hpp"
+#include "maskctl/features/joint_tensor.hpp"
 #include "tiny_model.hpp"
 
 using namespace maskctl;
@@ -218,6 +220,32 @@ TEST(ControlledGenerator, GoalsAreJudgedOnTheFittedMotionAndTheRoundsCount) {
   EXPECT_LT(eval::max_bone_length_change(m.joints), 1e-4);
   EXPECT_GT(eval::max_bone_length_change(m.raw_joints), 1e-2);
   EXPECT_EQ(out[0].report.decoder_passes, out[0].report.logits_iterations + out[0].report.final_iterations);
+}
+
+TEST(ControlledGenerator, BodyRoundsRepairABentBodyAndNeverKeepAWorseOne) {
+  TinyControl tc(6);
+  std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};
+  auto free = tc.unconstrained(reqs);
+  const float* p = free.joints.at(15, 0);
+  Waypoint w{0, 15, {p[0] + 0.05f, p[1], p[2]}};
+  auto run = [&](int rounds, double limit) {
+    ControlSchedule s;
+    s.final_iterations = 300;
+    s.fit_rounds = rounds;
+    auto bones = bone_length_prior(0.02, features::joints_to_tensor(free.joints).unsqueeze(0));
+    bones.fit_residual_limit = torch::full({1}, limit, torch::kDouble);
+    return tc.cg.generate(reqs, tc.opt, s, {joint_control_objective(targets_from_waypoints({w}, 30), 0.1), bones})[0];
+  };
+  auto once = run(0, 0.0);
+  ASSERT_TRUE(once.motion.fit.has_value());
+  // A limit no body meets: every round runs, and each sample keeps its best one, goals first.
+  auto repaired = run(3, 0.0);
+  EXPECT_EQ(repaired.report.final_iterations, once.report.final_iterations + 3 * ControlSchedule{}.fit_round_iterations);
+  EXPECT_GE(repaired.report.all_met, once.report.all_met) << repaired.report.one_line();
+  if (repaired.report.all_met == once.report.all_met) EXPECT_LE(repaired.motion.fit->max_residual_m, once.motion.fit->max_residual_m + 1e-12);
+  // A limit the body already meets: no round.
+  auto plausible = run(3, 10.0);
+  EXPECT_EQ(plausible.report.final_iterations, once.report.final_iterations);
 }
 
 TEST(EvalControl, DensitiesAndJointsAreCheckedBeforeAnyWork) {

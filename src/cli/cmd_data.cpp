@@ -4,6 +4,7 @@
 
 #include "commands.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/skeleton/self_collision.hpp"
 #include "maskctl/data/build_dataset.hpp"
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
@@ -57,7 +58,19 @@ void add_data(CLI::App& app, Globals& g) {
       }
     if (!train.empty())
       std::cout << "joint acceleration over the train split's originals: 99th percentile " << eval::acceleration_quantile(train, 0.99)
-                << ", 99.9th " << eval::acceleration_quantile(train, 0.999) << " m/frame^2\n";
+                << ", 99.9th " << eval::acceleration_quantile(train, 0.999) << " m/frame^2\n"
+                << "joint speed over the train split's originals: 99th percentile " << eval::speed_quantile(train, 0.99) << ", 99.9th "
+                << eval::speed_quantile(train, 0.999) << " m/frame\n";
+    if (!train.empty()) {
+      // The self-collision capsules' calibration (skeleton/self_collision.hpp): real bodies touch,
+      // they do not sink into themselves.
+      std::vector<double> depth;
+      for (const auto& j : train) depth.push_back(skeleton::max_self_penetration(j));
+      std::sort(depth.begin(), depth.end());
+      auto at = [&](double q) { return depth[std::min(depth.size() - 1, size_t(q * double(depth.size())))]; };
+      std::cout << "self-penetration per clip over the train split's originals: median " << at(0.5) << ", 90th percentile " << at(0.9)
+                << ", 99th " << at(0.99) << ", max " << depth.back() << " m\n";
+    }
   });
 }
 

@@ -171,6 +171,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   cc->add_option("--tolerance", cj->options.tolerance, "early stop once every target is this close (metres)")->capture_default_str();
   cc->add_option("--seed", cj->options.seed, "random seed")->capture_default_str();
   cc->add_option("--cfg", cj->options.cfg, "classifier-free guidance scale")->capture_default_str();
+  cc->add_flag("--physical", cj->options.physical, "also optimise the physical goals: feet that do not skate, no self-collision (docs/goals.md)");
   add_schedule_options(cc, *ctl_sched);
   add_report_options(cc, *ctl_report);
   run_on_callback(cc, cj, ctl_report, g, cmd, "this project's model and data, no Logits Regularizer; not HumanML3D numbers", [cj, cc, ctl_sched] {

@@ -68,7 +68,9 @@ void add_generate(CLI::App& app, Globals& g) {
     double body_weight = control::BodyPriorOptions{}.weight;
     double route_weight = control::ObjectiveRequest{}.route_weight, route_band = control::ObjectiveRequest{}.route_band;
     ScheduleOptions schedule;
-    bool scene_goals() const { return !goals.empty() || !goal_request.scene.empty() || goal_request.quick.avoid || !arrive.empty(); }
+    bool scene_goals() const {
+      return !goals.empty() || !goal_request.scene.empty() || goal_request.quick.avoid || goal_request.quick.physical || !arrive.empty();
+    }
     bool controlled() const { return !waypoints.empty() || scene_goals(); }
   };
   auto o = std::make_shared<Opts>();
@@ -95,6 +97,7 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--units", o->goal_request.units, "units of a bare --scene mesh: m, cm, mm or in")->capture_default_str();
   c->add_option("--up-axis", o->goal_request.up_axis, "up axis of a bare --scene mesh: y or z")->capture_default_str();
   c->add_flag("--avoid", o->goal_request.quick.avoid, "add a goal: the whole body clear of the scene on every frame");
+  c->add_flag("--physical", o->goal_request.quick.physical, "add goals: feet that do not skate and no self-collision, every frame");
   c->add_option("--avoid-margin", o->goal_request.quick.avoid_margin, "clearance of --avoid (m)")->capture_default_str();
   c->add_option("--arrive", o->arrive, "add a goal: the pelvis at X,Z (m) on the last frame")->delimiter(',')->expected(2);
   c->add_option("--arrive-tolerance", o->goal_request.quick.arrive_tolerance, "tolerance of --arrive (m)")->capture_default_str();

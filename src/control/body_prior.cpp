@@ -54,6 +54,7 @@ JointObjective bone_length_prior(double tolerance, const torch::Tensor& referenc
   JointObjective o;
   o.name = "body: bone lengths";
   o.regulariser = true;
+  o.body = true;
   auto hold_to = [start, tolerance](const torch::Tensor& j) {
     torch::Tensor len = bone_lengths(j.detach());
     start->median = median_over_frames(len);
@@ -82,6 +83,7 @@ JointObjective acceleration_prior(double limit, const torch::Tensor& reference) 
   JointObjective o;
   o.name = "body: acceleration";
   o.regulariser = true;
+  o.body = true;
   auto hold_to = [allowed, limit](const torch::Tensor& j) {
     if (j.size(1) < 3) return;
     *allowed = accelerations(j.detach()).reshape({j.size(0), -1}).amax(1).clamp_min(limit).view({-1, 1, 1});

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <sstream>
+#include <tuple>
 
 #include "maskctl/control/des.hpp"
 #include "maskctl/core/error.hpp"
@@ -35,6 +36,7 @@ std::string ControlSchedule::Validate() const {
   if (fit_rounds < 0 || fit_rounds > 100 || fit_round_iterations < 0 || fit_round_iterations > 100000)
     return "fit rounds must be in 0..100 and their iterations in 0..100000";
   if (!(fit_round_lr_ratio > 0 && fit_round_lr_ratio <= 1)) return "the fit rounds' learning-rate ratio must be in (0, 1]";
+  if (!(fit_round_body_scale >= 1 && fit_round_body_scale <= 1000)) return "the fit rounds' body scale must be in 1..1000";
   return "";
 }
 
@@ -78,9 +80,9 @@ namespace {
 // AdamW on `x` (betas 0.5, 0.9 as the reference) against the objectives of the joints that
 // `joints_of(x)` decodes (one decoder pass forward and backward per iteration); stops early once
 // every objective of every row is met. Returns the iterations run.
-template <class Decode>
+template <class Decode, class Evaluate>
 int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int iterations, const std::vector<JointObjective>& objectives,
-             Decode joints_of, bool& begun) {
+             Decode joints_of, bool& begun, Evaluate evaluate) {
   int done = 0;
   if (iterations == 0 || objectives.empty()) return done;
   if (!begun) {
@@ -99,7 +101,7 @@ int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int i
   auto& group_lr = static_cast<torch::optim::AdamWOptions&>(adam.param_groups()[0].options());
   for (int it = 0; it < iterations; ++it) {
     group_lr.lr(schedule.lr_at(lr, it, iterations));
-    CombinedValue v = evaluate_all(objectives, joints_of(x));
+    CombinedValue v = evaluate(x);
     if (schedule.early_stop && v.converged.all().item<bool>()) break;
     adam.zero_grad();
     v.loss.sum().backward();
@@ -109,6 +111,22 @@ int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int i
   x = x.detach();
   return done;
 }
+
+template <class Decode>
+int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int iterations, const std::vector<JointObjective>& objectives,
+             Decode joints_of, bool& begun) {
+  return optimise(x, lr, schedule, iterations, objectives, joints_of, begun,
+                  [&](const torch::Tensor& e) { return evaluate_all(objectives, joints_of(e)); });
+}
+
+// How good a fitted sample is, lower first: goals failed, body implausible, residual.
+struct RoundScore {
+  bool goals_failed = true, implausible = true;
+  double residual = 1e9;
+  bool operator<(const RoundScore& o) const {
+    return std::tie(goals_failed, implausible, residual) < std::tie(o.goals_failed, o.implausible, o.residual);
+  }
+};
 
 }  // namespace
 
@@ -213,17 +231,53 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     return fitted;
   };
   torch::Tensor fitted = fit_all();
-  for (int round = 0; final_stage && opt.fit_skeleton && round < schedule.fit_rounds; ++round) {
-    {
-      torch::NoGradGuard ng;
-      if (evaluate_all(objectives, fitted).converged.all().item<bool>()) break;
+  torch::Tensor limit;  // [B] metres, the plausible fit residual
+  for (const auto& o : objectives)
+    if (o.fit_residual_limit.defined()) limit = limit.defined() ? torch::minimum(limit, o.fit_residual_limit) : o.fit_residual_limit;
+  auto score = [&](const torch::Tensor& f) {
+    torch::NoGradGuard ng;
+    torch::Tensor met = evaluate_all(objectives, f).met;
+    std::vector<RoundScore> sc(static_cast<size_t>(B));
+    for (int64_t b = 0; b < B; ++b) {
+      const auto& fit = out[size_t(b)].motion.fit;
+      RoundScore& r = sc[size_t(b)];
+      r.goals_failed = !met[b].item<bool>();
+      r.residual = fit ? fit->max_residual_m : 0;
+      r.implausible = limit.defined() && fit && r.residual > limit[b].item<double>();
     }
+    return sc;
+  };
+  std::vector<RoundScore> best = score(fitted);
+  std::vector<ControlledMotion> best_out = out;
+  torch::Tensor best_joints = fitted.clone();
+  // Body priors see the raw joints; everything else the raw joints moved by the fit's displacement.
+  std::vector<JointObjective> goals_only, body_only;
+  for (const auto& o : objectives) (o.body ? body_only : goals_only).push_back(o);
+  for (int round = 0; final_stage && opt.fit_skeleton && round < schedule.fit_rounds; ++round) {
+    const bool goals_hold = std::none_of(best.begin(), best.end(), [](const RoundScore& r) { return r.goals_failed; });
+    if (goals_hold && std::none_of(best.begin(), best.end(), [](const RoundScore& r) { return r.implausible; })) break;
+    const double body_scale = goals_hold ? schedule.fit_round_body_scale : 1.0;
     const torch::Tensor shift = fitted - joints;
     final_iterations += optimise(latent, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, schedule.fit_round_iterations, objectives,
-                                 [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)) + shift; }, begun);
+                                 [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); }, begun, [&](const torch::Tensor& e) {
+                                   const torch::Tensor raw = crop(decode_joints(tok, e));
+                                   CombinedValue v = evaluate_all(goals_only, raw + shift);
+                                   if (body_only.empty()) return v;
+                                   CombinedValue w = evaluate_all(body_only, raw);
+                                   return CombinedValue{v.loss + body_scale * w.loss, v.met, v.converged & w.converged};
+                                 });
     joints = crop(decode_joints(tok, latent)).detach().contiguous();
     fitted = fit_all();
+    std::vector<RoundScore> now = score(fitted);
+    for (int64_t b = 0; b < B; ++b)
+      if (now[size_t(b)] < best[size_t(b)]) {
+        best[size_t(b)] = now[size_t(b)];
+        best_out[size_t(b)] = out[size_t(b)];
+        best_joints[b].copy_(fitted[b]);
+      }
   }
+  out = best_out;
+  fitted = best_joints;
   joints = fitted;
   auto t2 = Clock::now();
   ControlReport shared;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <utility>
 
+#include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/route_objective.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/features/joint_tensor.hpp"
@@ -20,10 +21,12 @@ GoalGeneration generate_under_goals(model::Generator& generator, const std::vect
   if (request.body.enabled && !request.body.reference.defined()) {
     // The body priors hold the motion to the one the prompt gives without goals.
     std::vector<torch::Tensor> rows;
-    for (const auto& m : out.plain)
-      rows.push_back(features::joints_to_tensor(m.joints));
+    for (const auto& m : out.plain) rows.push_back(features::joints_to_tensor(m.joints));
     request.body.reference = torch::stack(rows);
   }
+  if (request.body.enabled && request.body.fit_residual_limit.empty() &&
+      std::all_of(out.plain.begin(), out.plain.end(), [](const model::GeneratedMotion& m) { return bool(m.fit); }))
+    for (const auto& m : out.plain) request.body.fit_residual_limit.push_back(m.fit->max_residual_m + kFitResidualSlack);
   if (routed) {
     for (const auto& m : out.plain) out.plans.push_back(plan_for_goals(*request.goals, m.joints, route));
     // One route per sample or none: the objective is batched.

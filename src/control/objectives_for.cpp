@@ -44,6 +44,10 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
     out.push_back(bone_length_prior(q.body.bone_tolerance, q.body.reference));
     out.push_back(acceleration_prior(q.body.acceleration_limit > 0 ? q.body.acceleration_limit : kDataAcceleration999, q.body.reference));
     out[out.size() - 2].weight = out.back().weight = q.body.weight;
+    if (!q.body.fit_residual_limit.empty()) {
+      if (int(q.body.fit_residual_limit.size()) != q.batch) throw Error("objectives: one fit-residual limit per sample expected");
+      out.back().fit_residual_limit = torch::tensor(q.body.fit_residual_limit, torch::kDouble);
+    }
   }
   return out;
 }

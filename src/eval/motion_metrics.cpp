@@ -62,6 +62,18 @@ double acceleration_quantile(const std::vector<JointPositions>& motions, double 
   return a[rank];
 }
 
+double speed_quantile(const std::vector<JointPositions>& motions, double q) {
+  if (!(q >= 0 && q <= 1)) throw Error("speed quantile: q must be in [0, 1]");
+  std::vector<float> v;
+  for (const auto& j : motions)
+    for (int t = 0; t + 1 < j.frames; ++t)
+      for (int k = 0; k < j.joints; ++k) v.push_back(float((joint_position(j, t + 1, k) - joint_position(j, t, k)).norm()));
+  if (v.empty()) throw Error("speed quantile: no motion of 2 frames or more");
+  const size_t rank = std::min(v.size() - 1, size_t(std::ceil(q * double(v.size()))) - (q > 0 ? 1 : 0));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(rank), v.end());
+  return v[rank];
+}
+
 double max_bone_length_change(const JointPositions& j) {
   require_22(j, "bone length change");
   double worst = 0;

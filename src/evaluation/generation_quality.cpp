@@ -8,6 +8,7 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/skeleton/self_collision.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 
 namespace maskctl::evaluation {
@@ -26,7 +27,8 @@ nlohmann::json GenerationQuality::to_json() const {
           {"bone_length_change_raw", bone_change_raw}, {"bone_length_change_generated", bone_change_gen},
           {"fit_residual_mean_m", fit_residual_mean}, {"fit_residual_max_mean_m", fit_residual_max_mean},
           {"fit_residual_max_m", fit_residual_max}, {"fid_k_raw", fid_k_raw}, {"fid_g_raw", fid_g_raw},
-          {"foot_skate_raw", foot_skate_raw},      {"seconds", seconds}};
+          {"foot_skate_raw", foot_skate_raw},      {"self_penetration_ground_truth_m", self_penetration_gt},
+          {"self_penetration_generated_m", self_penetration_gen}, {"seconds", seconds}};
 }
 
 std::string GenerationQuality::to_markdown(const std::string& command, const std::string& machine) const {
@@ -41,6 +43,7 @@ std::string GenerationQuality::to_markdown(const std::string& command, const std
     << "| FID_k (vs ground truth) | 0 | " << fid_k << " |\n| FID_g (vs ground truth) | 0 | " << fid_g << " |\n"
     << "| foot skating ratio | " << foot_skate_gt << " | " << foot_skate_gen << " |\n"
     << "| max acceleration (m/frame^2) | " << max_accel_gt << " | " << max_accel_gen << " |\n"
+    << "| self-penetration (deepest per motion, mean, m) | " << self_penetration_gt << " | " << self_penetration_gen << " |\n"
     << "| bone-length change (largest relative change from the median, mean over samples) | | " << bone_change_gen << " (network's raw joints " << bone_change_raw << ") |\n"
     << "| skeleton-fit residual mean / mean of max / max (m) | | " << fit_residual_mean << " / " << fit_residual_max_mean << " / " << fit_residual_max << " |\n"
     << "| raw joints: FID_k / FID_g / foot skating | | " << fid_k_raw << " / " << fid_g_raw << " / " << foot_skate_raw << " |\n"
@@ -84,6 +87,8 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
         r.fit_residual_max_mean += out[k].fit->max_residual_m;
         r.fit_residual_max = std::max(r.fit_residual_max, out[k].fit->max_residual_m);
       }
+      r.self_penetration_gt += skeleton::max_self_penetration(g);
+      r.self_penetration_gen += skeleton::max_self_penetration(q);
       r.max_accel_gt += eval::max_acceleration(g);
       r.max_accel_gen += eval::max_acceleration(q);
       ++r.samples;
@@ -95,6 +100,7 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
   r.fid_g = pairs.fid_g();
   r.foot_skate_gt = pairs.foot_skate_ref(), r.foot_skate_gen = pairs.foot_skate_made();
   r.max_accel_gt /= r.samples, r.max_accel_gen /= r.samples;
+  r.self_penetration_gt /= r.samples, r.self_penetration_gen /= r.samples;
   r.bone_change_raw /= r.samples, r.bone_change_gen /= r.samples;
   r.fit_residual_mean /= r.samples, r.fit_residual_max_mean /= r.samples;
   r.fid_k_raw = raw_pairs.fid_k(), r.fid_g_raw = raw_pairs.fid_g(), r.foot_skate_raw = raw_pairs.foot_skate_made();

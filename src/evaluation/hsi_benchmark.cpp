@@ -17,6 +17,7 @@
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/render/motion_picture.hpp"
+#include "maskctl/skeleton/self_collision.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::evaluation {
@@ -291,6 +292,8 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       acc.r.bone_change_unconstrained = std::max(acc.r.bone_change_unconstrained, bone_plain);
       acc.r.max_acceleration = std::max(acc.r.max_acceleration, a);
       acc.r.max_acceleration_unconstrained = std::max(acc.r.max_acceleration_unconstrained, a_plain);
+      acc.r.self_penetration_cm = std::max(acc.r.self_penetration_cm, 100 * skeleton::max_self_penetration(j));
+      acc.r.self_penetration_unconstrained_cm = std::max(acc.r.self_penetration_unconstrained_cm, 100 * skeleton::max_self_penetration(plain_joints));
       acc.skate += eval::foot_skating_ratio(j);
       acc.skate_plain += eval::foot_skating_ratio(plain_joints);
       if (i == 0 && !opt.picture_prefix.empty()) acc.r.picture = draw_sample(opt.picture_prefix, task.name, *sample.goals, j, run);
@@ -324,6 +327,8 @@ nlohmann::json HsiTaskResult::to_json() const {
           {"max_acceleration_unconstrained", max_acceleration_unconstrained},
           {"foot_skate", foot_skate},
           {"foot_skate_unconstrained", foot_skate_unconstrained},
+          {"self_penetration_cm", self_penetration_cm},
+          {"self_penetration_unconstrained_cm", self_penetration_unconstrained_cm},
           {"seconds_per_sample", seconds_per_sample},
           {"decoder_passes_per_sample", decoder_passes},
           {"routes_planned", routes_planned},
@@ -348,18 +353,19 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
        "on the unconstrained motions says how much of it is the base model's. Goals are judged on the fitted motion, which is "
        "what `generate` writes.\n\n"
     << "| task | samples | constraint err (m) | failure | goal failure | implausible (unconstrained) | deepest penetration (cm) "
-       "| fit residual max, cm (unconstr.) | max accel (unconstr.) | foot skate (unconstr.) | s / sample | passes |\n"
-    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+       "| fit residual max, cm (unconstr.) | max accel (unconstr.) | foot skate (unconstr.) | self-penetration, cm (unconstr.) | s / sample | passes |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& r : tasks) {
     if (r.samples == 0) {
-      o << "| " << r.name << " | 0 | " << (r.notes.empty() ? "" : r.notes[0]) << " | | | | | | | | | |\n";
+      o << "| " << r.name << " | 0 | " << (r.notes.empty() ? "" : r.notes[0]) << " | | | | | | | | | | |\n";
       continue;
     }
     o << "| " << r.name << " | " << r.samples << " | " << std::setprecision(4) << r.constraint_error << " | " << std::setprecision(2)
       << 100 * r.failure_rate << "% | " << 100 * r.goal_failure_rate << "% | " << 100 * r.implausible_rate << "% ("
       << 100 * r.implausible_rate_unconstrained << "%) | " << r.deepest_penetration_cm << " | " << std::setprecision(1) << 100 * r.fit_residual_max
       << " (" << 100 * r.fit_residual_max_unconstrained << ") | " << std::setprecision(3) << r.max_acceleration << " (" << r.max_acceleration_unconstrained << ") | "
-      << r.foot_skate << " (" << r.foot_skate_unconstrained << ") | " << std::setprecision(2) << r.seconds_per_sample << " | "
+      << r.foot_skate << " (" << r.foot_skate_unconstrained << ") | " << std::setprecision(1) << r.self_penetration_cm << " ("
+      << r.self_penetration_unconstrained_cm << ") | " << std::setprecision(2) << r.seconds_per_sample << " | "
       << std::setprecision(0) << r.decoder_passes << " |\n";
   }
   o << "\n";

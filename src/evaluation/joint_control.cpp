@@ -16,7 +16,11 @@
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/limits.hpp"
 #include "maskctl/model/motion_data.hpp"
+#include "maskctl/skeleton/self_collision.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
+#ifdef MASKCTL_HAVE_GEOMETRY
+#include "maskctl/control/goal_objective.hpp"
+#endif
 
 namespace maskctl::evaluation {
 using control::ControlledGenerator;
@@ -84,6 +88,9 @@ std::string JointControlOptions::Validate() const {
     if (frames_for_density(d, model::kMaxFrames) < 0) return "density '" + d + "' is neither a keyframe count N >= 1 nor a percentage P% in (0, 100]";
   if (!(tolerance >= 0 && std::isfinite(tolerance))) return "--tolerance must be >= 0 metres";
   if (auto why = schedule.Validate(); !why.empty()) return why;
+#ifndef MASKCTL_HAVE_GEOMETRY
+  if (physical) return "--physical needs the geometry build (MASKCTL_WITH_GEOMETRY)";
+#endif
   return "";
 }
 
@@ -101,12 +108,16 @@ nlohmann::json JointControl::to_json() const {
                           {"foot_skate", r.foot_skate},
                           {"foot_skate_uncontrolled", r.foot_skate_uncontrolled},
                           {"foot_skate_ground_truth", r.foot_skate_ground_truth},
+                          {"self_penetration_m", r.self_penetration},
+                          {"self_penetration_max_m", r.self_penetration_max},
+                          {"self_penetration_uncontrolled_m", r.self_penetration_uncontrolled},
+                          {"self_penetration_ground_truth_m", r.self_penetration_ground_truth},
                           {"seconds_per_motion", r.seconds_per_motion},
                           {"decoder_passes", r.decoder_passes}};
   };
   nlohmann::json rs = nlohmann::json::array();
   for (const auto& r : rows) rs.push_back(row(r));
-  return {{"densities", rs}, {"mean", row(mean)}};
+  return {{"densities", rs}, {"mean", row(mean)}, {"physical_goals", options.physical}};
 }
 
 JointControl evaluate_joint_control(model::Generator& gen, const model::MotionData& d, const JointControlOptions& options) {
@@ -126,9 +137,9 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
   const size_t D = densities.size();
   std::vector<std::vector<eval::ControlErrors>> ctl(D), free(D);
   std::vector<std::vector<double>> avg(D);
-  std::vector<double> met(D, 0), skate(D, 0);
+  std::vector<double> met(D, 0), skate(D, 0), pen(D, 0), pen_max(D, 0);
   // Per clip, not per density: the densities run as one batch, the baseline and the clip once.
-  double seconds = 0, passes = 0, skate_free = 0, skate_gt = 0;
+  double seconds = 0, passes = 0, skate_free = 0, skate_gt = 0, pen_free = 0, pen_gt = 0;
   Progress bar("eval control", int64_t(samples.size()), options.progress);
   for (size_t k = 0; k < samples.size(); ++k) {
     const auto& clip = d.clips[size_t(samples[k].clip)];
@@ -155,10 +166,23 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     auto uncontrolled = cg.generate({{prompt, F}}, opt, schedule, {});
     std::vector<model::GenerateRequest> reqs(D, {prompt, F});
     auto t0 = std::chrono::steady_clock::now();
-    auto out = cg.generate(reqs, opt, schedule, {control::joint_control_objective(targets, options.tolerance)});
+    std::vector<control::JointObjective> objectives{control::joint_control_objective(targets, options.tolerance)};
+#ifdef MASKCTL_HAVE_GEOMETRY
+    if (options.physical) {
+      goals::GoalRequest physical;
+      physical.prompt = prompt;
+      physical.length = F;
+      physical.quick.physical = true;
+      for (auto& o : control::goal_objectives(std::make_shared<goals::CompiledGoals>(goals::compile_goal_request(physical))))
+        objectives.push_back(std::move(o));
+    }
+#endif
+    auto out = cg.generate(reqs, opt, schedule, objectives);
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     skate_free += eval::foot_skating_ratio(uncontrolled[0].motion.joints);
     skate_gt += eval::foot_skating_ratio(features::joints_from_tensor(gt));
+    pen_free += skeleton::max_self_penetration(uncontrolled[0].motion.joints);
+    pen_gt += skeleton::max_self_penetration(features::joints_from_tensor(gt));
     seconds += secs / double(D);
     passes += out[0].report.decoder_passes;  // the batch's, shared by every row
     for (size_t r = 0; r < D; ++r) {
@@ -168,6 +192,9 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
       free[r].push_back(eval::control_errors(distances(uncontrolled[0].motion.joints, gt, sel[r])));
       met[r] += out[r].report.all_met ? 1 : 0;
       skate[r] += eval::foot_skating_ratio(out[r].motion.joints);
+      const double p = skeleton::max_self_penetration(out[r].motion.joints);
+      pen[r] += p;
+      pen_max[r] = std::max(pen_max[r], p);
     }
     bar.advance(1, prompt.substr(0, 40));
   }
@@ -186,6 +213,10 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     row.foot_skate = skate[r] / n;
     row.foot_skate_uncontrolled = skate_free / n;
     row.foot_skate_ground_truth = skate_gt / n;
+    row.self_penetration = pen[r] / n;
+    row.self_penetration_max = pen_max[r];
+    row.self_penetration_uncontrolled = pen_free / n;
+    row.self_penetration_ground_truth = pen_gt / n;
     row.seconds_per_motion = seconds / n;
     row.decoder_passes = passes / n;
     res.rows.push_back(row);
@@ -196,6 +227,8 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
   m.motions = int(samples.size());
   m.foot_skate_uncontrolled = skate_free / n;
   m.foot_skate_ground_truth = skate_gt / n;
+  m.self_penetration_uncontrolled = pen_free / n;
+  m.self_penetration_ground_truth = pen_gt / n;
   m.seconds_per_motion = seconds / n;
   m.decoder_passes = passes / n;
   std::vector<eval::ControlErrors> c, u;
@@ -204,6 +237,8 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     m.avg_err_half_width += r.avg_err_half_width / double(D);
     m.met_fraction += r.met_fraction / double(D);
     m.foot_skate += r.foot_skate / double(D);
+    m.self_penetration += r.self_penetration / double(D);
+    m.self_penetration_max = std::max(m.self_penetration_max, r.self_penetration_max);
   }
   m.controlled = eval::mean_control_errors(c);
   m.uncontrolled = eval::mean_control_errors(u);
@@ -223,14 +258,18 @@ std::string JointControl::to_markdown(const std::string& command, const std::str
   o << ", early stop at " << options.tolerance << " m (batch: every motion of it).\nNo Logits Regularizer (not trained yet). Uncontrolled: the same prompt and "
     << "seed without control, scored against the same targets. The densities of one clip run as one batch; seconds per\n"
     << "motion = the batch's time / its size.\n\n"
+    << (options.physical ? "Physical goals on: feet that do not skate (foot_skating) and no self-collision (self_collision), docs/goals.md.\n" : "")
+    << "Self-penetration: the deepest per motion (skeleton/self_collision.hpp), mean (max) over motions, cm.\n\n"
     << "| density | motions | Avg. err (cm) | Loc. err | Traj. err (0.5 m) | Traj. err (0.2 m) | within tolerance | foot skate |"
-    << " decoder passes | s/motion | uncontrolled Avg. err (cm) | uncontrolled Traj. err |\n"
-    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n" << std::fixed;
+    << " self-penetration (uncontrolled, ground truth) | decoder passes | s/motion | uncontrolled Avg. err (cm) | uncontrolled Traj. err |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n" << std::fixed;
   auto row = [&](const Row& w) {
     o << "| " << w.density << " | " << w.motions << " | " << std::setprecision(2) << 100 * w.controlled.avg << " ± " << 100 * w.avg_err_half_width
       << " | " << std::setprecision(4) << w.controlled.loc << " | " << w.controlled.traj << " | " << w.controlled.traj_20cm << " | "
       << std::setprecision(3) << w.met_fraction << " | " << std::setprecision(4) << w.foot_skate << " (" << w.foot_skate_uncontrolled
-      << " uncontrolled, " << w.foot_skate_ground_truth << " ground truth) | " << std::setprecision(0) << w.decoder_passes << " | "
+      << " uncontrolled, " << w.foot_skate_ground_truth << " ground truth) | " << std::setprecision(2) << 100 * w.self_penetration << " ("
+      << 100 * w.self_penetration_max << ") (" << 100 * w.self_penetration_uncontrolled << ", " << 100 * w.self_penetration_ground_truth << ") | "
+      << std::setprecision(0) << w.decoder_passes << " | "
       << std::setprecision(2) << w.seconds_per_motion << " | " << 100 * w.uncontrolled.avg << " | " << std::setprecision(4) << w.uncontrolled.traj
       << " |\n";
   };

@@ -12,6 +12,7 @@
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/npy.hpp"
 #include "maskctl/core/yaml_util.hpp"
+#include "maskctl/goals/physical_limits.hpp"
 #include "maskctl/skeleton/motion.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
@@ -28,6 +29,10 @@ const char* type_name(GoalType t) {
     case GoalType::kWaypoint: return "waypoint";
     case GoalType::kTrajectory: return "trajectory";
     case GoalType::kGroundContact: return "ground_contact";
+    case GoalType::kFootSkating: return "foot_skating";
+    case GoalType::kSelfCollision: return "self_collision";
+    case GoalType::kSpeedLimit: return "speed_limit";
+    case GoalType::kAccelerationLimit: return "acceleration_limit";
   }
   return "?";
 }
@@ -39,11 +44,12 @@ bool GoalSpec::needs_scene() const {
 }
 
 namespace {
-const std::vector<std::string> kTypes = {"obstacle", "region", "joint_height", "head_height", "under_ceiling", "waypoint", "trajectory", "ground_contact"};
+const std::vector<std::string> kTypes = {"obstacle", "region", "joint_height", "head_height", "under_ceiling", "waypoint", "trajectory", "ground_contact",
+                                         "foot_skating", "self_collision", "speed_limit", "acceleration_limit"};
 const std::vector<std::string> kTop = {"prompt", "length", "seconds", "scene", "goals", "description"};
 const std::vector<std::string> kGoalKeys = {"type", "name", "weight", "tolerance", "joint", "joints", "frames", "frame", "seconds",
                                             "time", "op", "value", "margin", "capsules", "box", "polygon", "position",
-                                            "polyline", "file"};
+                                            "polyline", "file", "contact_height"};
 
 struct Ctx {
   std::string file;
@@ -219,6 +225,12 @@ std::vector<std::array<double, 3>> resample(const std::vector<std::array<double,
   return out;
 }
 
+double positive(const Ctx& c, const YAML::Node& n, const char* key) {
+  double v = yaml::number(c.file, n, key);
+  if (!(v > 0)) throw Error(yaml::where(c.file, n, key), std::string(key) + " must be > 0");
+  return v;
+}
+
 Goal parse_goal(const Ctx& c, const YAML::Node& g, int index) {
   yaml::check_keys(c.file, g, kGoalKeys, "goal");
   std::string t = yaml::string(c.file, yaml::require(c.file, g, "type"), "type");
@@ -289,6 +301,28 @@ Goal parse_goal(const Ctx& c, const YAML::Node& g, int index) {
     o.joints = joint_list(c, g, {smpl22::kLeftAnkle, smpl22::kRightAnkle, smpl22::kLeftFoot, smpl22::kRightFoot});
     o.frames = frame_list(c, g, true);
     if (!g["tolerance"]) o.tolerance = 0.01;
+  } else if (t == "foot_skating") {
+    o.type = GoalType::kFootSkating;
+    o.joints = joint_list(c, g, {smpl22::kLeftFoot, smpl22::kRightFoot});
+    o.frames = frame_list(c, g, true);
+    o.value = g["value"] ? positive(c, g["value"], "value") : physical::kSkateSpeed;
+    o.contact_height = g["contact_height"] ? positive(c, g["contact_height"], "contact_height") : physical::kContactHeight;
+    if (!g["tolerance"]) o.tolerance = 0.0;
+  } else if (t == "self_collision") {
+    o.type = GoalType::kSelfCollision;
+    if (g["joint"] || g["joints"]) throw Error(yaml::where(c.file, g, "self_collision"), "self_collision checks every pair of non-adjacent bones: no 'joints'");
+    o.joints = all;
+    o.frames = frame_list(c, g, true);
+    if (!g["tolerance"]) o.tolerance = 0.01;
+  } else if (t == "speed_limit" || t == "acceleration_limit") {
+    const bool speed = t == "speed_limit";
+    o.type = speed ? GoalType::kSpeedLimit : GoalType::kAccelerationLimit;
+    o.joints = joint_list(c, g, all);
+    o.frames = frame_list(c, g, true);
+    if (o.frames.size() < (speed ? 2u : 3u))
+      throw Error(yaml::where(c.file, g, t), t + " needs a window of at least " + (speed ? "2" : "3") + " frames");
+    o.value = g["value"] ? positive(c, g["value"], "value") : speed ? physical::kDataSpeed999 : physical::kDataAcceleration999;
+    if (!g["tolerance"]) o.tolerance = 0.0;
   } else if (t == "waypoint") {
     o.type = GoalType::kWaypoint;
     o.joints = {g["joint"] ? joint_index(c, g["joint"]) : int(smpl22::kPelvis)};
@@ -373,6 +407,27 @@ void add_quick_goals(GoalSpec& spec, const QuickGoals& q) {
     g.margin = q.avoid_margin;
     g.capsules = true;
     spec.goals.push_back(g);
+  }
+  if (q.physical) {
+    std::vector<int> all(static_cast<size_t>(spec.length));
+    std::iota(all.begin(), all.end(), 0);
+    Goal feet;
+    feet.type = GoalType::kFootSkating;
+    feet.name = "planted_feet";
+    feet.joints = {smpl22::kLeftFoot, smpl22::kRightFoot};
+    feet.frames = all;
+    feet.value = physical::kSkateSpeed;
+    feet.contact_height = physical::kContactHeight;
+    feet.tolerance = 0.0;
+    spec.goals.push_back(feet);
+    Goal self;
+    self.type = GoalType::kSelfCollision;
+    self.name = "no_self_collision";
+    self.joints.resize(22);
+    std::iota(self.joints.begin(), self.joints.end(), 0);
+    self.frames = all;
+    self.tolerance = 0.01;
+    spec.goals.push_back(self);
   }
   if (q.arrive) {
     Goal g;

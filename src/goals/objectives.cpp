@@ -1,6 +1,7 @@
 #include "maskctl/goals/objectives.hpp"
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/goals/physical.hpp"
 #include "maskctl/goals/scene_fields.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
@@ -98,6 +99,16 @@ torch::Tensor goal_loss(const torch::Tensor& s, bool one_sided, const GoalLossOp
   return v.mean(1) + v.amax(1);
 }
 
+namespace {
+
+// Violations [B, S, J] of steps between selected frames count only where the frames follow each
+// other (`steps` [S]); elsewhere they are -bound (satisfied).
+torch::Tensor only_steps(const torch::Tensor& s, const torch::Tensor& steps, double bound) {
+  return torch::where(steps.view({1, -1, 1}), s, torch::full_like(s, -bound));
+}
+
+}  // namespace
+
 GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints) const {
   GoalEval r;
   r.name = g.name;
@@ -153,6 +164,25 @@ GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints)
       torch::Tensor floor = scene_ ? height_lookup(scene_->floor, P) : torch::zeros_like(P.index({"...", 1}));
       s = floor - P.index({"...", 1});
       deepest = true;
+      break;
+    }
+    case GoalType::kFootSkating: {
+      torch::Tensor floor = scene_ ? height_lookup(scene_->floor, P) : torch::zeros_like(P.index({"...", 1}));
+      s = physical::foot_skating_violation(P, P.index({"...", 1}) - floor, g.value, g.contact_height);
+      s = only_steps(s, physical::consecutive_steps(g.frames), g.value);
+      break;
+    }
+    case GoalType::kSelfCollision:
+      s = physical::self_penetration(sel, g.margin);
+      deepest = true;
+      break;
+    case GoalType::kSpeedLimit:
+      s = only_steps(physical::speed_violation(P, g.value), physical::consecutive_steps(g.frames), g.value);
+      break;
+    case GoalType::kAccelerationLimit: {
+      torch::Tensor steps = physical::consecutive_steps(g.frames);
+      const int64_t n = steps.size(0);
+      s = only_steps(physical::acceleration_violation(P, g.value), steps.narrow(0, 0, n - 1) & steps.narrow(0, 1, n - 1), g.value);
       break;
     }
     case GoalType::kWaypoint:

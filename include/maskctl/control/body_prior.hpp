@@ -4,6 +4,7 @@
 // the early stop nor pass/fail) and holds the motion to the one the optimiser started from: the
 // base model's own bone-length wobble and accelerations are allowed, nothing beyond them.
 #include "maskctl/control/objective.hpp"
+#include "maskctl/goals/physical_limits.hpp"
 
 namespace maskctl::control {
 
@@ -24,9 +25,11 @@ JointObjective bone_length_prior(double tolerance = 0.02, const torch::Tensor& r
 // sample's largest at the start) pay mean + max of the excess. Error: the largest acceleration.
 JointObjective acceleration_prior(double limit, const torch::Tensor& reference = {});
 
-// The data's 99.9th percentile of joint acceleration: the train split's original clips of the
-// Bandai Namco data retargeted to SMPL-22 at 20 fps (`maskctl data check` prints it; 555,256
-// frames), m/frame^2.
-inline constexpr double kDataAcceleration999 = 0.133;
+// The data's 99.9th percentile of joint acceleration, m/frame^2 (goals/physical_limits.hpp).
+inline constexpr double kDataAcceleration999 = goals::physical::kDataAccelerationPerFrame999;
+
+// How far (m) a controlled motion's skeleton-fit residual may exceed the unconstrained motion's of
+// the same prompt and seed before its body counts as bent (what `eval hsi` judges, fit_slack).
+inline constexpr double kFitResidualSlack = 0.01;
 
 }  // namespace maskctl::control

@@ -24,12 +24,17 @@ struct ControlSchedule {
   // pelvis error at the same cost (bench/results/control_schedules.md).
   double lr_end_ratio = 0.05;
   bool early_stop = true;       // stop a stage once every objective has converged (goals: within min(tolerance, 1 mm))
-  // Outputs are fitted to a fixed skeleton and judged as fitted. Where the fit undoes a goal, up to
-  // this many rounds optimise the embeddings again against raw joints + the fit's displacement
-  // (at final_lr x fit_round_lr_ratio, fit_round_iterations each), then refit.
+  // Outputs are fitted to a fixed skeleton and judged as fitted. Where the fit undoes a goal, or
+  // where the body is not plausible (a fit residual above an objective's `fit_residual_limit`),
+  // up to this many rounds optimise the embeddings again (at final_lr x fit_round_lr_ratio,
+  // fit_round_iterations each), then refit: the goals against raw joints + the fit's displacement,
+  // the body priors against the raw joints, at fit_round_body_scale x their weight once every goal
+  // of the batch holds. Each sample keeps its best round: goals met first, then a plausible body,
+  // then the smaller residual.
   int fit_rounds = 4;
   int fit_round_iterations = 50;
   double fit_round_lr_ratio = 0.25;
+  double fit_round_body_scale = 10;
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
   // maskctl's default: embeddings only, at most 150 decoder passes, at a higher, decaying learning

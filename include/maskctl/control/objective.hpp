@@ -41,6 +41,12 @@ struct JointObjective {
   // a head height at given frames). The output's skeleton fit holds them closer than the rest,
   // so fixing the bones does not undo them.
   torch::Tensor pins;
+  // A body prior (control/body_prior.hpp): in the fit rounds it sees the network's raw joints and
+  // may weigh more (ControlSchedule::fit_round_body_scale).
+  bool body = false;
+  // Optional [B] (metres): a sample's body is plausible when its skeleton-fit residual is at most
+  // this (the unconstrained motion's + a slack); the fit rounds repair it otherwise.
+  torch::Tensor fit_residual_limit;
 };
 
 using JointFunction = std::function<torch::Tensor(const torch::Tensor& joints)>;

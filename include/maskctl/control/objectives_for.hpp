@@ -27,6 +27,10 @@ struct BodyPriorOptions {
   double weight = 1.0;
   // [B, T, 22, 3] (optional): the motion the priors hold to; default: where the optimiser starts.
   torch::Tensor reference;
+  // Per sample (optional), metres: the skeleton-fit residual above which the body counts as bent
+  // and the fit rounds repair it (ControlSchedule::fit_round_body_scale); control/goal_generation
+  // sets it to the unconstrained motion's + kFitResidualSlack.
+  std::vector<double> fit_residual_limit;
 };
 
 struct ObjectiveRequest {

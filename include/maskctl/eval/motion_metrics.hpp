@@ -20,6 +20,9 @@ double max_acceleration(const JointPositions& j);
 // every motion (metres per frame^2): the data's own bound on how sharply a body moves.
 double acceleration_quantile(const std::vector<JointPositions>& motions, double q);
 
+// The q-quantile of every joint's speed ||x[t+1] - x[t]|| (metres per frame), as above.
+double speed_quantile(const std::vector<JointPositions>& motions, double q);
+
 // Largest relative change of any bone (SMPL-22 parent to child) from its median length over the
 // motion's frames (0.05 = 5%): what a fixed skeleton would have to absorb.
 double max_bone_length_change(const JointPositions& j);

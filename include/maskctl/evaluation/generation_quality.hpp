@@ -33,6 +33,8 @@ struct GenerationQuality {
   // samples; the fit's residual in metres; and the quality of the raw joints beside the fitted.
   double bone_change_raw = 0, bone_change_gen = 0;
   double fit_residual_mean = 0, fit_residual_max_mean = 0, fit_residual_max = 0;
+  // Deepest self-penetration per motion (skeleton/self_collision.hpp), m, mean over samples.
+  double self_penetration_gt = 0, self_penetration_gen = 0;
   double fid_k_raw = 0, fid_g_raw = 0, foot_skate_raw = 0;
   double ms_per_sample = 0, seconds = 0;
   nlohmann::json to_json() const;

@@ -12,6 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/objectives_for.hpp"
 #include "maskctl/evaluation/clip_sampler.hpp"
@@ -42,8 +43,8 @@ struct HsiOptions {
   // than `fit_slack` metres above the unconstrained motion's of the same prompt and seed: the
   // network bent its bones to reach the goal and the fixed skeleton could not follow. Without a
   // fit (GenerateOptions::fit_skeleton false), a bone-length change more than `bone_slack` above.
-  double acceleration_limit = 0.133;
-  double fit_slack = 0.01;
+  double acceleration_limit = control::kDataAcceleration999;
+  double fit_slack = control::kFitResidualSlack;
   double bone_slack = 0.01;
   std::vector<std::filesystem::path> scene_specs;  // one mesh task each (objectives/*.yaml with a scene)
   std::vector<std::string> tasks;                   // subset of hsi1, hsi2, hsi2_literal, hsi3, scenes; empty = all
@@ -67,6 +68,7 @@ struct HsiTaskResult {
   double fit_residual_mean = 0, fit_residual_mean_unconstrained = 0;  // m, mean over samples of the fit's mean
   double max_acceleration = 0, max_acceleration_unconstrained = 0;  // m/frame^2
   double foot_skate = 0, foot_skate_unconstrained = 0;
+  double self_penetration_cm = 0, self_penetration_unconstrained_cm = 0;  // deepest over samples (skeleton/self_collision.hpp)
   double seconds_per_sample = 0, decoder_passes = 0;
   double routes_planned = 0;        // fraction of samples with a route
   std::string picture;              // the first sample's picture, when one was asked for

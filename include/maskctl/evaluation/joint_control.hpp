@@ -30,6 +30,9 @@ struct JointControlOptions {
   double tolerance = 0.01;      // early stop once every target is this close (metres)
   uint64_t seed = 1;
   double cfg = 4.0;
+  // Also optimise the physical goals (goals/goal_spec.hpp QuickGoals::physical: feet that do not
+  // skate, no self-collision); needs the geometry build.
+  bool physical = false;
   bool progress = true;
   std::string Validate() const;
 };
@@ -42,6 +45,8 @@ struct JointControl {
     double avg_err_half_width = 0;  // 95% interval of the controlled Avg. err over motions
     double met_fraction = 0;        // motions whose every target ended within the tolerance
     double foot_skate = 0, foot_skate_uncontrolled = 0, foot_skate_ground_truth = 0;  // the clips' own, the natural level
+    // Deepest self-penetration per motion (skeleton/self_collision.hpp), m: mean and max over motions.
+    double self_penetration = 0, self_penetration_max = 0, self_penetration_uncontrolled = 0, self_penetration_ground_truth = 0;
     double seconds_per_motion = 0, decoder_passes = 0;
   };
   JointControlOptions options;

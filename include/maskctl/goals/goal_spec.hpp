@@ -9,7 +9,11 @@
 
 namespace maskctl::goals {
 
-enum class GoalType { kObstacle, kRegionBox, kRegionPolygon, kJointHeight, kUnderCeiling, kWaypoint, kTrajectory, kGroundContact };
+enum class GoalType {
+  kObstacle, kRegionBox, kRegionPolygon, kJointHeight, kUnderCeiling, kWaypoint, kTrajectory, kGroundContact,
+  // Physical goals (goals/physical.hpp): no scene needed.
+  kFootSkating, kSelfCollision, kSpeedLimit, kAccelerationLimit
+};
 enum class Compare { kLessEqual, kGreaterEqual, kEqual };
 
 const char* type_name(GoalType t);
@@ -24,8 +28,10 @@ struct Goal {
   // joint height
   Compare op = Compare::kEqual;
   double value = 0;
-  // obstacle / ceiling
+  // obstacle / ceiling / self-collision
   double margin = 0.0;
+  // foot skating: a foot below this height above the floor (in both frames of a step) is in contact
+  double contact_height = 0.05;
   bool capsules = false;
   // region
   std::array<double, 3> box_min{-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
@@ -59,10 +65,12 @@ struct QuickGoals {
   bool arrive = false;         // the pelvis at `arrive_xz` on the last frame (height free)
   std::array<double, 2> arrive_xz{0, 0};
   double arrive_tolerance = 0.2;  // m
+  bool physical = false;       // feet that do not skate and no self-collision, every frame
 };
 // Appends them to `spec` (its length must be set): the same goals as the YAML
 //   {name: avoid_scene, type: obstacle, capsules: true, margin: M, frames: all} and
-//   {name: arrive, type: waypoint, joint: pelvis, frame: last, position: [X, null, Z], tolerance: T}.
+//   {name: arrive, type: waypoint, joint: pelvis, frame: last, position: [X, null, Z], tolerance: T},
+//   {name: planted_feet, type: foot_skating} and {name: no_self_collision, type: self_collision}.
 void add_quick_goals(GoalSpec& spec, const QuickGoals& quick);
 
 // `length_override` > 0 replaces the spec's length (frame keywords resolve against it).

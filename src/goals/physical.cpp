@@ -1,0 +1,72 @@
+#include "maskctl/goals/physical.hpp"
+
+#include "maskctl/skeleton/self_collision.hpp"
+
+namespace maskctl::goals::physical {
+
+namespace {
+
+torch::Tensor dot3(const torch::Tensor& a, const torch::Tensor& b) { return (a * b).sum(-1); }
+
+torch::Tensor length3(const torch::Tensor& v) { return torch::sqrt(dot3(v, v) + 1e-12); }
+
+}  // namespace
+
+torch::Tensor segment_distance(const torch::Tensor& p1, const torch::Tensor& q1, const torch::Tensor& p2, const torch::Tensor& q2) {
+  // Bones have length, so the degenerate branches of skeleton::segment_distance are guarded by
+  // clamping the denominators instead; parallel segments fall back to s = 0 as there.
+  const torch::Tensor d1 = q1 - p1, d2 = q2 - p2, r = p1 - p2;
+  const torch::Tensor a = dot3(d1, d1).clamp_min(1e-12), e = dot3(d2, d2).clamp_min(1e-12), f = dot3(d2, r), c = dot3(d1, r), b = dot3(d1, d2);
+  const torch::Tensor denom = a * e - b * b;
+  torch::Tensor s = torch::where(denom > 1e-12, ((b * f - c * e) / denom.clamp_min(1e-12)).clamp(0, 1), torch::zeros_like(denom));
+  const torch::Tensor t0 = (b * s + f) / e;
+  s = torch::where(t0 < 0, (-c / a).clamp(0, 1), torch::where(t0 > 1, ((b - c) / a).clamp(0, 1), s));
+  const torch::Tensor t = t0.clamp(0, 1);
+  return length3((p1 + s.unsqueeze(-1) * d1) - (p2 + t.unsqueeze(-1) * d2));
+}
+
+torch::Tensor self_penetration(const torch::Tensor& joints, double margin) {
+  const auto& caps = skeleton::self_collision_capsules();
+  std::vector<int64_t> a0, a1, b0, b1;
+  std::vector<float> radius;
+  for (const auto& [i, k] : skeleton::self_collision_pairs()) {
+    const auto &ca = caps[size_t(i)], &cb = caps[size_t(k)];
+    a0.push_back(ca.from), a1.push_back(ca.to), b0.push_back(cb.from), b1.push_back(cb.to);
+    radius.push_back(float(ca.radius + cb.radius + margin));
+  }
+  auto pick = [&](const std::vector<int64_t>& idx) { return joints.index_select(2, torch::tensor(idx)); };
+  return torch::tensor(radius) - segment_distance(pick(a0), pick(a1), pick(b0), pick(b1));
+}
+
+torch::Tensor consecutive_steps(const std::vector<int>& frames) {
+  std::vector<uint8_t> m;
+  for (size_t i = 0; i + 1 < frames.size(); ++i) m.push_back(frames[i + 1] == frames[i] + 1);
+  return torch::tensor(std::vector<int64_t>(m.begin(), m.end())).to(torch::kBool);
+}
+
+torch::Tensor foot_skating_violation(const torch::Tensor& points, const torch::Tensor& height, double max_speed, double contact_height,
+                                     double fps) {
+  const int64_t F = points.size(1);
+  torch::Tensor step = points.narrow(1, 1, F - 1) - points.narrow(1, 0, F - 1);
+  torch::Tensor horizontal = torch::stack({step.select(-1, 0), step.select(-1, 2)}, -1);
+  torch::Tensor speed = length3(horizontal) * fps;
+  torch::Tensor contact;
+  {
+    torch::NoGradGuard ng;
+    contact = (height.narrow(1, 1, F - 1) < contact_height) & (height.narrow(1, 0, F - 1) < contact_height);
+  }
+  return torch::where(contact, speed - max_speed, torch::full_like(speed, -max_speed));
+}
+
+torch::Tensor speed_violation(const torch::Tensor& points, double max_speed, double fps) {
+  const int64_t F = points.size(1);
+  return length3(points.narrow(1, 1, F - 1) - points.narrow(1, 0, F - 1)) * fps - max_speed;
+}
+
+torch::Tensor acceleration_violation(const torch::Tensor& points, double max_acceleration, double fps) {
+  const int64_t F = points.size(1);
+  torch::Tensor a = points.narrow(1, 2, F - 2) - 2 * points.narrow(1, 1, F - 2) + points.narrow(1, 0, F - 2);
+  return length3(a) * fps * fps - max_acceleration;
+}
+
+}  // namespace maskctl::goals::physical
