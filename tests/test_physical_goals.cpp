@@ -65,6 +65,9 @@ TEST(PhysicalGoals, SpeedAndAccelerationLimitsByHand) {
   auto d = physical_goals("  - type: speed_limit\n  - type: acceleration_limit\n", 6);
   EXPECT_NEAR(d.spec().goals[0].value, 0.312 * 20, 1e-9);
   EXPECT_NEAR(d.spec().goals[1].value, 0.133 * 400, 1e-9);
+  // Weighed per frame: 1 m/s like 5 cm, 1 m/s^2 like 2.5 mm.
+  EXPECT_NEAR(d.spec().goals[0].weight, 0.05, 1e-12);
+  EXPECT_NEAR(d.spec().goals[1].weight, 0.0025, 1e-12);
 }
 
 TEST(PhysicalGoals, SegmentDistanceMatchesTheEigenOneAndFiniteDifferences) {

@@ -13,7 +13,7 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
   c->add_option("--tau", s.given.tau, "Gumbel-softmax temperature (overrides --schedule)");
   c->add_option("--lr-end-ratio", s.given.lr_end_ratio, "cosine decay of each stage's learning rate to this fraction (1 = constant; overrides --schedule)");
   c->add_option("--fit-rounds", s.given.fit_rounds,
-                "rounds of re-optimisation where the skeleton fit undoes a goal or the body is bent (default 4; 0: none)");
+                "rounds of re-optimisation where the skeleton fit undoes a goal or the body is bent (default 6; 0: none)");
   c->add_option("--fit-round-iterations", s.given.fit_round_iterations, "embedding iterations per fit round (default 50)");
   c->add_option("--fit-round-body-scale", s.given.fit_round_body_scale, "weight of the body priors in the fit rounds once the goals hold, x their own (default 10)");
 }

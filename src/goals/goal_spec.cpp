@@ -225,6 +225,10 @@ std::vector<std::array<double, 3>> resample(const std::vector<std::array<double,
   return out;
 }
 
+// Speeds and accelerations are violations per second: weighed per frame by default (1 m/s of
+// skating weighs like 5 cm of a goal in metres), so the body does not drown the goals.
+constexpr double kPerSecondWeight = 1.0 / kMotionFps;
+
 double positive(const Ctx& c, const YAML::Node& n, const char* key) {
   double v = yaml::number(c.file, n, key);
   if (!(v > 0)) throw Error(yaml::where(c.file, n, key), std::string(key) + " must be > 0");
@@ -303,6 +307,7 @@ Goal parse_goal(const Ctx& c, const YAML::Node& g, int index) {
     if (!g["tolerance"]) o.tolerance = 0.01;
   } else if (t == "foot_skating") {
     o.type = GoalType::kFootSkating;
+    if (!g["weight"]) o.weight = kPerSecondWeight;
     o.joints = joint_list(c, g, {smpl22::kLeftFoot, smpl22::kRightFoot});
     o.frames = frame_list(c, g, true);
     o.value = g["value"] ? positive(c, g["value"], "value") : physical::kSkateSpeed;
@@ -317,6 +322,7 @@ Goal parse_goal(const Ctx& c, const YAML::Node& g, int index) {
   } else if (t == "speed_limit" || t == "acceleration_limit") {
     const bool speed = t == "speed_limit";
     o.type = speed ? GoalType::kSpeedLimit : GoalType::kAccelerationLimit;
+    if (!g["weight"]) o.weight = speed ? kPerSecondWeight : kPerSecondWeight * kPerSecondWeight;
     o.joints = joint_list(c, g, all);
     o.frames = frame_list(c, g, true);
     if (o.frames.size() < (speed ? 2u : 3u))
@@ -419,6 +425,7 @@ void add_quick_goals(GoalSpec& spec, const QuickGoals& q) {
     feet.value = physical::kSkateSpeed;
     feet.contact_height = physical::kContactHeight;
     feet.tolerance = 0.0;
+    feet.weight = kPerSecondWeight;
     spec.goals.push_back(feet);
     Goal self;
     self.type = GoalType::kSelfCollision;

@@ -30,8 +30,10 @@ struct ControlSchedule {
   // fit_round_iterations each), then refit: the goals against raw joints + the fit's displacement,
   // the body priors against the raw joints, at fit_round_body_scale x their weight once every goal
   // of the batch holds. Each sample keeps its best round: goals met first, then a plausible body,
-  // then the smaller residual.
-  int fit_rounds = 4;
+  // then the smaller residual. On the val split (eval hsi, 6 samples per task) 6 rounds at a
+  // body scale of 10 left the room and the low ceiling 1 failure in 6 each, against 3 and 4 with 4
+  // rounds and 6 and 6 with the old rounds (goals only, priors on raw + displacement).
+  int fit_rounds = 6;
   int fit_round_iterations = 50;
   double fit_round_lr_ratio = 0.25;
   double fit_round_body_scale = 10;
