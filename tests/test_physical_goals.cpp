@@ -41,6 +41,10 @@ TEST(PhysicalGoals, FootSkatingByHand) {
   EXPECT_NEAR(ev.worst.item<float>(), 0.5f, 1e-4);
   EXPECT_NEAR(ev.error.item<float>(), 0.25f, 1e-4);
   EXPECT_FALSE(ev.pass.item<bool>());
+  // Just under the contact height (4.5 cm): lifting it 5 mm is the cheaper fix, 0.005 x 20 = 0.1.
+  torch::Tensor low = j.clone();
+  low.index_put_({0, torch::indexing::Slice(), 10, 1}, 0.045f);
+  EXPECT_NEAR(g.evaluate(low)[0].worst.item<float>(), 0.1f, 1e-4);
   // A foot that stays put passes.
   j.index_put_({0, torch::indexing::Slice(), 10, 0}, 0.3f);
   EXPECT_TRUE(g.evaluate(j)[0].pass.item<bool>());

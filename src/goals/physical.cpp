@@ -49,13 +49,12 @@ torch::Tensor foot_skating_violation(const torch::Tensor& points, const torch::T
   const int64_t F = points.size(1);
   torch::Tensor step = points.narrow(1, 1, F - 1) - points.narrow(1, 0, F - 1);
   torch::Tensor horizontal = torch::stack({step.select(-1, 0), step.select(-1, 2)}, -1);
-  torch::Tensor speed = length3(horizontal) * fps;
-  torch::Tensor contact;
-  {
-    torch::NoGradGuard ng;
-    contact = (height.narrow(1, 1, F - 1) < contact_height) & (height.narrow(1, 0, F - 1) < contact_height);
-  }
-  return torch::where(contact, speed - max_speed, torch::full_like(speed, -max_speed));
+  torch::Tensor too_fast = length3(horizontal) * fps - max_speed;
+  // A step is fine when the foot is slow enough OR off the floor: the violation of an "or" is the
+  // smaller of the two, so the optimiser may also lift a low swinging foot. The height shortfall
+  // (m) counts per frame, x fps, like a speed.
+  torch::Tensor too_low = (contact_height - torch::maximum(height.narrow(1, 1, F - 1), height.narrow(1, 0, F - 1))) * fps;
+  return torch::minimum(too_fast, too_low);
 }
 
 torch::Tensor speed_violation(const torch::Tensor& points, double max_speed, double fps) {

@@ -21,10 +21,12 @@ torch::Tensor self_penetration(const torch::Tensor& joints, double margin = 0.0)
 // Steps between consecutive entries of `frames` (sorted): 1 where frames[i + 1] = frames[i] + 1.
 torch::Tensor consecutive_steps(const std::vector<int>& frames);
 
-// Horizontal speed (m/s) above `max_speed` of points [B, F, J, 3] on steps where the point is
-// below `contact_height` above the floor in both frames; `height` [B, F, J] is the height above
-// the floor. Which steps are in contact is decided on the current motion and not differentiated.
-// Other steps give -max_speed (satisfied). [B, F - 1, J].
+// Foot skating of points [B, F, J, 3] per step [B, F - 1, J]: a step violates when the point
+// moves faster than `max_speed` horizontally (m/s) while below `contact_height` above the floor in
+// both frames (`height` [B, F, J], above the floor). The violation is the smaller of the two
+// excesses, speed - max_speed and (contact_height - the higher of the two heights) x fps, so it is
+// > 0 exactly where eval::foot_skating_ratio's rule sees a skating step (without its smoothing)
+// and the optimiser may fix it either way: slow the foot or lift it.
 torch::Tensor foot_skating_violation(const torch::Tensor& points, const torch::Tensor& height, double max_speed, double contact_height,
                                      double fps = kMotionFps);
 
