@@ -77,6 +77,13 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   if(NOT EXISTS ${OUT}/scene.png)
     message(FATAL_ERROR "render wrote no picture")
   endif()
+  # Physical goals from the command line: both in the report.
+  run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks forward" --length 40 --seed 2 --physical
+      --final-iterations 10 --fit-rounds 0 --out ${OUT}/physical)
+  file(READ ${OUT}/physical.json pj)
+  if(NOT pj MATCHES "planted_feet" OR NOT pj MATCHES "no_self_collision")
+    message(FATAL_ERROR "--physical goals not in the report: ${pj}")
+  endif()
   execute_process(COMMAND ${MASKCTL} -q goals eval --goals ${SRC}/objectives/hsi3_region.yaml --motion ${OUT}/gen.npy --json
                   RESULT_VARIABLE rc OUTPUT_VARIABLE js ERROR_VARIABLE err)
   if(NOT js MATCHES "\"error_m\"")

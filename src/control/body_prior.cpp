@@ -78,6 +78,27 @@ JointObjective bone_length_prior(double tolerance, const torch::Tensor& referenc
   return o;
 }
 
+JointObjective ground_prior(const torch::Tensor& reference, double slack) {
+  const torch::Tensor feet = torch::tensor(std::vector<int64_t>{smpl22::kLeftAnkle, smpl22::kRightAnkle, smpl22::kLeftFoot, smpl22::kRightFoot});
+  auto lowest = [feet](const torch::Tensor& j) { return std::get<0>(j.index_select(2, feet).select(-1, 1).min(2)); };  // [B, T]
+  const torch::Tensor bound = lowest(reference.detach()) + slack;
+  JointObjective o;
+  o.name = "body: feet on the ground";
+  o.regulariser = true;
+  o.body = true;
+  o.evaluate = [lowest, bound](const torch::Tensor& j) {
+    torch::Tensor rise = lowest(j) - bound.narrow(1, 0, j.size(1));
+    ObjectiveValue v;
+    v.loss = hinge_mean_max(rise);
+    torch::NoGradGuard ng;
+    v.error = torch::relu(rise).amax(1);
+    v.worst = v.error;
+    v.met = v.error <= 1e-4;
+    return v;
+  };
+  return o;
+}
+
 JointObjective acceleration_prior(double limit, const torch::Tensor& reference) {
   auto allowed = std::make_shared<torch::Tensor>();  // [B, 1, 1]
   JointObjective o;

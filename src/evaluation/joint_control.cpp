@@ -8,6 +8,7 @@
 #include <random>
 #include <sstream>
 
+#include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/joint_targets.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
@@ -175,6 +176,7 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
       physical.quick.physical = true;
       for (auto& o : control::goal_objectives(std::make_shared<goals::CompiledGoals>(goals::compile_goal_request(physical))))
         objectives.push_back(std::move(o));
+      objectives.push_back(control::ground_prior(features::joints_to_tensor(uncontrolled[0].motion.joints).unsqueeze(0)));
     }
 #endif
     auto out = cg.generate(reqs, opt, schedule, objectives);

@@ -25,6 +25,12 @@ JointObjective bone_length_prior(double tolerance = 0.02, const torch::Tensor& r
 // sample's largest at the start) pay mean + max of the excess. Error: the largest acceleration.
 JointObjective acceleration_prior(double limit, const torch::Tensor& reference = {});
 
+// The lowest foot joint (ankles, toes) of each frame stays within `slack` metres of the
+// reference motion's (the unconstrained one) or lower: a goal that can be met by lifting the feet
+// (foot_skating: slow the foot or lift it) does not make the body hover. Error: the largest rise
+// above that, m. Heights are y (a flat floor).
+JointObjective ground_prior(const torch::Tensor& reference, double slack = 0.01);
+
 // The data's 99.9th percentile of joint acceleration, m/frame^2 (goals/physical_limits.hpp).
 inline constexpr double kDataAcceleration999 = goals::physical::kDataAccelerationPerFrame999;
 
