@@ -14,6 +14,13 @@ namespace {
 
 constexpr double kFps = kMotionFps;
 
+// The q-quantile of non-empty `v` by nearest rank (reorders v).
+double nearest_rank(std::vector<float>& v, double q) {
+  const size_t rank = std::min(v.size() - 1, size_t(std::ceil(q * double(v.size()))) - (q > 0 ? 1 : 0));
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(rank), v.end());
+  return v[rank];
+}
+
 void require_22(const JointPositions& j, const char* what) {
   if (j.joints != smpl22::kJoints) throw Error(std::string(what) + ": 22-joint motion expected");
 }
@@ -57,9 +64,7 @@ double acceleration_quantile(const std::vector<JointPositions>& motions, double 
     for (int t = 1; t + 1 < j.frames; ++t)
       for (int k = 0; k < j.joints; ++k) a.push_back(float((joint_position(j, t + 1, k) - 2 * joint_position(j, t, k) + joint_position(j, t - 1, k)).norm()));
   if (a.empty()) throw Error("acceleration quantile: no motion of 3 frames or more");
-  const size_t rank = std::min(a.size() - 1, size_t(std::ceil(q * double(a.size()))) - (q > 0 ? 1 : 0));
-  std::nth_element(a.begin(), a.begin() + std::ptrdiff_t(rank), a.end());
-  return a[rank];
+  return nearest_rank(a, q);
 }
 
 double speed_quantile(const std::vector<JointPositions>& motions, double q) {
@@ -69,9 +74,7 @@ double speed_quantile(const std::vector<JointPositions>& motions, double q) {
     for (int t = 0; t + 1 < j.frames; ++t)
       for (int k = 0; k < j.joints; ++k) v.push_back(float((joint_position(j, t + 1, k) - joint_position(j, t, k)).norm()));
   if (v.empty()) throw Error("speed quantile: no motion of 2 frames or more");
-  const size_t rank = std::min(v.size() - 1, size_t(std::ceil(q * double(v.size()))) - (q > 0 ? 1 : 0));
-  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(rank), v.end());
-  return v[rank];
+  return nearest_rank(v, q);
 }
 
 double max_bone_length_change(const JointPositions& j) {
