@@ -77,6 +77,12 @@ if(MASKCTL_WITH_GEOMETRY)
                                   src/goals/cgal/polygon_distance.cpp)
   target_include_directories(maskctl_cgal PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(maskctl_cgal PRIVATE CGAL::CGAL)
+  # TBB (a dependency of Debian's CGAL and Embree) lets CGAL's self-intersection test use both
+  # cores: the longest step of `scene check` on a scanned mesh.
+  include(CGAL_TBB_support)
+  if(TARGET CGAL::TBB_support)
+    target_link_libraries(maskctl_cgal PRIVATE CGAL::TBB_support)
+  endif()
   # Scene and goal specs: no libtorch, so the sanitizer build covers them.
   add_library(maskctl_geometry STATIC
     src/scene/mesh.cpp src/scene/mesh_io.cpp src/scene/primitives.cpp src/scene/scene_file.cpp
@@ -98,7 +104,7 @@ if(MASKCTL_WITH_TORCH)
     src/model/maskgit.cpp src/model/generator.cpp
     src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp
     src/control/joint_targets.cpp src/control/des.cpp src/control/objective.cpp src/control/controlled_generator.cpp
-    src/control/body_prior.cpp src/control/objectives_for.cpp src/model/joint_error_sums.cpp
+    src/control/body_prior.cpp src/control/joint_refinement.cpp src/control/objectives_for.cpp src/model/joint_error_sums.cpp
     src/evaluation/clip_sampler.cpp src/evaluation/tokenizer_reconstruction.cpp src/evaluation/generation_quality.cpp
     src/evaluation/text_motion.cpp src/evaluation/joint_control.cpp)
   target_include_directories(maskctl_torch PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -163,6 +163,20 @@ void BM_GridLookupRawMotion(benchmark::State& st) {
 }
 BENCHMARK(BM_GridLookupRawMotion)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The batched kernel (lookup_many, what sdf_lookup calls) over the same queries, one thread.
+void BM_GridLookupManyMotion(benchmark::State& st) {
+  auto pts = motion_points(64, 196);
+  const int64_t n = int64_t(pts.size() / 3);
+  std::vector<float> v(static_cast<size_t>(n)), gr(3 * static_cast<size_t>(n));
+  const auto& g = grid();
+  for (auto _ : st) {
+    g.lookup_many(pts.data(), n, v.data(), gr.data());
+    benchmark::DoNotOptimize(v.data());
+  }
+  st.SetItemsProcessed(int64_t(st.iterations()) * n);
+}
+BENCHMARK(BM_GridLookupManyMotion)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 BENCHMARK(BM_GridLookupWithGradientMotion)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Grid lookup with gradient through libtorch autograd, uniformly random points over the whole

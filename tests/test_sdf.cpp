@@ -104,6 +104,45 @@ TEST(Sdf, GridWithinHalfVoxelDiagonalOfAnalyticBoxAndSphere) {
   EXPECT_EQ(wrong_sign, 0);
 }
 
+// lookup_many (the hoisted batch kernel) against lookup (the per-point reference) on points inside,
+// on the faces of, and outside the grid.
+TEST(Sdf, BatchLookupEqualsPointLookupInsideOnTheBoundaryAndOutside) {
+  TriangleMesh box = moved(make_box(1.0f, 0.6f, 0.8f, 2), 0.2f, 0.3f, 0.0f);
+  BakeOptions o;
+  o.voxel = 0.05f;
+  SignedDistanceGrid g = bake_sdf({{&box, true}}, o);
+  auto bb = g.box();
+  std::mt19937 rng(11);
+  std::vector<float> pts;
+  for (int i = 0; i < 5000; ++i)
+    for (int c = 0; c < 3; ++c) {
+      const float span = bb.max[c] - bb.min[c];
+      std::uniform_real_distribution<float> u(bb.min[c] - 0.2f * span, bb.max[c] + 0.2f * span);
+      pts.push_back(u(rng));
+    }
+  for (int c = 0; c < 3; ++c) {  // exactly on the grid's faces and corners
+    pts.insert(pts.end(), {bb.min[0], bb.min[1], bb.min[2]});
+    pts.insert(pts.end(), {bb.max[0], bb.max[1], bb.max[2]});
+    std::array<float, 3> mid{0.5f * (bb.min[0] + bb.max[0]), 0.5f * (bb.min[1] + bb.max[1]), 0.5f * (bb.min[2] + bb.max[2])};
+    mid[c] = bb.max[c];
+    pts.insert(pts.end(), mid.begin(), mid.end());
+  }
+  const int64_t n = int64_t(pts.size() / 3);
+  std::vector<float> v(static_cast<size_t>(n)), gr(3 * static_cast<size_t>(n));
+  const int64_t outside = g.lookup_many(pts.data(), n, v.data(), gr.data());
+  int64_t expected_outside = 0, inside = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    float rv, rg[3];
+    expected_outside += g.lookup(&pts[3 * size_t(i)], &rv, rg);
+    inside += rv < 0;
+    EXPECT_NEAR(v[size_t(i)], rv, 1e-5f * (1 + std::abs(rv))) << i;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(gr[3 * size_t(i) + size_t(c)], rg[c], 1e-4f * (1 + std::abs(rg[c]))) << i << "," << c;
+  }
+  EXPECT_EQ(outside, expected_outside);
+  EXPECT_GT(outside, 1000);  // both paths are exercised
+  EXPECT_GT(inside, 100);
+}
+
 #ifdef MASKCTL_TEST_TORCH
 TEST(Sdf, TorchLookupGradientMatchesFiniteDifferences) {
   TriangleMesh sph = make_sphere(0.5f, 48);
@@ -129,6 +168,34 @@ TEST(Sdf, TorchLookupGradientMatchesFiniteDifferences) {
   g.lookup(far1, &v1, nullptr);
   g.lookup(far2, &v2, nullptr);
   EXPECT_NEAR(v2 - v1, 1.0f, 1e-4);
+}
+
+// A wall 0.4 m thick (x in 0.25..0.65) and a body at x = 0: a hand past the wall's middle is
+// nearer the far face, so the plain gradient points away from the body; the escaping one points
+// back toward the body, horizontally, with the same values. Outside the wall, and short of the
+// middle, both agree.
+TEST(Sdf, EscapingLookupLeadsALimbInAThinWallBackTowardTheBody) {
+  TriangleMesh wall = moved(make_box(0.4f, 2.0f, 2.0f, 2), 0.45f, 1.0f, 0.0f);
+  BakeOptions o;
+  o.voxel = 0.02f;
+  SignedDistanceGrid g = bake_sdf({{&wall, true}}, o);
+  torch::Tensor p = torch::tensor({0.55f, 1.2f, 0.1f,    // inside, nearer the far face
+                                   0.30f, 1.2f, 0.1f,    // inside, nearer the near face
+                                   0.80f, 1.2f, 0.1f})   // outside, beyond the wall
+                        .view({3, 3});
+  torch::Tensor anchor = torch::tensor({0.0f, 0.9f, 0.1f}).view({1, 3});
+  torch::Tensor a = p.clone().requires_grad_(true), b = p.clone().requires_grad_(true);
+  torch::Tensor va = goals::sdf_lookup(g, a), vb = goals::sdf_lookup_escaping_toward(g, b, anchor);
+  EXPECT_TRUE(torch::allclose(va, vb));
+  EXPECT_NEAR(va[0].item<float>(), -0.10f, 0.011f);  // 0.10 m from the far face
+  va.sum().backward();
+  vb.sum().backward();
+  EXPECT_GT(a.grad()[0][0].item<float>(), 0.9f);  // plain: out through the far face (+x)
+  EXPECT_NEAR(b.grad()[0][0].item<float>(), -1.0f, 1e-5);  // escaping: back toward the body (-x)
+  EXPECT_NEAR(b.grad()[0][1].item<float>(), 0.0f, 1e-6);   // horizontally
+  for (int i : {1, 2})
+    for (int c = 0; c < 3; ++c) EXPECT_FLOAT_EQ(a.grad()[i][c].item<float>(), b.grad()[i][c].item<float>()) << i << "," << c;
+  EXPECT_LT(a.grad()[1][0].item<float>(), -0.9f);  // near face: toward the body already
 }
 
 #endif

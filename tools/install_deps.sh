@@ -5,7 +5,7 @@ set -euo pipefail
 PKGS=(
   build-essential cmake ninja-build pkg-config git xz-utils python3
   libtorch-dev
-  libembree-dev libcgal-dev libopenmesh-dev libeigen3-dev libceres-dev
+  libembree-dev libcgal-dev libtbb-dev libopenmesh-dev libeigen3-dev libceres-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenblas0-openmp libopenblas-dev

@@ -16,6 +16,8 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
                 "rounds of re-optimisation where the skeleton fit undoes a goal or the body is bent (default 6; 0: none)");
   c->add_option("--fit-round-iterations", s.given.fit_round_iterations, "embedding iterations per fit round (default 50)");
   c->add_option("--fit-round-body-scale", s.given.fit_round_body_scale, "weight of the body priors in the fit rounds once the goals hold, x their own (default 10)");
+  c->add_option("--refine-iterations", s.given.refinement.iterations,
+                "joint refinement steps where goals still fail after the fit rounds (default 600; 0: none)");
 }
 
 control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptions& s) {
@@ -29,6 +31,7 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (c->count("--fit-rounds")) sched.fit_rounds = s.given.fit_rounds;
   if (c->count("--fit-round-iterations")) sched.fit_round_iterations = s.given.fit_round_iterations;
   if (c->count("--fit-round-body-scale")) sched.fit_round_body_scale = s.given.fit_round_body_scale;
+  if (c->count("--refine-iterations")) sched.refinement.iterations = s.given.refinement.iterations;
   return sched;
 }
 

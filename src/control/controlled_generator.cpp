@@ -37,6 +37,7 @@ std::string ControlSchedule::Validate() const {
     return "fit rounds must be in 0..100 and their iterations in 0..100000";
   if (!(fit_round_lr_ratio > 0 && fit_round_lr_ratio <= 1)) return "the fit rounds' learning-rate ratio must be in (0, 1]";
   if (!(fit_round_body_scale >= 1 && fit_round_body_scale <= 1000)) return "the fit rounds' body scale must be in 1..1000";
+  if (auto why = refinement.Validate(); !why.empty()) return why;
   return "";
 }
 
@@ -53,7 +54,9 @@ std::string ControlReport::one_line() const {
     if (o.worst != o.error) s << ", worst " << o.worst;
     s << ");";
   }
-  s << " " << logits_iterations << " logits + " << final_iterations << " embedding iterations, " << decoder_passes << " decoder passes, "
+  s << " " << logits_iterations << " logits + " << final_iterations << " embedding iterations, " << decoder_passes << " decoder passes, ";
+  if (refinement_iterations) s << refinement_iterations << " joint refinement iterations, ";
+  s
     << seconds_unmasking << " s unmasking + " << seconds_final << " s final";
   return s.str();
 }
@@ -66,6 +69,7 @@ nlohmann::json ControlReport::to_json() const {
           {"logits_iterations", logits_iterations},
           {"final_iterations", final_iterations},
           {"decoder_passes", decoder_passes},
+          {"refinement_iterations", refinement_iterations},
           {"seconds_unmasking", seconds_unmasking},
           {"seconds_final", seconds_final}};
 }
@@ -276,6 +280,27 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
         best_joints[b].copy_(fitted[b]);
       }
   }
+  // Goals the decoder could not reach: move the joints themselves, refit, keep what scores better
+  // with a plausible body (a goal met by bending the body, such as HSI-2's head under a barrier
+  // without a crouch, stays failed); again from the refit where the fit's small moves undid a goal.
+  int refinement_iterations = 0;
+  for (int round = 0; final_stage && opt.fit_skeleton && schedule.refinement.iterations > 0 && round < schedule.refinement.rounds; ++round) {
+    std::vector<uint8_t> failing(static_cast<size_t>(B));
+    for (int64_t b = 0; b < B; ++b) failing[size_t(b)] = best[size_t(b)].goals_failed;
+    const torch::Tensor rows = torch::tensor(failing).to(torch::kBool);
+    if (!rows.any().item<bool>()) break;
+    JointRefinementJob::Result r = schedule.refinement.Run(best_joints, rows, goals_only);
+    refinement_iterations += r.iterations;
+    joints = r.joints;
+    fitted = fit_all();
+    std::vector<RoundScore> now = score(fitted);
+    for (int64_t b = 0; b < B; ++b)
+      if (failing[size_t(b)] && !now[size_t(b)].implausible && now[size_t(b)] < best[size_t(b)]) {
+        best[size_t(b)] = now[size_t(b)];
+        best_out[size_t(b)] = out[size_t(b)];
+        best_joints[b].copy_(fitted[b]);
+      }
+  }
   out = best_out;
   fitted = best_joints;
   joints = fitted;
@@ -284,6 +309,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   shared.logits_iterations = logits_iterations;
   shared.final_iterations = final_iterations;
   shared.decoder_passes = logits_iterations + final_iterations;
+  shared.refinement_iterations = refinement_iterations;
   shared.seconds_unmasking = std::chrono::duration<double>(t1 - t0).count();
   shared.seconds_final = std::chrono::duration<double>(t2 - t1).count();
   std::vector<ObjectiveValue> values;

@@ -140,7 +140,8 @@ GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints)
         auto [cp, rad] = capsule_points(sel);
         pts = cp, radius = rad;
       }
-      torch::Tensor d = sdf_lookup(scene_->obstacle_sdf, pts, &r.outside_grid);
+      // A limb inside a wall leaves toward the body (goals/scene_fields.hpp): the frame's pelvis.
+      torch::Tensor d = sdf_lookup_escaping_toward(scene_->obstacle_sdf, pts, sel.narrow(2, 0, 1), &r.outside_grid);
       s = (radius.defined() ? radius + g.margin : torch::full({1}, g.margin)) - d;
       deepest = true;
       break;

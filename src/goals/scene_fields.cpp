@@ -26,8 +26,21 @@ torch::Tensor field_output(AutogradContext* ctx, const torch::Tensor& pts, const
   return val.view(shape).to(pts.scalar_type());
 }
 
+// Inside an obstacle whose nearest way out leads away from the anchor (a limb in a thin wall,
+// nearer its far face than its near one), the gradient points horizontally toward the anchor.
+void escape_toward(const torch::Tensor& p, const torch::Tensor& anchors, const torch::Tensor& val, torch::Tensor& grad) {
+  torch::Tensor toward = anchors.to(torch::kFloat).expand(p.sizes()).reshape({-1, 3}) - p.reshape({-1, 3});
+  toward.select(1, 1).zero_();
+  torch::Tensor len = toward.norm(2, 1, true);
+  toward = toward / len.clamp_min(1e-6);
+  torch::Tensor flip = (val < 0) & ((grad * toward).sum(1) < 0) & (len.squeeze(1) > kEscapeMinReach);
+  grad = torch::where(flip.unsqueeze(1), toward, grad);
+}
+
 struct SdfFn : public torch::autograd::Function<SdfFn> {
-  static torch::Tensor forward(AutogradContext* ctx, torch::Tensor pts, const scene::SignedDistanceGrid* grid, int64_t* outside) {
+  // `anchors` (may be null): a non-tensor argument, so that none needs defining for plain lookups.
+  static torch::Tensor forward(AutogradContext* ctx, torch::Tensor pts, const scene::SignedDistanceGrid* grid, int64_t* outside,
+                               const torch::Tensor* anchors) {
     torch::Tensor p = pts.to(torch::kFloat).contiguous();
     const int64_t n = p.numel() / 3;
     torch::Tensor val = torch::empty({n});
@@ -36,16 +49,13 @@ struct SdfFn : public torch::autograd::Function<SdfFn> {
     float* vv = val.data_ptr<float>();
     float* gg = grad.data_ptr<float>();
     std::atomic<int64_t> out{0};
-    at::parallel_for(0, n, 4096, [&](int64_t b, int64_t e) {
-      int64_t local = 0;
-      for (int64_t i = b; i < e; ++i) local += grid->lookup(pp + 3 * i, vv + i, gg + 3 * i);
-      out += local;
-    });
+    at::parallel_for(0, n, 4096, [&](int64_t b, int64_t e) { out += grid->lookup_many(pp + 3 * b, e - b, vv + b, gg + 3 * b); });
     if (outside) *outside = out;
+    if (anchors) escape_toward(p, *anchors, val, grad);
     return field_output(ctx, pts, val, grad);
   }
   static variable_list backward(AutogradContext* ctx, variable_list g) {
-    return {scaled_point_gradient(ctx, g[0]), torch::Tensor(), torch::Tensor()};
+    return {scaled_point_gradient(ctx, g[0]), torch::Tensor(), torch::Tensor(), torch::Tensor()};
   }
 };
 
@@ -65,7 +75,13 @@ struct HeightFn : public torch::autograd::Function<HeightFn> {
 }  // namespace
 
 torch::Tensor sdf_lookup(const scene::SignedDistanceGrid& grid, const torch::Tensor& points, int64_t* outside_count) {
-  return SdfFn::apply(points, &grid, outside_count);
+  return SdfFn::apply(points, &grid, outside_count, static_cast<const torch::Tensor*>(nullptr));
+}
+
+torch::Tensor sdf_lookup_escaping_toward(const scene::SignedDistanceGrid& grid, const torch::Tensor& points, const torch::Tensor& anchors,
+                                         int64_t* outside_count) {
+  const torch::Tensor a = anchors.detach();
+  return SdfFn::apply(points, &grid, outside_count, &a);
 }
 
 torch::Tensor height_lookup(const scene::HeightMap& map, const torch::Tensor& points) { return HeightFn::apply(points, &map); }

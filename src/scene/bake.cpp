@@ -100,29 +100,45 @@ SignedDistanceGrid bake_sdf(const std::vector<SdfObject>& objects, const BakeOpt
   auto centre = [&](int i, int j, int k) {
     return std::array<float, 3>{g.origin[0] + g.voxel * float(i), g.origin[1] + g.voxel * float(j), g.origin[2] + g.voxel * float(k)};
   };
-  // 1. Narrow band, split in z slabs so threads never write the same voxel.
+  // 1. Narrow band, split in z slabs so threads never write the same voxel. A voxel within B
+  // voxels of a triangle lies within B voxels of the triangle's bounding sphere, so voxels
+  // farther from the sphere are skipped, and so are voxels that already know a surface point
+  // nearer than the sphere can offer: on a fine mesh (a scan, triangles smaller than a voxel)
+  // most of a triangle's box is culled without computing its closest point.
   std::vector<float> band(total, kInf);
   std::vector<std::array<float, 3>> cp(total);
   const int B = opt.band_voxels;
+  const float reach = float(B) * g.voxel;
   const int slabs = std::min(nz, T * 8);
   parallel_for(slabs, T, [&](int s) {
     int k0 = s * nz / slabs, k1 = (s + 1) * nz / slabs;
     for (const auto& f : all.faces) {
       const auto &a = all.vertices[f[0]], &b = all.vertices[f[1]], &c = all.vertices[f[2]];
       int lo[3], hi[3];
+      float mid[3], r2 = 0;
       for (int d = 0; d < 3; ++d) {
         float mn = std::min({a[d], b[d], c[d]}), mx = std::max({a[d], b[d], c[d]});
         lo[d] = std::max(0, int(std::floor((mn - g.origin[d]) / g.voxel)) - B);
         hi[d] = std::min(g.dims[d] - 1, int(std::ceil((mx - g.origin[d]) / g.voxel)) + B);
+        mid[d] = 0.5f * (mn + mx);
+        r2 += 0.25f * (mx - mn) * (mx - mn);
       }
       int ka = std::max(lo[2], k0), kb = std::min(hi[2], k1 - 1);
+      if (ka > kb) continue;
+      const float r = std::sqrt(r2);  // the box's half diagonal: the sphere holds the triangle
+      const float outer2 = (r + reach) * (r + reach);
       for (int k = ka; k <= kb; ++k)
         for (int j = lo[1]; j <= hi[1]; ++j)
           for (int i = lo[0]; i <= hi[0]; ++i) {
             auto p = centre(i, j, k);
+            const float e0 = p[0] - mid[0], e1 = p[1] - mid[1], e2 = p[2] - mid[2];
+            const float m2 = e0 * e0 + e1 * e1 + e2 * e2;
+            if (m2 > outer2) continue;
+            size_t id = g.index(i, j, k);
+            const float m = std::sqrt(m2);
+            if (m > r && (m - r) * (m - r) >= band[id]) continue;  // no point of the sphere is nearer
             auto q = closest_on_triangle(p, a, b, c);
             float d2 = (p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2]);
-            size_t id = g.index(i, j, k);
             if (d2 < band[id]) band[id] = d2, cp[id] = q;
           }
     }

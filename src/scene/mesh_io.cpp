@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <string_view>
 #include <algorithm>
 
 #include "maskctl/core/atomic_file.hpp"
@@ -93,42 +94,75 @@ static void check_header_counts(const fs::path& path, const std::string& ext, co
     // OpenMesh's OBJ reader asserts (aborts) on a face corner without a vertex index ("f /1 2 3")
     // and indexes out of range on index 0 or a reference past the vertices: every face corner
     // is checked first. Corners are v, v/t, v//n or v/t/n; v counts from 1, or back from -1.
-    unsigned long long total = 0;
-    std::string line;
-    while (std::getline(in, line)) {
-      std::istringstream ls(line);
-      std::string w;
-      if ((ls >> w) && w == "v") ++total;
-    }
-    if (total > lim.max_vertices) refuse("vertex", total, lim.max_vertices);
-    in.clear();
-    in.seekg(0);
+    // One pass over the file in memory (a scan has millions of lines): a forward reference is
+    // checked against the final vertex count once it is known.
+    std::string text(size, '\0');
+    in.read(text.data(), std::streamsize(size));
+    text.resize(size_t(in.gcount()));
     unsigned long long seen = 0;
-    int ln = 0;
-    while (std::getline(in, line)) {
-      ++ln;
-      std::istringstream ls(line);
-      std::string w;
-      if (!(ls >> w)) continue;
+    struct Forward {
+      int line;
+      std::string corner;
+      unsigned long long index, seen;
+    };
+    std::vector<Forward> forward;  // corners that point past the vertices read so far
+    auto blank = [](char ch) { return ch == ' ' || ch == '\t' || ch == '\r' || ch == '\f' || ch == '\v'; };
+    auto next_word = [&](std::string_view line, size_t& i) {
+      while (i < line.size() && blank(line[i])) ++i;
+      size_t b = i;
+      while (i < line.size() && !blank(line[i])) ++i;
+      return line.substr(b, i - b);
+    };
+    // The first word of each line, and the line after it.
+    auto for_each_line = [&](auto&& fn) {
+      int ln = 0;
+      for (size_t pos = 0; pos < text.size();) {
+        size_t eol = std::min(text.find('\n', pos), text.size());
+        std::string_view line(text.data() + pos, eol - pos);
+        pos = eol + 1;
+        size_t i = 0;
+        std::string_view w = next_word(line, i);
+        fn(++ln, w, line.substr(i));
+      }
+    };
+    auto vertex_lines = [&] {  // the whole file's, for an error message only
+      unsigned long long n = 0;
+      for_each_line([&](int, std::string_view w, std::string_view) { n += w == "v"; });
+      return n;
+    };
+    auto corner_error = [&](int ln, const std::string& c, unsigned long long total, unsigned long long before) {
+      throw Error({path.string(), ln}, "OBJ face corner '" + c + "': a vertex index in 1.." + std::to_string(total) +
+                                           " (or -1..-" + std::to_string(before) + " counting back) expected, as v, v/t, v//n or v/t/n");
+    };
+    for_each_line([&](int ln, std::string_view w, std::string_view rest) {
       if (w == "v") ++seen;
-      if (w != "f") continue;
+      if (w != "f") return;
+      size_t i = 0;
+      auto word = [&] { return next_word(rest, i); };
       int corners = 0;
-      for (std::string c; ls >> c; ++corners) {
-        std::string v = c.substr(0, c.find('/'));
-        char* end = nullptr;
-        errno = 0;
-        long long idx = v.empty() ? 0 : std::strtoll(v.c_str(), &end, 10);
-        bool ok = !v.empty() && errno == 0 && *end == '\0' && idx != 0 &&
-                  (idx > 0 ? (unsigned long long)idx <= total : (unsigned long long)(-idx) <= seen);
+      for (std::string_view c = word(); !c.empty(); c = word(), ++corners) {
+        std::string_view v = c.substr(0, std::min(c.find('/'), c.size()));
+        bool ok = !v.empty() && v.size() < 19;
+        size_t d = ok && (v[0] == '-' || v[0] == '+') ? 1 : 0;
+        ok = ok && d < v.size();
+        unsigned long long mag = 0;
+        for (size_t k = d; ok && k < v.size(); ++k) {
+          ok = std::isdigit(static_cast<unsigned char>(v[k])) != 0;
+          mag = mag * 10 + unsigned(v[k] - '0');
+        }
+        ok = ok && mag != 0;
         for (char ch : c.substr(v.size())) ok = ok && (ch == '/' || ch == '-' || std::isdigit(static_cast<unsigned char>(ch)));
-        if (!ok)
-          throw Error({path.string(), ln}, "OBJ face corner '" + c + "': a vertex index in 1.." + std::to_string(total) +
-                                               " (or -1..-" + std::to_string(seen) + " counting back) expected, as v, v/t, v//n or v/t/n");
+        if (ok && v[0] == '-') ok = mag <= seen;
+        if (!ok) corner_error(ln, std::string(c), vertex_lines(), seen);
+        if (v[0] != '-' && mag > seen) forward.push_back({ln, std::string(c), mag, seen});
         if ((unsigned long long)corners >= lim.max_face_vertices)
           throw Error({path.string(), ln}, "OBJ face has more than " + std::to_string(lim.max_face_vertices) + " corners (MeshLimits::max_face_vertices)");
       }
       if (corners < 3) throw Error({path.string(), ln}, "OBJ face with " + std::to_string(corners) + " corners: at least 3 expected");
-    }
+    });
+    if (seen > lim.max_vertices) refuse("vertex", seen, lim.max_vertices);
+    for (const auto& f : forward)
+      if (f.index > seen) corner_error(f.line, f.corner, seen, f.seen);
   } else if (ext == ".ply") {
     // OpenMesh's PLY reader trusts the header's structure (a property before any element crashes
     // it), so the header is validated here first, line by line.

@@ -63,4 +63,38 @@ bool SignedDistanceGrid::lookup(const float* p, float* value, float* grad) const
   return outside;
 }
 
+int64_t SignedDistanceGrid::lookup_many(const float* p, int64_t n, float* out_values, float* out_grads) const {
+  const float inv = 1.0f / voxel;
+  const float o0 = origin[0], o1 = origin[1], o2 = origin[2];
+  const float u0max = float(dims[0] - 1), u1max = float(dims[1] - 1), u2max = float(dims[2] - 1);
+  const int i0max = dims[0] - 2, i1max = dims[1] - 2, i2max = dims[2] - 2;
+  const size_t sy = size_t(dims[0]), sz = size_t(dims[0]) * size_t(dims[1]);
+  const float* V = values.data();
+  int64_t outside = 0;
+  for (int64_t n_i = 0; n_i < n; ++n_i) {
+    const float* q = p + 3 * n_i;
+    float* g = out_grads + 3 * n_i;
+    const float u0 = (q[0] - o0) * inv, u1 = (q[1] - o1) * inv, u2 = (q[2] - o2) * inv;
+    // Negated comparisons so that NaN takes the careful path too.
+    if (!(u0 >= 0 && u1 >= 0 && u2 >= 0 && u0 <= u0max && u1 <= u1max && u2 <= u2max)) {
+      outside += lookup(q, out_values + n_i, g);
+      continue;
+    }
+    const int i = std::min(int(u0), i0max), j = std::min(int(u1), i1max), k = std::min(int(u2), i2max);
+    const float x = u0 - float(i), y = u1 - float(j), z = u2 - float(k);
+    const float* c = V + (size_t(k) * sz + size_t(j) * sy + size_t(i));
+    const float v000 = c[0], v100 = c[1], v010 = c[sy], v110 = c[sy + 1];
+    const float v001 = c[sz], v101 = c[sz + 1], v011 = c[sz + sy], v111 = c[sz + sy + 1];
+    const float d00 = v100 - v000, d10 = v110 - v010, d01 = v101 - v001, d11 = v111 - v011;
+    const float c00 = v000 + x * d00, c10 = v010 + x * d10, c01 = v001 + x * d01, c11 = v011 + x * d11;
+    const float c0 = c00 + y * (c10 - c00), c1 = c01 + y * (c11 - c01);
+    out_values[n_i] = c0 + z * (c1 - c0);
+    const float e0 = d00 + y * (d10 - d00), e1 = d01 + y * (d11 - d01);
+    g[0] = (e0 + z * (e1 - e0)) * inv;
+    g[1] = ((c10 - c00) + z * ((c11 - c01) - (c10 - c00))) * inv;
+    g[2] = (c1 - c0) * inv;
+  }
+  return outside;
+}
+
 }  // namespace maskctl::scene

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "maskctl/control/joint_refinement.hpp"
 #include "maskctl/control/objective.hpp"
 #include "maskctl/model/generator.hpp"
 
@@ -37,6 +38,9 @@ struct ControlSchedule {
   int fit_round_iterations = 50;
   double fit_round_lr_ratio = 0.25;
   double fit_round_body_scale = 10;
+  // Then, where a sample's goals still fail, its joints move directly (control/joint_refinement.hpp)
+  // and are fitted again; kept only where that scores better.
+  JointRefinementJob refinement;
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
   // maskctl's default: embeddings only, at most 150 decoder passes, at a higher, decaying learning
@@ -60,6 +64,7 @@ struct ControlReport {
   bool all_met = false;
   int logits_iterations = 0, final_iterations = 0;  // run for the whole batch
   int decoder_passes = 0;                           // forward+backward decoder passes
+  int refinement_iterations = 0;                    // joint refinement steps (no decoder pass)
   double seconds_unmasking = 0, seconds_final = 0;
   std::string one_line() const;                     // what `maskctl generate` prints
   nlohmann::json to_json() const;                   // the same, for the JSON summary

@@ -21,6 +21,11 @@ struct SignedDistanceGrid {
   Box3 box() const;  // spanned by voxel centres
   // Value at p, gradient into grad (if not null); returns true when p lies outside the grid.
   bool lookup(const float* p, float* value, float* grad) const;
+  // lookup() over n points [n, 3] into values [n] and grads [n, 3]; returns how many lay outside.
+  // The optimiser's hot path: the grid's constants are hoisted out of the loop and points inside
+  // the grid take a branch-light path (one base index, fixed corner offsets); points outside
+  // fall back to lookup(). Same values as lookup() to float rounding.
+  int64_t lookup_many(const float* p, int64_t n, float* values, float* grads) const;
 };
 
 // Distance of p outside an axis-aligned box (0 inside) and the box point nearest to it.

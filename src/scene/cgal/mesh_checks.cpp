@@ -7,7 +7,6 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <algorithm>
-#include <set>
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/scene/mesh_check.hpp"
@@ -21,8 +20,9 @@ static MeshReport check_and_repair_impl(const TriangleMesh& in, TriangleMesh& ou
   MeshReport r;
   std::vector<K::Point_3> pts;
   for (const auto& v : in.vertices) pts.emplace_back(v[0], v[1], v[2]);
-  std::vector<std::vector<size_t>> polys;
-  std::set<std::array<uint32_t, 3>> seen;
+  // Fixed-size polygons: a scan has millions, and a vector each is a heap allocation each.
+  std::vector<std::array<size_t, 3>> polys;
+  polys.reserve(in.faces.size());
   for (const auto& f : in.faces) {
     if (f[0] >= in.vertices.size() || f[1] >= in.vertices.size() || f[2] >= in.vertices.size()) {
       r.usable = false;
@@ -36,13 +36,25 @@ static MeshReport check_and_repair_impl(const TriangleMesh& in, TriangleMesh& ou
       ++r.degenerate_faces;
       continue;
     }
-    std::array<uint32_t, 3> key = f;
-    std::sort(key.begin(), key.end());
-    if (!seen.insert(key).second) {
-      ++r.duplicate_faces;
-      continue;
-    }
     polys.push_back({f[0], f[1], f[2]});
+  }
+  // Duplicates (the same three corners in any order): sort the corner sets, keep each one's first.
+  {
+    std::vector<std::pair<std::array<size_t, 3>, size_t>> keys(polys.size());
+    for (size_t i = 0; i < polys.size(); ++i) {
+      keys[i] = {polys[i], i};
+      std::sort(keys[i].first.begin(), keys[i].first.end());
+    }
+    std::sort(keys.begin(), keys.end());
+    std::vector<bool> drop(polys.size(), false);
+    for (size_t i = 1; i < keys.size(); ++i)
+      if (keys[i].first == keys[i - 1].first) drop[keys[i].second] = true, ++r.duplicate_faces;
+    if (r.duplicate_faces) {
+      size_t kept = 0;
+      for (size_t i = 0; i < polys.size(); ++i)
+        if (!drop[i]) polys[kept++] = polys[i];
+      polys.resize(kept);
+    }
   }
   if (r.degenerate_faces) r.repairs.push_back("removed " + std::to_string(r.degenerate_faces) + " degenerate faces");
   if (r.duplicate_faces) r.repairs.push_back("removed " + std::to_string(r.duplicate_faces) + " duplicate faces");
@@ -69,7 +81,8 @@ static MeshReport check_and_repair_impl(const TriangleMesh& in, TriangleMesh& ou
   } else {
     r.outward = false;
   }
-  if (check_self) r.self_intersects = PMP::does_self_intersect(m);
+  // Parallel (TBB) where CGAL was linked with it; the answer is the same either way.
+  if (check_self) r.self_intersects = PMP::does_self_intersect<CGAL::Parallel_if_available_tag>(m);
   out.vertices.clear();
   out.faces.clear();
   std::vector<uint32_t> remap(m.num_vertices());
