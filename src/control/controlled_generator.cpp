@@ -257,6 +257,35 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   // Body priors see the raw joints; everything else the raw joints moved by the fit's displacement.
   std::vector<JointObjective> goals_only, body_only;
   for (const auto& o : objectives) (o.body ? body_only : goals_only).push_back(o);
+  // Goals the decoder could not reach: move the joints themselves, refit, keep what scores better
+  // with a plausible body (a goal met by bending the body, such as HSI-2's head under a barrier
+  // without a crouch, stays failed); again from the refit where the fit's small moves undid a goal.
+  // Tried first right after the final stage (where it meets the goals, no fit round is needed),
+  // and again after the fit rounds, from their best.
+  int refinement_iterations = 0;
+  auto refine_failing = [&] {
+    for (int round = 0; final_stage && opt.fit_skeleton && schedule.refinement.iterations > 0 && round < schedule.refinement.rounds; ++round) {
+      std::vector<uint8_t> failing(static_cast<size_t>(B));
+      for (int64_t b = 0; b < B; ++b) failing[size_t(b)] = best[size_t(b)].goals_failed;
+      const torch::Tensor rows = torch::tensor(failing).to(torch::kBool);
+      if (!rows.any().item<bool>()) return;
+      JointRefinementJob::Result r = schedule.refinement.Run(best_joints, rows, goals_only);
+      refinement_iterations += r.iterations;
+      const torch::Tensor network_joints = joints;
+      joints = r.joints;
+      torch::Tensor refit = fit_all();
+      std::vector<RoundScore> now = score(refit);
+      for (int64_t b = 0; b < B; ++b)
+        if (failing[size_t(b)] && !now[size_t(b)].implausible && now[size_t(b)] < best[size_t(b)]) {
+          best[size_t(b)] = now[size_t(b)];
+          best_out[size_t(b)] = out[size_t(b)];
+          best_joints[b].copy_(refit[b]);
+        }
+      // The fit rounds go on from the network's motion, not the refined one.
+      joints = network_joints;
+    }
+  };
+  refine_failing();
   for (int round = 0; final_stage && opt.fit_skeleton && round < schedule.fit_rounds; ++round) {
     const bool goals_hold = std::none_of(best.begin(), best.end(), [](const RoundScore& r) { return r.goals_failed; });
     if (goals_hold && std::none_of(best.begin(), best.end(), [](const RoundScore& r) { return r.implausible; })) break;
@@ -280,27 +309,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
         best_joints[b].copy_(fitted[b]);
       }
   }
-  // Goals the decoder could not reach: move the joints themselves, refit, keep what scores better
-  // with a plausible body (a goal met by bending the body, such as HSI-2's head under a barrier
-  // without a crouch, stays failed); again from the refit where the fit's small moves undid a goal.
-  int refinement_iterations = 0;
-  for (int round = 0; final_stage && opt.fit_skeleton && schedule.refinement.iterations > 0 && round < schedule.refinement.rounds; ++round) {
-    std::vector<uint8_t> failing(static_cast<size_t>(B));
-    for (int64_t b = 0; b < B; ++b) failing[size_t(b)] = best[size_t(b)].goals_failed;
-    const torch::Tensor rows = torch::tensor(failing).to(torch::kBool);
-    if (!rows.any().item<bool>()) break;
-    JointRefinementJob::Result r = schedule.refinement.Run(best_joints, rows, goals_only);
-    refinement_iterations += r.iterations;
-    joints = r.joints;
-    fitted = fit_all();
-    std::vector<RoundScore> now = score(fitted);
-    for (int64_t b = 0; b < B; ++b)
-      if (failing[size_t(b)] && !now[size_t(b)].implausible && now[size_t(b)] < best[size_t(b)]) {
-        best[size_t(b)] = now[size_t(b)];
-        best_out[size_t(b)] = out[size_t(b)];
-        best_joints[b].copy_(fitted[b]);
-      }
-  }
+  refine_failing();
   out = best_out;
   fitted = best_joints;
   joints = fitted;

@@ -26,16 +26,23 @@ torch::Tensor segment_distance(const torch::Tensor& p1, const torch::Tensor& q1,
 }
 
 torch::Tensor self_penetration(const torch::Tensor& joints, double margin) {
-  const auto& caps = skeleton::self_collision_capsules();
-  std::vector<int64_t> a0, a1, b0, b1;
-  std::vector<float> radius;
-  for (const auto& [i, k] : skeleton::self_collision_pairs()) {
-    const auto &ca = caps[size_t(i)], &cb = caps[size_t(k)];
-    a0.push_back(ca.from), a1.push_back(ca.to), b0.push_back(cb.from), b1.push_back(cb.to);
-    radius.push_back(float(ca.radius + cb.radius + margin));
-  }
-  auto pick = [&](const std::vector<int64_t>& idx) { return joints.index_select(2, torch::tensor(idx)); };
-  return torch::tensor(radius) - segment_distance(pick(a0), pick(a1), pick(b0), pick(b1));
+  // The pairs' joint indices and radii, built once: this runs at every optimiser step.
+  struct Pairs {
+    torch::Tensor a0, a1, b0, b1, radius;
+  };
+  static const Pairs pairs = [] {
+    const auto& caps = skeleton::self_collision_capsules();
+    std::vector<int64_t> a0, a1, b0, b1;
+    std::vector<float> radius;
+    for (const auto& [i, k] : skeleton::self_collision_pairs()) {
+      const auto &ca = caps[size_t(i)], &cb = caps[size_t(k)];
+      a0.push_back(ca.from), a1.push_back(ca.to), b0.push_back(cb.from), b1.push_back(cb.to);
+      radius.push_back(float(ca.radius + cb.radius));
+    }
+    return Pairs{torch::tensor(a0), torch::tensor(a1), torch::tensor(b0), torch::tensor(b1), torch::tensor(radius)};
+  }();
+  auto pick = [&](const torch::Tensor& idx) { return joints.index_select(2, idx); };
+  return (pairs.radius + margin) - segment_distance(pick(pairs.a0), pick(pairs.a1), pick(pairs.b0), pick(pairs.b1));
 }
 
 torch::Tensor consecutive_steps(const std::vector<int>& frames) {
