@@ -48,6 +48,19 @@ if g:
     raw, rawm = ips("BM_GridLookupRaw/"), ips("BM_GridLookupRawMotion")
     if raw: print(f"- Raw trilinear kernel (value + gradient, 1 thread, no autograd), random points: {raw/1e6:.1f} M points/s.")
     if rawm: print(f"- Raw trilinear kernel, motion-shaped points: {rawm/1e6:.1f} M points/s.")
+    many = ips("BM_GridLookupManyMotion")
+    if many and rawm:
+        print(f"- Batched kernel (lookup_many, what sdf_lookup calls), motion-shaped points, 1 thread: {many/1e6:.1f} M points/s, "
+              f"{many/rawm:.1f}x the per-point kernel in the same run.")
+loads = {n: ms(f"BM_LoadCheckBakeScene/subdivisions:{n}/scene_check:{c}/iterations:1/real_time") for n, c in ((91, 0), (158, 0), (290, 0))}
+full = ms("BM_LoadCheckBakeScene/subdivisions:290/scene_check:1/iterations:1/real_time")
+if full is not None:
+    print(f"- Load, check and bake one mesh of 1.01 M triangles as `scene check` does (self-intersections, full SDF): {full/1000:.1f} s "
+          f"(target <= 10 s: {'met' if full <= 10000 else 'NOT met'}).")
+if all(v is not None for v in loads.values()):
+    per = [loads[n] / t for n, t in ((91, 0.0994), (158, 0.2996), (290, 1.0092))]
+    print(f"- Load and bake for goal compilation at 0.1 / 0.3 / 1.0 M triangles: {loads[91]/1000:.2f} / {loads[158]/1000:.2f} / "
+          f"{loads[290]/1000:.2f} s, i.e. {per[0]/1000:.1f} / {per[1]/1000:.1f} / {per[2]/1000:.1f} s per million (linear when equal).")
 for t in (2, 1):
     v = ms(f"BM_BakeSdf_100k_2cm/{t}/iterations:2/real_time")
     if v is not None:
