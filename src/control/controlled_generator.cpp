@@ -56,8 +56,7 @@ std::string ControlReport::one_line() const {
   }
   s << " " << logits_iterations << " logits + " << final_iterations << " embedding iterations, " << decoder_passes << " decoder passes, ";
   if (refinement_iterations) s << refinement_iterations << " joint refinement iterations, ";
-  s
-    << seconds_unmasking << " s unmasking + " << seconds_final << " s final";
+  s << seconds_unmasking << " s unmasking + " << seconds_final << " s final";
   return s.str();
 }
 
@@ -217,11 +216,12 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
       torch::Tensor p = o.pins.to(torch::kFloat).expand({B, F, 22});
       pins = pins.defined() ? torch::maximum(pins, p) : p;
     }
-  auto fit_all = [&] {
+  // Fits every row of `j` into `out` and returns the fitted joints.
+  auto fit_all = [&](const torch::Tensor& j) {
     for (int64_t b = 0; b < B; ++b) {
       auto& m = out[size_t(b)];
       m.motion.codes = codes[b];
-      m.motion.joints = features::joints_from_tensor(joints[b]);
+      m.motion.joints = features::joints_from_tensor(j[b]);
       model::GenerateOptions o = opt;
       if (pins.defined()) {
         torch::Tensor w = (1 + kPinWeight * pins[b]).contiguous();
@@ -229,12 +229,12 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
       }
       model::fit_output_skeleton(m.motion, o);
     }
-    torch::Tensor fitted = joints.clone();
+    torch::Tensor fitted = j.clone();
     for (int64_t b = 0; b < B; ++b)
       if (out[size_t(b)].motion.fit) fitted[b].copy_(features::joints_to_tensor(out[size_t(b)].motion.joints));
     return fitted;
   };
-  torch::Tensor fitted = fit_all();
+  torch::Tensor fitted = fit_all(joints);
   torch::Tensor limit;  // [B] metres, the plausible fit residual
   for (const auto& o : objectives)
     if (o.fit_residual_limit.defined()) limit = limit.defined() ? torch::minimum(limit, o.fit_residual_limit) : o.fit_residual_limit;
@@ -254,6 +254,16 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   std::vector<RoundScore> best = score(fitted);
   std::vector<ControlledMotion> best_out = out;
   torch::Tensor best_joints = fitted.clone();
+  // Each sample keeps `f` (just fitted into `out`) where it scores better and `take` allows.
+  auto keep_better = [&](const torch::Tensor& f, auto take) {
+    const std::vector<RoundScore> now = score(f);
+    for (int64_t b = 0; b < B; ++b)
+      if (take(b, now[size_t(b)]) && now[size_t(b)] < best[size_t(b)]) {
+        best[size_t(b)] = now[size_t(b)];
+        best_out[size_t(b)] = out[size_t(b)];
+        best_joints[b].copy_(f[b]);
+      }
+  };
   // Body priors see the raw joints; everything else the raw joints moved by the fit's displacement.
   std::vector<JointObjective> goals_only, body_only;
   for (const auto& o : objectives) (o.body ? body_only : goals_only).push_back(o);
@@ -271,18 +281,8 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
       if (!rows.any().item<bool>()) return;
       JointRefinementJob::Result r = schedule.refinement.Run(best_joints, rows, goals_only);
       refinement_iterations += r.iterations;
-      const torch::Tensor network_joints = joints;
-      joints = r.joints;
-      torch::Tensor refit = fit_all();
-      std::vector<RoundScore> now = score(refit);
-      for (int64_t b = 0; b < B; ++b)
-        if (failing[size_t(b)] && !now[size_t(b)].implausible && now[size_t(b)] < best[size_t(b)]) {
-          best[size_t(b)] = now[size_t(b)];
-          best_out[size_t(b)] = out[size_t(b)];
-          best_joints[b].copy_(refit[b]);
-        }
-      // The fit rounds go on from the network's motion, not the refined one.
-      joints = network_joints;
+      // The fit rounds go on from the network's motion (`joints`), not the refined one.
+      keep_better(fit_all(r.joints), [&](int64_t b, const RoundScore& now) { return failing[size_t(b)] && !now.implausible; });
     }
   };
   refine_failing();
@@ -300,14 +300,8 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
                                    return CombinedValue{v.loss + body_scale * w.loss, v.met, v.converged & w.converged};
                                  });
     joints = crop(decode_joints(tok, latent)).detach().contiguous();
-    fitted = fit_all();
-    std::vector<RoundScore> now = score(fitted);
-    for (int64_t b = 0; b < B; ++b)
-      if (now[size_t(b)] < best[size_t(b)]) {
-        best[size_t(b)] = now[size_t(b)];
-        best_out[size_t(b)] = out[size_t(b)];
-        best_joints[b].copy_(fitted[b]);
-      }
+    fitted = fit_all(joints);
+    keep_better(fitted, [](int64_t, const RoundScore&) { return true; });
   }
   refine_failing();
   out = best_out;
