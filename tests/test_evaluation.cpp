@@ -105,6 +105,35 @@ TEST(TokenizerReconstruction, MeansAreTheHandComputedOnesOverTheSplit) {
   EXPECT_EQ(r.to_json()["clips"], 4);
 }
 
+TEST(TokenizerReconstruction, FewerQuantizersDecodeTheirCodesAloneAndAllEqualsTheFullPass) {
+  model::MotionData d = tiny_dataset(2, 32);
+  model::Generator g = test::tiny_generator();
+  const int Q = g.tokenizer.model->config().quantizers;
+  TokenizerReconstructionOptions o;
+  o.progress = false;
+  auto full = evaluate_tokenizer_reconstruction(g.tokenizer, d, o);
+  o.quantizers = Q;
+  EXPECT_NEAR(evaluate_tokenizer_reconstruction(g.tokenizer, d, o).mpjpe_mm, full.mpjpe_mm, 1e-4 * full.mpjpe_mm);
+  o.quantizers = 1;
+  auto one = evaluate_tokenizer_reconstruction(g.tokenizer, d, o);
+  torch::NoGradGuard ng;
+  double sum = 0;
+  int64_t frames = 0;
+  for (const auto& c : d.clips) {
+    if (c.split != data::Split::kTest) continue;
+    torch::Tensor raw = c.features.narrow(0, 0, c.rows() / 4 * 4).unsqueeze(0);
+    torch::Tensor codes = g.tokenizer.model->encode(g.tokenizer.norm.normalise(raw)).narrow(2, 0, 1);
+    torch::Tensor rec = g.tokenizer.norm.denormalise(g.tokenizer.model->decode(codes));
+    torch::Tensor jg = features::recover_joints(raw).squeeze(0), jr = features::recover_joints(rec).squeeze(0);
+    sum += (jg - jr).norm(2, -1).sum().item<double>();
+    frames += jg.size(0);
+  }
+  EXPECT_NEAR(one.mpjpe_mm, 1000 * sum / double(frames * 22), 1e-6 * one.mpjpe_mm);
+  EXPECT_NE(one.mpjpe_mm, full.mpjpe_mm);
+  o.quantizers = Q + 1;
+  EXPECT_THROW(evaluate_tokenizer_reconstruction(g.tokenizer, d, o), Error);
+}
+
 TEST(GenerationQuality, CountsClipsAndReproducesItsOwnSeed) {
   model::MotionData d = tiny_dataset();
   model::Generator g = test::tiny_generator();

@@ -7,6 +7,8 @@
 #include <fstream>
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/features/joint_tensor.hpp"
+#include "maskctl/features/recover.hpp"
 #include "maskctl/model/checkpoint.hpp"
 #include "maskctl/model/generator.hpp"
 #include "maskctl/model/train_transformer.hpp"
@@ -134,6 +136,34 @@ TEST(Generator, SameSeedIsBitIdenticalAndAnotherSeedDiffers) {
   auto c = g.generate(req, o);
   EXPECT_FALSE(torch::equal(a[0].codes, c[0].codes));
   EXPECT_NE(a[0].joints.xyz, c[0].joints.xyz);
+}
+
+TEST(Generator, ResidualLayersCutDecodesOnlyTheFirstLayersAndAllEqualsTheDefault) {
+  Generator g = tiny_generator();
+  const int64_t Q = g.masked.model->config().quantizers;
+  ASSERT_GE(Q, 3);
+  GenerateOptions o;
+  o.seed = 7;
+  o.fit_skeleton = false;
+  std::vector<GenerateRequest> req{{"a person walks forward", 40}};
+  auto all = g.generate(req, o);
+  o.residual_layers = int(Q - 1);
+  auto same = g.generate(req, o);
+  EXPECT_TRUE(torch::equal(all[0].codes, same[0].codes));
+  EXPECT_EQ(all[0].joints.xyz, same[0].joints.xyz);
+  o.residual_layers = 1;
+  auto cut = g.generate(req, o);
+  // Layers 0 and 1 are drawn as before (same draws in the same order), the rest hold no code.
+  torch::Tensor c = cut[0].codes;
+  EXPECT_TRUE(torch::equal(c.narrow(1, 0, 2), all[0].codes.narrow(1, 0, 2)));
+  EXPECT_TRUE((c.narrow(1, 2, Q - 2) == -1).all().item<bool>());
+  // The motion is the decoder's on the first two layers alone, computed here independently.
+  torch::NoGradGuard ng;
+  torch::Tensor feat = g.tokenizer.norm.denormalise(g.tokenizer.model->decode(c.narrow(1, 0, 2).unsqueeze(0)));
+  auto by_hand = features::joints_from_tensor(features::recover_joints(feat).squeeze(0));
+  ASSERT_EQ(by_hand.xyz.size(), cut[0].joints.xyz.size());
+  for (size_t i = 0; i < by_hand.xyz.size(); ++i) EXPECT_NEAR(by_hand.xyz[i], cut[0].joints.xyz[i], 1e-6);
+  EXPECT_NE(cut[0].joints.xyz, all[0].joints.xyz);
 }
 
 TEST(MaskGit, HooksSeeTheScheduleAndTheirLogitsDecideTheTokens) {

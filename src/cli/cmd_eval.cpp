@@ -124,6 +124,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   t->add_option("--data", job->data, "built dataset folder")->required();
   t->add_option("--split", job->options.split, "train, val or test")->capture_default_str();
   t->add_option("--max-rows", job->options.max_rows, "rows per clip (multiple of 4)")->capture_default_str();
+  t->add_option("--quantizers", job->options.quantizers, "decode only the first Q quantizer layers (0 = all)")->capture_default_str();
   add_report_options(t, *tok_report);
   std::string cmd = command_line(argc, argv);
   run_on_callback(t, job, tok_report, g, cmd, "this project's tokenizer and data, not HumanML3D numbers");
@@ -138,6 +139,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   gc->add_option("--batch", gj->options.batch, "prompts per generation batch")->capture_default_str();
   gc->add_option("--seed", gj->options.seed, "random seed")->capture_default_str();
   gc->add_option("--cfg", gj->options.cfg, "classifier-free guidance scale")->capture_default_str();
+  gc->add_option("--residual-layers", gj->options.residual_layers, "residual layers drawn and decoded (-1 = all)")->capture_default_str();
   add_report_options(gc, *gen_report);
   run_on_callback(gc, gj, gen_report, g, cmd,
                   "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers");

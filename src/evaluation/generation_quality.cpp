@@ -16,6 +16,7 @@ namespace maskctl::evaluation {
 std::string GenerationQualityOptions::Validate() const {
   if (auto why = clips.Validate(); !why.empty()) return why;
   if (batch < 1 || batch > 1024) return "--batch must be in 1..1024";
+  if (residual_layers < -1) return "--residual-layers must be -1 (all) or >= 0";
   return "";
 }
 
@@ -28,7 +29,8 @@ nlohmann::json GenerationQuality::to_json() const {
           {"fit_residual_mean_m", fit_residual_mean}, {"fit_residual_max_mean_m", fit_residual_max_mean},
           {"fit_residual_max_m", fit_residual_max}, {"fid_k_raw", fid_k_raw}, {"fid_g_raw", fid_g_raw},
           {"foot_skate_raw", foot_skate_raw},      {"self_penetration_ground_truth_m", self_penetration_gt},
-          {"self_penetration_generated_m", self_penetration_gen}, {"seconds", seconds}};
+          {"self_penetration_generated_m", self_penetration_gen}, {"residual_layers", options.residual_layers},
+          {"seconds", seconds}};
 }
 
 std::string GenerationQuality::to_markdown(const std::string& command, const std::string& machine) const {
@@ -37,7 +39,8 @@ std::string GenerationQuality::to_markdown(const std::string& command, const std
   o << "# Unconstrained generation vs ground truth (" << options.clips.split << " split)\n\nCommand: `" << command << "`\n\nMachine: " << machine
     << "\n\nThis project's model on this project's data (Bandai Namco Research Motion); FID_k / FID_g use the\n"
     << "hand-crafted kinetic and geometric features of src/eval/motion_metrics.cpp, not a learned evaluator,\n"
-    << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most " << model::kMaxFrames << " frames).\n\n"
+    << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most " << model::kMaxFrames << " frames)."
+    << (options.residual_layers >= 0 ? " Residual layers drawn: " + std::to_string(options.residual_layers) + "." : "") << "\n\n"
     << "| metric | ground truth | generated |\n| --- | --- | --- |\n"
     << "| samples | " << samples << " | " << samples << " |\n"
     << "| FID_k (vs ground truth) | 0 | " << fid_k << " |\n| FID_g (vs ground truth) | 0 | " << fid_g << " |\n"
@@ -71,6 +74,7 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
     model::GenerateOptions opt;
     opt.seed = options.seed + b0;
     opt.cfg = options.cfg;
+    opt.residual_layers = options.residual_layers;
     auto tg = std::chrono::steady_clock::now();
     auto out = gen.generate(reqs, opt);
     gen_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count();

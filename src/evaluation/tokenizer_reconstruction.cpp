@@ -20,6 +20,7 @@ std::string TokenizerReconstructionOptions::Validate() const {
   if (split != "train" && split != "val" && split != "test") return "--split must be train, val or test";
   if (max_rows < 2 * model::kFramesPerToken || max_rows % model::kFramesPerToken)
     return "--max-rows must be a multiple of " + std::to_string(model::kFramesPerToken) + ", >= " + std::to_string(2 * model::kFramesPerToken);
+  if (quantizers < 0) return "--quantizers must be >= 0 (0 = all)";
   return "";
 }
 
@@ -34,7 +35,7 @@ nlohmann::json TokenizerReconstruction::to_json() const {
   return {{"clips", clips}, {"frames", frames}, {"mpjpe_mm", mpjpe_mm}, {"root_aligned_mpjpe_mm", root_aligned_mm},
           {"fid_k", fid_k}, {"fid_g", fid_g}, {"foot_skate_ground_truth", foot_skate_gt},
           {"foot_skate_reconstruction", foot_skate_recon}, {"per_joint_mpjpe_mm", pj},
-          {"per_joint_root_aligned_mpjpe_mm", pjr}, {"seconds", seconds}};
+          {"per_joint_root_aligned_mpjpe_mm", pjr}, {"quantizers_decoded", options.quantizers}, {"seconds", seconds}};
 }
 
 std::string TokenizerReconstruction::to_markdown(const std::string& command, const std::string& machine) const {
@@ -44,7 +45,9 @@ std::string TokenizerReconstruction::to_markdown(const std::string& command, con
     << "Command: `" << command << "`\n\nMachine: " << machine << "\n\n"
     << "This project's tokenizer on this project's data (Bandai Namco Research Motion, built with\n"
     << "`maskctl data build`), first " << options.max_rows << " rows (" << options.max_rows / kMotionFps
-    << " s) of each clip; not HumanML3D numbers.\n\n"
+    << " s) of each clip; not HumanML3D numbers."
+    << (options.quantizers > 0 ? " Decoded from the first " + std::to_string(options.quantizers) + " quantizer layers only." : "")
+    << "\n\n"
     << "| metric | value |\n| --- | --- |\n"
     << "| clips | " << clips << " |\n| frames | " << frames << " |\n"
     << "| MPJPE, global (mm) | " << mpjpe_mm << " |\n"
@@ -65,6 +68,10 @@ TokenizerReconstruction evaluate_tokenizer_reconstruction(model::LoadedTokenizer
   tok.model->eval();
   const int min_rows = 2 * model::kFramesPerToken;
   auto idx = d.indices(data::split_from_name(options.split), min_rows);
+  const int Q = tok.model->config().quantizers;
+  if (options.quantizers > Q)
+    throw Error("eval tokenizer: --quantizers " + std::to_string(options.quantizers) + " but the tokenizer has " + std::to_string(Q));
+  const int keep = options.quantizers == 0 ? Q : options.quantizers;
   if (idx.empty()) throw Error("eval tokenizer: no clips of at least " + std::to_string(min_rows) + " rows in the " + options.split + " split");
   torch::NoGradGuard ng;
   TokenizerReconstruction r;
@@ -78,7 +85,9 @@ TokenizerReconstruction evaluate_tokenizer_reconstruction(model::LoadedTokenizer
     // The tokenizer normalises with its own statistics; the dataset's features are denormalised
     // with the dataset's, so a tokenizer trained on other data is still evaluated correctly.
     torch::Tensor raw = d.norm.denormalise(c.features.narrow(0, 0, rows)).unsqueeze(0);
-    torch::Tensor rec = tok.norm.denormalise(tok.model->forward(tok.norm.normalise(raw)).recon);
+    torch::Tensor x = tok.norm.normalise(raw);
+    torch::Tensor rec = tok.norm.denormalise(keep == Q ? tok.model->forward(x).recon
+                                                       : tok.model->decode(tok.model->encode(x).narrow(2, 0, keep)));
     torch::Tensor jg = features::recover_joints(raw).squeeze(0), jr = features::recover_joints(rec).squeeze(0);
     err.add(jg, jr);
     ++r.clips;

@@ -64,7 +64,8 @@ std::vector<GeneratedMotion> Generator::generate(const std::vector<GenerateReque
   torch::Tensor codes = torch::zeros({B, u.ids.size(1), Q}, torch::kLong);
   codes.index_put_({Slice(), Slice(), 0}, u.ids.masked_fill(u.pad, 0));
   fill_residual_layers(R, codes, prompts.words, u.pad, opt.cfg_residual,
-                       [&](const torch::Tensor& l) { return sample_tokens(top_k_filter(l, k), opt.temperature, gen); });
+                       [&](const torch::Tensor& l) { return sample_tokens(top_k_filter(l, k), opt.temperature, gen); },
+                       opt.residual_layers);
   for (int64_t b = 0; b < B; ++b) {
     torch::Tensor cb = codes[b].narrow(0, 0, n[size_t(b)]).unsqueeze(0);
     torch::Tensor feat = tokenizer.norm.denormalise(tokenizer.model->decode(cb));

@@ -77,8 +77,10 @@ torch::Tensor guided_logits_embedded(MaskTransformer& m, const torch::Tensor& em
 }
 
 void fill_residual_layers(ResidualTransformer& r, torch::Tensor& codes, const torch::Tensor& words, const torch::Tensor& pad,
-                          double scale, const std::function<torch::Tensor(const torch::Tensor&)>& pick) {
-  const int64_t B = codes.size(0), Q = codes.size(2);
+                          double scale, const std::function<torch::Tensor(const torch::Tensor&)>& pick, int layers) {
+  const int64_t B = codes.size(0);
+  const int64_t Q = layers < 0 ? codes.size(2) : std::min<int64_t>(codes.size(2), int64_t(layers) + 1);
+  if (Q < codes.size(2)) codes.narrow(2, Q, codes.size(2) - Q).fill_(-1);
   torch::Tensor keep = torch::zeros({B}, torch::kBool), dropall = torch::ones({B}, torch::kBool);
   torch::Tensor text2 = torch::cat({r->text_feature(words, keep), r->text_feature(words, dropall)});
   torch::Tensor pad2 = torch::cat({pad, pad});

@@ -18,6 +18,7 @@ struct GenerationQualityOptions {
   int batch = 16;
   uint64_t seed = 1;
   double cfg = 4.0;
+  int residual_layers = -1;  // model::GenerateOptions::residual_layers (-1 all)
   bool progress = true;
   std::string Validate() const;
 };

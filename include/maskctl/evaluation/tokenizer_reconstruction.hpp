@@ -18,6 +18,9 @@ namespace maskctl::evaluation {
 struct TokenizerReconstructionOptions {
   std::string split = "test";
   int max_rows = model::kMaxFrames;  // each clip's first max_rows feature rows (a multiple of kFramesPerToken)
+  // Quantizer layers decoded: 0 = all; q keeps layers 0..q-1 (what generation with q-1 residual
+  // layers can reach at best).
+  int quantizers = 0;
   bool progress = true;
   std::string Validate() const;
 };

@@ -20,6 +20,10 @@ struct GenerateOptions {
   double cfg = 4.0;
   double cfg_residual = 5.0;
   double temperature = 1.0;
+  // Residual layers drawn and decoded (issue 18's measurement): -1 all Q-1, 0 the layer-0 codes
+  // alone. Layers past it are not drawn (no residual pass) and hold code -1, which the decoder's
+  // embedding skips, so the motion is what the first 1 + residual_layers quantizers make.
+  int residual_layers = -1;
   double topk_ratio = 0.9;  // keep ceil((1 - ratio) * K) logits
   uint64_t seed = 0;
   // Prompts up to this many per call run on one intra-op thread (see ScopedThreadCap); 0 = never

@@ -55,9 +55,10 @@ torch::Tensor guided_logits_embedded(MaskTransformer& m, const torch::Tensor& em
                                      const torch::Tensor& text_u, const torch::Tensor& pad, double scale);
 // Fills layers 1..Q-1 of `codes` [B, N, Q] (layer 0 given), one CFG pass of the residual
 // transformer each; `pick` turns a layer's guided logits [B, N, K] into ids [B, N]. Pad
-// positions (pad [B, N] true) get code 0.
+// positions (pad [B, N] true) get code 0. `layers` >= 0 fills only layers 1..layers and sets the
+// rest to -1 (no code: the tokenizer's embedding skips it); -1 fills all.
 void fill_residual_layers(ResidualTransformer& r, torch::Tensor& codes, const torch::Tensor& words, const torch::Tensor& pad,
-                          double scale, const std::function<torch::Tensor(const torch::Tensor&)>& pick);
+                          double scale, const std::function<torch::Tensor(const torch::Tensor&)>& pick, int layers = -1);
 // Draws one id per position from softmax(logits / temperature): logits [B, N, K] -> [B, N].
 torch::Tensor sample_tokens(const torch::Tensor& logits, double temperature, at::Generator& gen);
 // The MaskGIT cosine schedule: tokens (re-)masked in the input of step s of T, for a sequence of
