@@ -54,6 +54,21 @@ TEST(BodyPrior, HoldsTheMotionToWhereItStarted) {
   EXPECT_LT(w.grad()[0][2][21][1].item<float>(), 0.f);
 }
 
+TEST(BodyPrior, AStartsWobbleAtOneFrameIsAllowedNearThatFrameOnly) {
+  // The start's forearm is 30% long at frame 2 of 11; 10% at frame 4 (2 frames away) is allowed,
+  // 10% at frame 8 pays 0.1 - 0.02 (the tolerance).
+  torch::Tensor start = rest_body(11);
+  start[0][2][21][1] = start[0][2][19][1] - 0.13f;
+  JointObjective prior = bone_length_prior(0.02);
+  prior.begin(start);
+  torch::Tensor near = start.clone();
+  near[0][4][21][1] = near[0][4][19][1] - 0.11f;
+  EXPECT_NEAR(prior.evaluate(near).loss.item<float>(), 0.f, 1e-6);
+  torch::Tensor far = start.clone();
+  far[0][8][21][1] = far[0][8][19][1] - 0.11f;
+  EXPECT_NEAR(prior.evaluate(far).loss.item<float>(), 0.08f / (11 * 21) + 0.08f, 1e-4);
+}
+
 TEST(BodyPrior, AccelerationAboveTheLargerOfLimitAndStart) {
   torch::Tensor j = rest_body(5);
   j.index({0, 2, torch::indexing::Slice(), 0}) += 0.1f;  // every joint jumps 0.1 m at frame 2: |a| = 0.2 at t = 1, 3
@@ -77,4 +92,29 @@ TEST(MotionMetrics, AccelerationQuantileByHand) {
   }
   EXPECT_NEAR(eval::acceleration_quantile({m}, 1.0), 0.10, 1e-5);
   EXPECT_NEAR(eval::acceleration_quantile({m}, 0.5), 0.05, 1e-5);  // nearest rank 5 of 10
+}
+
+TEST(BodyPrior, FeetSkateNoMoreThanInTheReferenceByHand) {
+  // Reference: the body stands still, the left foot (joint 10) on the floor (y = 0).
+  const int T = 6;
+  torch::Tensor ref = rest_body(T);
+  for (int t = 0; t < T; ++t) ref[0][t][smpl22::kLeftFoot][1] = 0.0f;
+  JointObjective still = skating_prior(ref);
+  EXPECT_NEAR(still.evaluate(ref).error.item<float>(), 0.0f, 1e-6);
+  // The same foot slides 0.05 m per frame (1 m/s at 20 fps) along x from frame 2 on, on the floor:
+  // too fast by 1 - 0.5 = 0.5 m/s, too low by (0.05 - 0) x 20 = 1: the violation is the smaller, 0.5.
+  torch::Tensor slide = ref.clone();
+  for (int t = 2; t < T; ++t) slide[0][t][smpl22::kLeftFoot][0] = slide[0][t][smpl22::kLeftFoot][0] + 0.05f * float(t - 1);
+  ObjectiveValue v = still.evaluate(slide.requires_grad_());
+  EXPECT_NEAR(v.error.item<float>(), 0.5f, 1e-4);
+  EXPECT_FALSE(v.met.item<bool>());
+  // Loss: (mean + max) of the excess over steps x 4 points, / fps: 4 steps of 0.5 among 5 x 4.
+  EXPECT_NEAR(v.loss.item<float>(), (4 * 0.5f / 20 + 0.5f) / 20, 1e-5);
+  // Its gradient slows the slide: descent pulls the last frame's foot back (-x).
+  v.loss.sum().backward();
+  EXPECT_GT(slide.grad()[0][T - 1][smpl22::kLeftFoot][0].item<float>(), 0);
+  // A reference that slides the same way allows it.
+  JointObjective sliding = skating_prior(slide.detach());
+  EXPECT_NEAR(sliding.evaluate(slide.detach()).error.item<float>(), 0.0f, 1e-6);
+  EXPECT_TRUE(sliding.evaluate(slide.detach()).met.item<bool>());
 }

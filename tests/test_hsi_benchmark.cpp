@@ -38,6 +38,14 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
     EXPECT_LE(t.failure_rate, 1.0) << t.name;
     EXPECT_LE(t.decoder_passes, 5.0 + 5.0 * o.schedule.fit_rounds) << t.name;  // the schedule's cap
     EXPECT_GT(t.seconds_per_sample, 0) << t.name;
+    // The per-sample rows add up to the task's rates and means.
+    ASSERT_EQ(t.per_sample.size(), 2u) << t.name;
+    int failed = 0;
+    double error = 0;
+    for (const auto& s : t.per_sample) failed += s.goal_failed || s.implausible, error += s.error;
+    EXPECT_DOUBLE_EQ(t.failure_rate, failed / 2.0) << t.name;
+    EXPECT_NEAR(t.constraint_error, error / 2, 1e-12) << t.name;
+    EXPECT_EQ(t.per_sample[1].seed, t.per_sample[0].seed + 1) << t.name;
   }
   EXPECT_EQ(r.to_json()["tasks"].size(), 3u);
   EXPECT_NE(r.to_markdown("cmd", "machine").find("| HSI-3 limited space | 2 |"), std::string::npos);

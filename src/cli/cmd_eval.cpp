@@ -85,6 +85,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--seed", o->job.seed, "first seed (sample i uses seed + i)")->capture_default_str();
   c->add_option("--tasks", o->job.tasks, "hsi1, hsi2, hsi2_literal, hsi3, scenes (comma-separated; default all)")->delimiter(',');
   c->add_option("--body-weight", o->job.body.weight, "weight of the body priors against the goals")->capture_default_str();
+  c->add_flag("--no-skating-prior{false}", o->job.body.skating, "let controlled feet skate more than the unconstrained motion's");
   c->add_option("--route-weight", o->job.route_weight, "weight of following the planned route")->capture_default_str();
   c->add_option("--specs", o->specs, "goal specs with a scene, one task each (default: the shipped obstacle_course, room, narrow_gap, low_ceiling)")->delimiter(',');
   add_schedule_options(c, o->schedule);

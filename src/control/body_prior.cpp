@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "maskctl/goals/physical.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::control {
@@ -48,25 +49,33 @@ torch::Tensor bone_length_change(const torch::Tensor& joints) {
 
 JointObjective bone_length_prior(double tolerance, const torch::Tensor& reference) {
   struct Start {
-    torch::Tensor median, allowed;  // [B, 1, 21] each
+    torch::Tensor median;   // [B, 1, 21]
+    torch::Tensor allowed;  // [B, T, 21]
   };
   auto start = std::make_shared<Start>();
   JointObjective o;
   o.name = "body: bone lengths";
   o.regulariser = true;
   o.body = true;
+  // A bone may change as much as the start changed it near the same frame (+-kWindow frames, for
+  // timing that shifts a little), not everywhere: the decoder's wobble at one frame (often the
+  // last) would otherwise license a bent bone on every frame, which the skeleton fit then cannot
+  // follow (bench/results/hsi.md: the fit residual is what the benchmark judges).
+  constexpr int64_t kWindow = 2;
   auto hold_to = [start, tolerance](const torch::Tensor& j) {
     torch::Tensor len = bone_lengths(j.detach());
     start->median = median_over_frames(len);
-    start->allowed = (len / start->median - 1).abs().amax(1, true).clamp_min(tolerance);
+    torch::Tensor change = (len / start->median - 1).abs().transpose(1, 2);  // [B, 21, T]
+    torch::Tensor near = torch::max_pool1d(change, {2 * kWindow + 1}, {1}, {kWindow});
+    start->allowed = near.transpose(1, 2).clamp_min(tolerance).contiguous();
   };
   if (reference.defined()) hold_to(reference);
   else o.begin = hold_to;
   o.evaluate = [start, tolerance](const torch::Tensor& j) {
     torch::Tensor len = bone_lengths(j);
-    const bool begun = start->median.defined() && start->median.size(0) == j.size(0);
+    const bool begun = start->median.defined() && start->median.size(0) == j.size(0) && start->allowed.size(1) >= j.size(1);
     torch::Tensor ref = begun ? start->median : median_over_frames(len.detach());
-    torch::Tensor allowed = begun ? start->allowed : torch::full({1}, tolerance);
+    torch::Tensor allowed = begun ? start->allowed.narrow(1, 0, j.size(1)) : torch::full({1}, tolerance);
     ObjectiveValue v;
     v.loss = hinge_mean_max((len / ref - 1).abs() - allowed);
     torch::NoGradGuard ng;
@@ -94,6 +103,32 @@ JointObjective ground_prior(const torch::Tensor& reference, double slack) {
     v.error = torch::relu(rise).amax(1);
     v.worst = v.error;
     v.met = v.error <= 1e-4;
+    return v;
+  };
+  return o;
+}
+
+JointObjective skating_prior(const torch::Tensor& reference) {
+  namespace ph = goals::physical;
+  const torch::Tensor feet = torch::tensor(std::vector<int64_t>{smpl22::kLeftAnkle, smpl22::kRightAnkle, smpl22::kLeftFoot, smpl22::kRightFoot});
+  auto violation = [feet](const torch::Tensor& j) {
+    torch::Tensor p = j.index_select(2, feet);
+    return ph::foot_skating_violation(p, p.select(-1, 1), ph::kSkateSpeed, ph::kContactHeight);  // [B, T-1, 4]
+  };
+  const torch::Tensor allowed = torch::relu(violation(reference.detach()));
+  JointObjective o;
+  o.name = "body: feet that do not skate";
+  o.regulariser = true;
+  o.body = true;
+  o.evaluate = [violation, allowed](const torch::Tensor& j) {
+    if (j.size(1) < 2) return trivially_met(j);
+    torch::Tensor excess = violation(j) - allowed.narrow(1, 0, j.size(1) - 1);
+    ObjectiveValue v;
+    v.loss = hinge_mean_max(excess) / kMotionFps;
+    torch::NoGradGuard ng;
+    v.error = torch::relu(excess).reshape({j.size(0), -1}).amax(1);
+    v.worst = v.error;
+    v.met = v.error <= 1e-3;
     return v;
   };
   return o;

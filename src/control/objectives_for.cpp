@@ -46,15 +46,20 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
     out.push_back(bone_length_prior(q.body.bone_tolerance, q.body.reference));
     out.push_back(acceleration_prior(q.body.acceleration_limit > 0 ? q.body.acceleration_limit : kDataAcceleration999, q.body.reference));
     out[out.size() - 2].weight = out.back().weight = q.body.weight;
+    bool skating_goal = false;
 #ifdef MASKCTL_HAVE_GEOMETRY
+    skating_goal = q.goals && std::any_of(q.goals->spec().goals.begin(), q.goals->spec().goals.end(),
+                                          [](const goals::Goal& g) { return g.type == goals::GoalType::kFootSkating; });
+#endif
+    if (q.body.skating && q.body.reference.defined()) {
+      out.push_back(skating_prior(q.body.reference));
+      out.back().weight = q.body.weight;
+    }
     // Skating feet may be lifted instead of slowed (goals/physical.hpp): not beyond the reference.
-    const bool skating_goal = q.goals && std::any_of(q.goals->spec().goals.begin(), q.goals->spec().goals.end(),
-                                                     [](const goals::Goal& g) { return g.type == goals::GoalType::kFootSkating; });
-    if (skating_goal && q.body.reference.defined()) {
+    if ((skating_goal || q.body.skating) && q.body.reference.defined()) {
       out.push_back(ground_prior(q.body.reference));
       out.back().weight = q.body.weight;
     }
-#endif
     if (!q.body.fit_residual_limit.empty()) {
       if (int(q.body.fit_residual_limit.size()) != q.batch) throw Error("objectives: one fit-residual limit per sample expected");
       out.back().fit_residual_limit = torch::tensor(q.body.fit_residual_limit, torch::kDouble);

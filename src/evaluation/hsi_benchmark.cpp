@@ -260,7 +260,8 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       q.body = opt.body;
       q.route_weight = opt.route_weight;
       auto run = control::generate_under_goals(gen, {{prompt.text, prompt.frames}}, go, opt.schedule, q, true, {}, &plain_motion);
-      acc.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      acc.seconds += seconds;
       const auto& m = run.controlled[0];
       const JointPositions& j = m.motion.joints;
       acc.passes += m.report.decoder_passes;
@@ -283,7 +284,11 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
         acc.fit_mean += m.motion.fit->mean_residual_m;
         acc.fit_mean_plain += plain_motion[0].fit->mean_residual_m;
       }
-      acc.error += sample.error(j);
+      const double error = sample.error(j);
+      acc.r.per_sample.push_back({go.seed, prompt.text, goal_failed, implausible, error, fit_max, fit_plain, a,
+                                  eval::foot_skating_ratio(j), eval::foot_skating_ratio(plain_joints), seconds,
+                                  double(m.report.decoder_passes)});
+      acc.error += error;
       acc.goal_failed += goal_failed ? 1 : 0;
       acc.failed += goal_failed || implausible ? 1 : 0;
       acc.implausible += implausible ? 1 : 0;
@@ -294,8 +299,8 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       acc.r.max_acceleration_unconstrained = std::max(acc.r.max_acceleration_unconstrained, a_plain);
       acc.r.self_penetration_cm = std::max(acc.r.self_penetration_cm, 100 * skeleton::max_self_penetration(j));
       acc.r.self_penetration_unconstrained_cm = std::max(acc.r.self_penetration_unconstrained_cm, 100 * skeleton::max_self_penetration(plain_joints));
-      acc.skate += eval::foot_skating_ratio(j);
-      acc.skate_plain += eval::foot_skating_ratio(plain_joints);
+      acc.skate += acc.r.per_sample.back().foot_skate;
+      acc.skate_plain += acc.r.per_sample.back().foot_skate_unconstrained;
       if (i == 0 && !opt.picture_prefix.empty()) acc.r.picture = draw_sample(opt.picture_prefix, task.name, *sample.goals, j, run);
       ++acc.r.samples;
       bar.advance(1, task.name);
@@ -308,6 +313,13 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
 }
 
 nlohmann::json HsiTaskResult::to_json() const {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const auto& s : per_sample)
+    rows.push_back({{"seed", s.seed}, {"prompt", s.prompt}, {"goal_failed", s.goal_failed}, {"implausible", s.implausible},
+                    {"constraint_error_m", s.error}, {"fit_residual_max_m", s.fit_residual_max},
+                    {"fit_residual_max_unconstrained_m", s.fit_residual_max_unconstrained}, {"max_acceleration", s.max_acceleration},
+                    {"foot_skate", s.foot_skate}, {"foot_skate_unconstrained", s.foot_skate_unconstrained}, {"seconds", s.seconds},
+                    {"decoder_passes", s.decoder_passes}});
   return {{"task", name},
           {"protocol", protocol},
           {"samples", samples},
@@ -333,7 +345,8 @@ nlohmann::json HsiTaskResult::to_json() const {
           {"decoder_passes_per_sample", decoder_passes},
           {"routes_planned", routes_planned},
           {"picture", picture},
-          {"notes", notes}};
+          {"notes", notes},
+          {"per_sample", rows}};
 }
 
 nlohmann::json HsiResult::to_json() const {

@@ -15,8 +15,8 @@ torch::Tensor bone_lengths(const torch::Tensor& joints);
 // (0.05 = 5%); eval::max_bone_length_change is the same on plain data.
 torch::Tensor bone_length_change(const torch::Tensor& joints);
 
-// Every bone keeps within max(tolerance, the change it had at the start) of its starting median
-// length; the excess pays mean + max. Error: bone_length_change of the current joints.
+// Every bone keeps within max(tolerance, the change it had at the start within 2 frames of the
+// same frame) of its starting median length; the excess pays mean + max. Error: bone_length_change of the current joints.
 // `reference` [B, T, 22, 3] (optional): hold to that motion instead of the starting one (the
 // unconstrained motion of the same prompt and seed, what the benchmark judges plausibility by).
 JointObjective bone_length_prior(double tolerance = 0.02, const torch::Tensor& reference = {});
@@ -30,6 +30,14 @@ JointObjective acceleration_prior(double limit, const torch::Tensor& reference =
 // (foot_skating: slow the foot or lift it) does not make the body hover. Error: the largest rise
 // above that, m. Heights are y (a flat floor).
 JointObjective ground_prior(const torch::Tensor& reference, double slack = 0.01);
+
+// Feet do not skate more than in the reference motion (the unconstrained one): per step and foot
+// (ankles and feet), goals::physical::foot_skating_violation (a point below kContactHeight sliding
+// faster than kSkateSpeed; > 0 skates) may not exceed the reference's at the same step. A goal
+// that moves the pelvis (a route, an arrival) is then met by stepping, not by sliding the planted
+// foot. Loss in metres per frame (the violation / fps); error: the largest excess, m/s. Heights
+// are y (a flat floor).
+JointObjective skating_prior(const torch::Tensor& reference);
 
 // The data's 99.9th percentile of joint acceleration, m/frame^2 (goals/physical_limits.hpp).
 inline constexpr double kDataAcceleration999 = goals::physical::kDataAccelerationPerFrame999;

@@ -25,6 +25,9 @@ struct BodyPriorOptions {
   // three quarters of them stretched a bone beyond the unconstrained motion's; at 3 HSI-3 and the
   // obstacle course failed more (bench/results/hsi_weights.md).
   double weight = 1.0;
+  // Feet skate no more than in `reference` (skating_prior, with ground_prior so they are not
+  // lifted instead); needs a reference.
+  bool skating = true;
   // [B, T, 22, 3] (optional): the motion the priors hold to; default: where the optimiser starts.
   torch::Tensor reference;
   // Per sample (optional), metres: the skeleton-fit residual above which the body counts as bent

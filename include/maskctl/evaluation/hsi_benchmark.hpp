@@ -73,6 +73,15 @@ struct HsiTaskResult {
   double routes_planned = 0;        // fraction of samples with a route
   std::string picture;              // the first sample's picture, when one was asked for
   std::vector<std::string> notes;
+  // One row per sample (JSON only): seed, prompt, what failed and the figures the verdict used.
+  struct Sample {
+    uint64_t seed = 0;
+    std::string prompt;
+    bool goal_failed = false, implausible = false;
+    double error = 0, fit_residual_max = 0, fit_residual_max_unconstrained = 0, max_acceleration = 0;
+    double foot_skate = 0, foot_skate_unconstrained = 0, seconds = 0, decoder_passes = 0;
+  };
+  std::vector<Sample> per_sample;
   nlohmann::json to_json() const;
 };
 
