@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "maskctl/control/body_prior.hpp"
+#include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
@@ -117,4 +118,33 @@ TEST(BodyPrior, FeetSkateNoMoreThanInTheReferenceByHand) {
   JointObjective sliding = skating_prior(slide.detach());
   EXPECT_NEAR(sliding.evaluate(slide.detach()).error.item<float>(), 0.0f, 1e-6);
   EXPECT_TRUE(sliding.evaluate(slide.detach()).met.item<bool>());
+}
+
+TEST(RigidBones, EveryBoneGetsItsLengthAlongItsOwnDirection) {
+  torch::Tensor j = rest_body(3);
+  j[0][1][21][1] = j[0][1][19][1] - 0.13f;  // a stretched forearm at frame 1
+  j[0][2][4][0] = j[0][2][4][0] + 0.05f;    // a bent left thigh at frame 2 (knee moved along x)
+  torch::Tensor lengths = torch::full({1, 21}, 0.2f);
+  torch::Tensor r = with_bone_lengths(j, lengths);
+  torch::Tensor len = bone_lengths(r);
+  EXPECT_NEAR((len - 0.2f).abs().max().item<float>(), 0.f, 1e-5);
+  EXPECT_TRUE(torch::allclose(r.select(2, 0), j.select(2, 0)));  // the pelvis stays
+  // Bone directions are the raw ones: the forearm still points down (-y) from the elbow.
+  for (int t = 0; t < 3; ++t)
+    for (int k = 1; k < 22; ++k) {
+      const int p = smpl22::kParents[size_t(k)];
+      torch::Tensor a = j[0][t][k] - j[0][t][p], b = r[0][t][k] - r[0][t][p];
+      EXPECT_NEAR(torch::dot(a, b).item<float>() / (a.norm() * b.norm()).item<float>(), 1.f, 1e-5) << t << " " << k;
+    }
+  // The median lengths of the rest body are its 0.1 m; re-boned to them, a stretched bone is undone.
+  torch::Tensor med = median_bone_lengths(j);
+  EXPECT_NEAR((med - 0.1f).abs().max().item<float>(), 0.f, 1e-6);
+  torch::Tensor back = with_bone_lengths(j, med);
+  EXPECT_NEAR((back[0][1][21] - back[0][1][19]).norm().item<float>(), 0.1f, 1e-5);
+  // A goal on the re-boned wrist gets no gradient from the forearm's length, only its direction:
+  // d/d(wrist) of the re-boned wrist's height is orthogonal to the forearm.
+  torch::Tensor x = j.clone().requires_grad_(true);
+  with_bone_lengths(x, med)[0][1][21][1].backward();
+  torch::Tensor g = x.grad()[0][1][21], forearm = j[0][1][21] - j[0][1][19];
+  EXPECT_NEAR(torch::dot(g, forearm).item<float>(), 0.f, 1e-5);
 }

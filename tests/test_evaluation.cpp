@@ -164,17 +164,7 @@ TEST(GenerationQuality, CountsClipsAndReproducesItsOwnSeed) {
 TEST(TextMotion, GroundTruthAgainstItselfHasZeroFid) {
   model::MotionData d = tiny_dataset(8);
   model::Generator g = test::tiny_generator();
-  torch::manual_seed(2);
-  model::EvaluatorConfig ec;
-  ec.hidden = 16;
-  ec.embed = 8;
-  ec.word_dim = 8;
-  model::LoadedEvaluator ev;
-  ev.vocab = model::Vocabulary({"a", "person", "walks", "forward", "runs"});
-  ec.vocab = ev.vocab.size();
-  ev.model = model::TextMotionEvaluator(ec);
-  ev.model->eval();
-  ev.norm = model::Normaliser::from_vectors(std::vector<float>(263, 0.f), std::vector<float>(263, 1.f));
+  model::LoadedEvaluator ev = test::tiny_evaluator();
   TextMotionOptions o;
   o.repeats = 2;
   o.batch = 4;

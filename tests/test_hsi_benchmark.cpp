@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/evaluation/hsi_benchmark.hpp"
 #include "maskctl/render/canvas.hpp"
 #include "maskctl/render/motion_picture.hpp"
@@ -66,4 +67,54 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
   o.picture_prefix.clear();
   o.tasks = {"hsi4"};
   EXPECT_THROW(evaluation::run_hsi_benchmark(gen, prompts, {}, o), Error);
+}
+
+// MM-Dist and FID of the unconstrained motions, by hand: the benchmark's unconstrained motion of
+// sample i is plain generation with seed + i, so it can be made again here and scored directly.
+TEST(HsiBenchmark, QualityOfTheUnconstrainedMotionsByHand) {
+  auto gen = test::tiny_generator();
+  model::LoadedEvaluator ev = test::tiny_evaluator();
+  evaluation::HsiOptions o;
+  o.samples = 3;
+  o.schedule.final_iterations = 3;
+  o.schedule.fit_round_iterations = 3;
+  o.progress = false;
+  o.tasks = {"hsi3"};
+  std::vector<evaluation::HsiPrompt> prompts{{"a person walks forward", 40}, {"a person runs", 32}};
+  std::vector<JointPositions> truth;
+  for (int i = 0; i < 4; ++i) {
+    model::GenerateOptions go;
+    go.seed = 100 + uint64_t(i);
+    truth.push_back(gen.generate({{"a person runs", 36}}, go)[0].joints);
+  }
+  o.quality.evaluator = &ev;
+  o.quality.ground_truth = ev.embed_motions(truth);
+  auto r = evaluation::run_hsi_benchmark(gen, prompts, {}, o);
+  ASSERT_EQ(r.tasks.size(), 1u);
+  std::vector<JointPositions> plain;
+  std::vector<std::string> texts;
+  for (int i = 0; i < 3; ++i) {
+    model::GenerateOptions go;
+    go.seed = o.seed + uint64_t(i);
+    go.cfg = o.cfg;
+    const auto& p = prompts[size_t(i) % prompts.size()];
+    plain.push_back(gen.generate({{p.text, p.frames}}, go)[0].joints);
+    texts.push_back(p.text);
+  }
+  auto m = ev.embed_motions(plain), t = ev.embed_captions(texts);
+  double mm = 0;
+  for (size_t i = 0; i < m.size(); ++i) {
+    double d2 = 0;
+    for (size_t k = 0; k < m[i].size(); ++k) d2 += (m[i][k] - t[i][k]) * (m[i][k] - t[i][k]);
+    mm += std::sqrt(d2) / 3;
+  }
+  const auto& task = r.tasks[0];
+  EXPECT_NEAR(task.mm_dist_unconstrained, mm, 1e-6 * mm);
+  EXPECT_NEAR(task.fid_unconstrained, eval::frechet_distance(o.quality.ground_truth, m, eval::FeatureScaling::kNone), 1e-6);
+  EXPECT_GE(task.fid, 0);
+  EXPECT_GT(task.mm_dist, 0);
+  // One task: the pooled figures are the task's.
+  EXPECT_EQ(r.pooled_samples, 3);
+  EXPECT_DOUBLE_EQ(r.fid, task.fid);
+  EXPECT_NE(r.to_markdown("cmd", "machine").find("all tasks, 3 samples"), std::string::npos);
 }

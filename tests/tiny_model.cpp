@@ -52,4 +52,19 @@ Generator tiny_generator() {
   return g;
 }
 
+LoadedEvaluator tiny_evaluator() {
+  torch::manual_seed(2);
+  EvaluatorConfig ec;
+  ec.hidden = 16;
+  ec.embed = 8;
+  ec.word_dim = 8;
+  LoadedEvaluator ev;
+  ev.vocab = Vocabulary({"a", "person", "walks", "forward", "runs"});
+  ec.vocab = ev.vocab.size();
+  ev.model = TextMotionEvaluator(ec);
+  ev.model->eval();
+  ev.norm = Normaliser::from_vectors(std::vector<float>(263, 0.f), std::vector<float>(263, 1.f));
+  return ev;
+}
+
 }  // namespace maskctl::test

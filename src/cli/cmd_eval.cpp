@@ -1,4 +1,5 @@
 #include <functional>
+#include <optional>
 #include <iostream>
 
 #include "commands.hpp"
@@ -68,8 +69,8 @@ void run_on_callback(CLI::App* c, std::shared_ptr<Job> job, std::shared_ptr<Repo
 #ifdef MASKCTL_HAVE_GEOMETRY
 void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   struct Opts {
-    std::string model, data, split = "test";
-    bool quick = false;
+    std::string model, data, split = "test", evaluator;
+    bool quick = false, no_quality = false;
     std::vector<std::string> specs;
     evaluation::HsiOptions job;
     ScheduleOptions schedule;
@@ -87,6 +88,8 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--body-weight", o->job.body.weight, "weight of the body priors against the goals")->capture_default_str();
   c->add_flag("--no-skating-prior{false}", o->job.body.skating, "let controlled feet skate more than the unconstrained motion's");
   c->add_option("--route-weight", o->job.route_weight, "weight of following the planned route")->capture_default_str();
+  c->add_option("--evaluator", o->evaluator, "text-motion evaluator for FID and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
+  c->add_flag("--no-quality", o->no_quality, "skip the evaluator's FID and MM-Dist");
   c->add_option("--specs", o->specs, "goal specs with a scene, one task each (default: the shipped obstacle_course, room, narrow_gap, low_ceiling)")->delimiter(',');
   add_schedule_options(c, o->schedule);
   add_report_options(c, o->report);
@@ -101,11 +104,22 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
     o->job.progress = !g.quiet;
     if (!o->report.out.empty()) o->job.picture_prefix = o->report.out;  // OUT_<task>.png beside OUT.md
     evaluation::HsiInputs in;
-    if (!o->data.empty()) in = evaluation::hsi_inputs_from_data(model::MotionData::load(o->data), o->split, o->job.seed);
+    const std::filesystem::path folder = o->model.empty() ? shipped_path("models/default") : o->model;
+    std::optional<model::LoadedEvaluator> evaluator;
+    if (!o->no_quality) {
+      const std::filesystem::path ev = o->evaluator.empty() ? folder / "evaluator.ckpt" : std::filesystem::path(o->evaluator);
+      if (!o->evaluator.empty() || std::filesystem::exists(ev)) evaluator = model::load_evaluator(ev);
+      if (evaluator) o->job.quality.evaluator = &*evaluator;
+    }
+    if (!o->data.empty()) {
+      model::MotionData data = model::MotionData::load(o->data);
+      in = evaluation::hsi_inputs_from_data(data, o->split, o->job.seed);
+      if (evaluator) o->job.quality.ground_truth = evaluation::ground_truth_embeddings(*evaluator, data, o->split);
+    }
     if (in.prompts.empty())
       in.prompts = {{"a person walks forward", 120}, {"a person runs forward", 100}, {"a person walks forward and turns left", 140},
                  {"a person jogs forward", 120}};
-    auto gen = model::Generator::load(o->model.empty() ? shipped_path("models/default") : o->model);
+    auto gen = model::Generator::load(folder);
     auto r = evaluation::run_hsi_benchmark(gen, in.prompts, in.head, o->job);
     emit_report(o->report, r.to_json(), cmd, runtime, "this project's model and data, no Logits Regularizer; not HumanML3D numbers",
                 r.to_markdown(cmd, runtime));

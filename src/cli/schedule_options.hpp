@@ -11,6 +11,7 @@ namespace maskctl::cli {
 struct ScheduleOptions {
   std::string name = "fast";
   control::ControlSchedule given;  // the values of the override flags
+  bool no_rigid_goals = false;
 };
 
 void add_schedule_options(CLI::App* c, ScheduleOptions& s);

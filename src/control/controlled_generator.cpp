@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "maskctl/control/des.hpp"
+#include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/runtime.hpp"
@@ -115,13 +116,6 @@ int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int i
   return done;
 }
 
-template <class Decode>
-int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int iterations, const std::vector<JointObjective>& objectives,
-             Decode joints_of, bool& begun) {
-  return optimise(x, lr, schedule, iterations, objectives, joints_of, begun,
-                  [&](const torch::Tensor& e) { return evaluate_all(objectives, joints_of(e)); });
-}
-
 // How good a fitted sample is, lower first: goals failed, body implausible, residual.
 struct RoundScore {
   bool goals_failed = true, implausible = true;
@@ -163,6 +157,25 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   const torch::Tensor C0 = tok.model->quantizer->codebook(0);
   const torch::Tensor code_rows = M->token_emb->weight.narrow(0, 0, K);  // [K, d]
   auto crop = [F](const torch::Tensor& j) { return j.narrow(1, 0, F); };
+  // Goals see the decoded joints on a rigid body (control/rigid_bones.hpp) with the bone lengths
+  // of the first motion decoded; the body priors see them raw.
+  std::vector<JointObjective> goals_only, body_only;
+  for (const auto& o : objectives) (o.body ? body_only : goals_only).push_back(o);
+  torch::Tensor rigid_lengths;  // [B, 21]
+  auto goal_view = [&](const torch::Tensor& raw) {
+    if (!schedule.rigid_goals || !opt.fit_skeleton) return raw;  // raw outputs are judged raw
+    if (!rigid_lengths.defined()) rigid_lengths = median_bone_lengths(raw);
+    return with_bone_lengths(raw, rigid_lengths);
+  };
+  // The goals on `seen` (the goal view of the raw joints, or that moved by the fit), the body
+  // priors on `raw` at `body_scale` x their weight.
+  auto evaluate_split = [&](const torch::Tensor& seen, const torch::Tensor& raw, double body_scale) {
+    CombinedValue v = evaluate_all(goals_only, seen);
+    if (body_only.empty()) return v;
+    CombinedValue w = evaluate_all(body_only, raw);
+    return CombinedValue{v.loss + body_scale * w.loss, v.met, v.converged & w.converged};
+  };
+  auto evaluate_raw = [&](const torch::Tensor& raw) { return evaluate_split(goal_view(raw), raw, 1.0); };
   int logits_iterations = 0;
   bool begun = false;  // the objectives' begin hooks ran
   torch::Tensor soft;  // the last step's optimised distribution over the codes, Gumbel-perturbed
@@ -174,9 +187,11 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   };
   if (schedule.iterations_per_step > 0)
     hooks.logits = [&](torch::Tensor& logits) {
-      logits_iterations += optimise(logits, schedule.lr, schedule, schedule.iterations_per_step, objectives, [&](const torch::Tensor& l) {
+      auto decode_soft = [&](const torch::Tensor& l) {
         return crop(decode_joints(tok, expected_embedding(l, C0, schedule.tau, gumbel_like(l, gen), pad)));
-      }, begun);
+      };
+      logits_iterations += optimise(logits, schedule.lr, schedule, schedule.iterations_per_step, objectives, decode_soft, begun,
+                                    [&](const torch::Tensor& l) { return evaluate_raw(decode_soft(l)); });
     };
   hooks.after_step = [&](const torch::Tensor& logits) { soft = torch::softmax(logits / schedule.tau + gumbel_like(logits, gen), -1); };
   const model::UnmaskedTokens u = model::unmask_tokens(M, prompts, std::vector<int64_t>(size_t(B), N), opt, gen, hooks);
@@ -198,8 +213,9 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     residual_codes.index_put_({Slice(), Slice(), 0}, -1);  // -1 contributes nothing
     torch::Tensor rest = tok.model->quantizer->embed(residual_codes).transpose(1, 2);
     latent = expected_embedding(logits, C0, 1.0, torch::Tensor(), pad) + rest;
-    final_iterations = optimise(latent, schedule.final_lr, schedule, schedule.final_iterations, objectives,
-                        [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); }, begun);
+    auto decode = [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); };
+    final_iterations = optimise(latent, schedule.final_lr, schedule, schedule.final_iterations, objectives, decode, begun,
+                                [&](const torch::Tensor& e) { return evaluate_raw(decode(e)); });
   } else {
     latent = tok.model->quantizer->embed(codes).transpose(1, 2);
   }
@@ -264,9 +280,6 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
         best_joints[b].copy_(f[b]);
       }
   };
-  // Body priors see the raw joints; everything else the raw joints moved by the fit's displacement.
-  std::vector<JointObjective> goals_only, body_only;
-  for (const auto& o : objectives) (o.body ? body_only : goals_only).push_back(o);
   // Goals the decoder could not reach: move the joints themselves, refit, keep what scores better
   // with a plausible body (a goal met by bending the body, such as HSI-2's head under a barrier
   // without a crouch, stays failed); again from the refit where the fit's small moves undid a goal.
@@ -290,14 +303,13 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     const bool goals_hold = std::none_of(best.begin(), best.end(), [](const RoundScore& r) { return r.goals_failed; });
     if (goals_hold && std::none_of(best.begin(), best.end(), [](const RoundScore& r) { return r.implausible; })) break;
     const double body_scale = goals_hold ? schedule.fit_round_body_scale : 1.0;
-    const torch::Tensor shift = fitted - joints;
+    // Body priors see the raw joints; the goals their goal view moved by the fit's displacement.
+    const torch::Tensor shift = fitted - goal_view(joints);
+    auto decode = [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); };
     final_iterations += optimise(latent, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, schedule.fit_round_iterations, objectives,
-                                 [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); }, begun, [&](const torch::Tensor& e) {
-                                   const torch::Tensor raw = crop(decode_joints(tok, e));
-                                   CombinedValue v = evaluate_all(goals_only, raw + shift);
-                                   if (body_only.empty()) return v;
-                                   CombinedValue w = evaluate_all(body_only, raw);
-                                   return CombinedValue{v.loss + body_scale * w.loss, v.met, v.converged & w.converged};
+                                 decode, begun, [&](const torch::Tensor& e) {
+                                   const torch::Tensor raw = decode(e);
+                                   return evaluate_split(goal_view(raw) + shift, raw, body_scale);
                                  });
     joints = crop(decode_joints(tok, latent)).detach().contiguous();
     fitted = fit_all(joints);

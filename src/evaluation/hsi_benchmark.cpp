@@ -132,6 +132,8 @@ torch::Tensor as_batch(const JointPositions& j) { return features::joints_to_ten
 
 struct Accumulator {
   HsiTaskResult r;
+  std::vector<JointPositions> made, plain;  // for HsiQuality
+  std::vector<std::string> texts;
   double seconds = 0, passes = 0, error = 0, skate = 0, skate_plain = 0, fit_mean = 0, fit_mean_plain = 0;
   int goal_failed = 0, failed = 0, implausible = 0, implausible_plain = 0, routed = 0;
   void finish() {
@@ -150,6 +152,40 @@ struct Accumulator {
     r.fit_residual_mean_unconstrained = fit_mean_plain / n;
   }
 };
+
+// Evaluator embeddings of controlled motions, their unconstrained ones and their prompts.
+struct Embedded {
+  std::vector<std::vector<double>> made, plain, text;
+  void append(const Embedded& o) {
+    made.insert(made.end(), o.made.begin(), o.made.end());
+    plain.insert(plain.end(), o.plain.begin(), o.plain.end());
+    text.insert(text.end(), o.text.begin(), o.text.end());
+  }
+};
+
+Embedded embed_all(model::LoadedEvaluator& ev, const std::vector<JointPositions>& made, const std::vector<JointPositions>& plain,
+                   const std::vector<std::string>& texts) {
+  return {ev.embed_motions(made), ev.embed_motions(plain), ev.embed_captions(texts)};
+}
+
+double mean_distance(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    double d2 = 0;
+    for (size_t k = 0; k < a[i].size(); ++k) d2 += (a[i][k] - b[i][k]) * (a[i][k] - b[i][k]);
+    sum += std::sqrt(d2);
+  }
+  return a.empty() ? -1 : sum / double(a.size());
+}
+
+void measure_quality(const Embedded& e, const std::vector<std::vector<double>>& truth, double& mm, double& mm_plain, double& fid,
+                     double& fid_plain) {
+  mm = mean_distance(e.made, e.text);
+  mm_plain = mean_distance(e.plain, e.text);
+  if (truth.size() < 2 || e.made.size() < 2) return;
+  fid = eval::frechet_distance(truth, e.made, eval::FeatureScaling::kNone);
+  fid_plain = eval::frechet_distance(truth, e.plain, eval::FeatureScaling::kNone);
+}
 
 }  // namespace
 
@@ -233,6 +269,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
                          return std::make_pair(HsiPrompt{compiled->spec().prompt, compiled->spec().length}, t);
                        }});
     }
+  Embedded pooled;
   Progress bar("eval hsi", int64_t(tasks.size()) * opt.samples, opt.progress);
   for (const auto& task : tasks) {
     Accumulator acc;
@@ -301,14 +338,24 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       acc.r.self_penetration_unconstrained_cm = std::max(acc.r.self_penetration_unconstrained_cm, 100 * skeleton::max_self_penetration(plain_joints));
       acc.skate += acc.r.per_sample.back().foot_skate;
       acc.skate_plain += acc.r.per_sample.back().foot_skate_unconstrained;
+      if (opt.quality.evaluator) acc.made.push_back(j), acc.plain.push_back(plain_joints), acc.texts.push_back(prompt.text);
       if (i == 0 && !opt.picture_prefix.empty()) acc.r.picture = draw_sample(opt.picture_prefix, task.name, *sample.goals, j, run);
       ++acc.r.samples;
       bar.advance(1, task.name);
     }
     acc.finish();
+    if (opt.quality.evaluator) {
+      Embedded e = embed_all(*opt.quality.evaluator, acc.made, acc.plain, acc.texts);
+      measure_quality(e, opt.quality.ground_truth, acc.r.mm_dist, acc.r.mm_dist_unconstrained, acc.r.fid, acc.r.fid_unconstrained);
+      pooled.append(e);
+    }
     out.tasks.push_back(acc.r);
   }
   bar.finish();
+  if (opt.quality.evaluator) {
+    out.pooled_samples = int(pooled.made.size());
+    measure_quality(pooled, opt.quality.ground_truth, out.mm_dist, out.mm_dist_unconstrained, out.fid, out.fid_unconstrained);
+  }
   return out;
 }
 
@@ -346,13 +393,19 @@ nlohmann::json HsiTaskResult::to_json() const {
           {"routes_planned", routes_planned},
           {"picture", picture},
           {"notes", notes},
+          {"mm_dist", mm_dist},
+          {"mm_dist_unconstrained", mm_dist_unconstrained},
+          {"fid", fid},
+          {"fid_unconstrained", fid_unconstrained},
           {"per_sample", rows}};
 }
 
 nlohmann::json HsiResult::to_json() const {
   nlohmann::json t = nlohmann::json::array();
   for (const auto& r : tasks) t.push_back(r.to_json());
-  return {{"tasks", t}};
+  return {{"tasks", t},
+          {"pooled", {{"samples", pooled_samples}, {"fid", fid}, {"fid_unconstrained", fid_unconstrained}, {"mm_dist", mm_dist},
+                      {"mm_dist_unconstrained", mm_dist_unconstrained}}}};
 }
 
 std::string HsiResult::to_markdown(const std::string& command, const std::string& machine) const {
@@ -382,6 +435,22 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
       << std::setprecision(0) << r.decoder_passes << " |\n";
   }
   o << "\n";
+  if (pooled_samples > 0) {
+    o << "Motion quality with the learnt evaluator (models/default/evaluator.ckpt): FID against the split's ground truth and "
+         "MM-Dist to the prompt, controlled beside the unconstrained motion of the same prompt and seed. A task's FID rests on its "
+         "few samples: read it as rough; the pooled row is steadier.\n\n"
+      << "| task | FID (unconstrained) | ratio | MM-Dist (unconstrained) |\n| --- | --- | --- | --- |\n" << std::setprecision(3);
+    auto row = [&](const std::string& name, double f, double fu, double m, double mu) {
+      o << "| " << name << " | ";
+      if (f >= 0) o << f << " (" << fu << ") | " << std::setprecision(2) << (fu > 0 ? f / fu : 0) << std::setprecision(3) << "x";
+      else o << "- | -";
+      o << " | " << m << " (" << mu << ") |\n";
+    };
+    for (const auto& r : tasks)
+      if (r.samples > 0 && r.mm_dist >= 0) row(r.name, r.fid, r.fid_unconstrained, r.mm_dist, r.mm_dist_unconstrained);
+    row("**all tasks, " + std::to_string(pooled_samples) + " samples**", fid, fid_unconstrained, mm_dist, mm_dist_unconstrained);
+    o << "\n";
+  }
   for (const auto& r : tasks) o << "- **" << r.name << "**: " << r.protocol << (r.routes_planned > 0 ? "; route planned" : "") << "\n";
   bool any = false;
   for (const auto& r : tasks)
@@ -410,6 +479,17 @@ HsiInputs hsi_inputs_from_data(const model::MotionData& data, const std::string&
       in.prompts.push_back({t, std::max(52, L)});
   }
   return in;
+}
+
+std::vector<std::vector<double>> ground_truth_embeddings(model::LoadedEvaluator& evaluator, const model::MotionData& data,
+                                                         const std::string& split) {
+  ClipSampler sampler{.split = split, .whole_tokens = false};
+  if (auto why = sampler.Validate(); !why.empty()) throw Error("eval hsi: " + why);
+  std::mt19937_64 rng(1);
+  std::vector<JointPositions> truth;
+  for (const auto& s : sampler.draw(data, rng))
+    truth.push_back(features::joints_from_tensor(data.clips[size_t(s.clip)].joints.narrow(0, 0, s.frames)));
+  return evaluator.embed_motions(truth);
 }
 
 }  // namespace maskctl::evaluation

@@ -25,6 +25,9 @@ struct ControlSchedule {
   // pelvis error at the same cost (bench/results/control_schedules.md).
   double lr_end_ratio = 0.05;
   bool early_stop = true;       // stop a stage once every objective has converged (goals: within min(tolerance, 1 mm))
+  // Goals see the decoded joints re-boned to the first decoded motion's bone lengths
+  // (control/rigid_bones.hpp), so none is met by stretching a bone; false: the raw joints.
+  bool rigid_goals = true;
   // Outputs are fitted to a fixed skeleton and judged as fitted. Where the fit undoes a goal, or
   // where the body is not plausible (a fit residual above an objective's `fit_residual_limit`),
   // up to this many rounds optimise the embeddings again (at final_lr x fit_round_lr_ratio,
