@@ -148,3 +148,25 @@ TEST(RigidBones, EveryBoneGetsItsLengthAlongItsOwnDirection) {
   torch::Tensor g = x.grad()[0][1][21], forearm = j[0][1][21] - j[0][1][19];
   EXPECT_NEAR(torch::dot(g, forearm).item<float>(), 0.f, 1e-5);
 }
+
+TEST(BodyPrior, AReferenceInWholeTokensShorterThanTheRequestIsExtendedByItsLastFrame) {
+  // The unconstrained motion of a 7-frame request has 4 frames (one token); the priors hold the
+  // 3 frames past it to the reference's last one.
+  torch::Tensor ref = rest_body(4), j = rest_body(7);
+  for (int t = 0; t < 4; ++t) ref[0][t][smpl22::kLeftFoot][1] = 0.0f;
+  for (int t = 0; t < 7; ++t) j[0][t][smpl22::kLeftFoot][1] = 0.0f;
+  j[0][6][smpl22::kLeftFoot][0] = j[0][6][smpl22::kLeftFoot][0] + 0.05f;  // slides at the last step, past the reference
+  EXPECT_NEAR(skating_prior(ref).evaluate(j).error.item<float>(), 0.5f, 1e-4);
+  EXPECT_NEAR(ground_prior(ref).evaluate(j).error.item<float>(), 0.0f, 1e-6);
+  j[0][5][smpl22::kLeftFoot][1] = 0.2f;
+  j[0][5][smpl22::kLeftAnkle][1] = 0.3f;
+  j[0][5][smpl22::kRightAnkle][1] = 0.3f;
+  j[0][5][smpl22::kRightFoot][1] = 0.3f;
+  EXPECT_GT(ground_prior(ref).evaluate(j).error.item<float>(), 0.1f);  // the lowest foot 0.2 m up at frame 5
+  // Bones: a 30% forearm at frame 6, past the reference, pays 0.3 - 0.02 as anywhere else.
+  JointObjective bones = bone_length_prior(0.02, rest_body(4));
+  torch::Tensor b = rest_body(7);
+  EXPECT_NEAR(bones.evaluate(b).loss.item<float>(), 0.f, 1e-6);
+  b[0][6][21][1] = b[0][6][19][1] - 0.13f;
+  EXPECT_NEAR(bones.evaluate(b).loss.item<float>(), 0.28f / (7 * 21) + 0.28f, 1e-4);
+}

@@ -24,6 +24,15 @@ torch::Tensor accelerations(const torch::Tensor& j) {
   return torch::sqrt((a * a).sum(-1) + 1e-12);  // [B, T-2, 22]
 }
 
+// `t` [B, T, ...] cut or extended to n entries along dim 1, the last one repeated: a reference
+// motion comes in whole tokens (4 frames), so it may be up to 3 frames shorter than the request.
+torch::Tensor to_frames(const torch::Tensor& t, int64_t n) {
+  if (t.size(1) >= n) return t.narrow(1, 0, n);
+  auto sizes = t.sizes().vec();
+  sizes[1] = n - t.size(1);
+  return torch::cat({t, t.narrow(1, t.size(1) - 1, 1).expand(sizes)}, 1);
+}
+
 ObjectiveValue trivially_met(const torch::Tensor& j) {
   ObjectiveValue v;
   v.loss = torch::zeros({j.size(0)});
@@ -73,9 +82,9 @@ JointObjective bone_length_prior(double tolerance, const torch::Tensor& referenc
   else o.begin = hold_to;
   o.evaluate = [start, tolerance](const torch::Tensor& j) {
     torch::Tensor len = bone_lengths(j);
-    const bool begun = start->median.defined() && start->median.size(0) == j.size(0) && start->allowed.size(1) >= j.size(1);
+    const bool begun = start->median.defined() && start->median.size(0) == j.size(0);
     torch::Tensor ref = begun ? start->median : median_over_frames(len.detach());
-    torch::Tensor allowed = begun ? start->allowed.narrow(1, 0, j.size(1)) : torch::full({1}, tolerance);
+    torch::Tensor allowed = begun ? to_frames(start->allowed, j.size(1)) : torch::full({1}, tolerance);
     ObjectiveValue v;
     v.loss = hinge_mean_max((len / ref - 1).abs() - allowed);
     torch::NoGradGuard ng;
@@ -96,7 +105,7 @@ JointObjective ground_prior(const torch::Tensor& reference, double slack) {
   o.regulariser = true;
   o.body = true;
   o.evaluate = [lowest, bound](const torch::Tensor& j) {
-    torch::Tensor rise = lowest(j) - bound.narrow(1, 0, j.size(1));
+    torch::Tensor rise = lowest(j) - to_frames(bound, j.size(1));
     ObjectiveValue v;
     v.loss = hinge_mean_max(rise);
     torch::NoGradGuard ng;
@@ -122,7 +131,7 @@ JointObjective skating_prior(const torch::Tensor& reference) {
   o.body = true;
   o.evaluate = [violation, allowed](const torch::Tensor& j) {
     if (j.size(1) < 2) return trivially_met(j);
-    torch::Tensor excess = violation(j) - allowed.narrow(1, 0, j.size(1) - 1);
+    torch::Tensor excess = violation(j) - to_frames(allowed, j.size(1) - 1);
     ObjectiveValue v;
     v.loss = hinge_mean_max(excess) / kMotionFps;
     torch::NoGradGuard ng;
