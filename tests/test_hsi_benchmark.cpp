@@ -117,4 +117,5 @@ TEST(HsiBenchmark, QualityOfTheUnconstrainedMotionsByHand) {
   EXPECT_EQ(r.pooled_samples, 3);
   EXPECT_DOUBLE_EQ(r.fid, task.fid);
   EXPECT_NE(r.to_markdown("cmd", "machine").find("all tasks, 3 samples"), std::string::npos);
+  EXPECT_NE(r.to_markdown("cmd", "machine").find("FID, all tasks"), std::string::npos);
 }

@@ -87,6 +87,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--tasks", o->job.tasks, "hsi1, hsi2, hsi2_literal, hsi3, scenes (comma-separated; default all)")->delimiter(',');
   c->add_option("--body-weight", o->job.body.weight, "weight of the body priors against the goals")->capture_default_str();
   c->add_flag("--no-skating-prior{false}", o->job.body.skating, "let controlled feet skate more than the unconstrained motion's");
+  c->add_option("--skating-weight", o->job.body.skating_weight, "weight of the skating prior, x --body-weight")->capture_default_str();
   c->add_option("--route-weight", o->job.route_weight, "weight of following the planned route")->capture_default_str();
   c->add_option("--evaluator", o->evaluator, "text-motion evaluator for FID and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
   c->add_flag("--no-quality", o->no_quality, "skip the evaluator's FID and MM-Dist");

@@ -15,8 +15,8 @@ std::string ObjectiveRequest::Validate() const {
   if (frames < 4) return "controlled generation needs a length of at least 4 frames";
   if (batch < 1) return "batch must be at least 1";
   if (!(waypoint_tolerance >= 0)) return "waypoint tolerance must be >= 0";
-  if (!(body.bone_tolerance > 0) || !(body.acceleration_limit >= 0) || !(body.weight >= 0))
-    return "body prior: bone tolerance > 0, acceleration limit >= 0 and weight >= 0 expected";
+  if (!(body.bone_tolerance > 0) || !(body.acceleration_limit >= 0) || !(body.weight >= 0) || !(body.skating_weight >= 0))
+    return "body prior: bone tolerance > 0, acceleration limit >= 0 and weights >= 0 expected";
 #ifndef MASKCTL_HAVE_GEOMETRY
   if (goals) return "goal specs need the geometry build (MASKCTL_WITH_GEOMETRY)";
 #endif
@@ -53,7 +53,7 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
 #endif
     if (q.body.skating && q.body.reference.defined()) {
       out.push_back(skating_prior(q.body.reference));
-      out.back().weight = q.body.weight;
+      out.back().weight = q.body.weight * q.body.skating_weight;
     }
     // Skating feet may be lifted instead of slowed (goals/physical.hpp): not beyond the reference.
     if ((skating_goal || q.body.skating) && q.body.reference.defined()) {

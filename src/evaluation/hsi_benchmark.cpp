@@ -436,20 +436,19 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
   }
   o << "\n";
   if (pooled_samples > 0) {
-    o << "Motion quality with the learnt evaluator (models/default/evaluator.ckpt): FID against the split's ground truth and "
-         "MM-Dist to the prompt, controlled beside the unconstrained motion of the same prompt and seed. A task's FID rests on its "
-         "few samples: read it as rough; the pooled row is steadier.\n\n"
-      << "| task | FID (unconstrained) | ratio | MM-Dist (unconstrained) |\n| --- | --- | --- | --- |\n" << std::setprecision(3);
-    auto row = [&](const std::string& name, double f, double fu, double m, double mu) {
-      o << "| " << name << " | ";
-      if (f >= 0) o << f << " (" << fu << ") | " << std::setprecision(2) << (fu > 0 ? f / fu : 0) << std::setprecision(3) << "x";
-      else o << "- | -";
-      o << " | " << m << " (" << mu << ") |\n";
-    };
+    // FID of a few samples against hundreds of clips is mostly the clips' own spread (a handful of
+    // points has no covariance in 512 dimensions): only the pooled figure is shown, controlled
+    // beside unconstrained at the same count; the per-task ones stay in the JSON.
+    o << "Motion quality with the learnt evaluator: MM-Dist (distance of a motion's embedding to its prompt's; lower matches "
+         "the text better) per task, and FID against the split's ground truth over every task's samples together, controlled "
+         "beside the unconstrained motions of the same prompts and seeds.\n\n"
+      << "| task | MM-Dist | unconstrained |\n| --- | --- | --- |\n" << std::setprecision(3);
     for (const auto& r : tasks)
-      if (r.samples > 0 && r.mm_dist >= 0) row(r.name, r.fid, r.fid_unconstrained, r.mm_dist, r.mm_dist_unconstrained);
-    row("**all tasks, " + std::to_string(pooled_samples) + " samples**", fid, fid_unconstrained, mm_dist, mm_dist_unconstrained);
-    o << "\n";
+      if (r.samples > 0 && r.mm_dist >= 0) o << "| " << r.name << " | " << r.mm_dist << " | " << r.mm_dist_unconstrained << " |\n";
+    o << "| **all tasks, " << pooled_samples << " samples** | " << mm_dist << " | " << mm_dist_unconstrained << " |\n\n";
+    if (fid >= 0)
+      o << "FID, all tasks: " << fid << " controlled, " << fid_unconstrained << " unconstrained (" << std::setprecision(2)
+        << (fid_unconstrained > 0 ? fid / fid_unconstrained : 0) << "x).\n\n";
   }
   for (const auto& r : tasks) o << "- **" << r.name << "**: " << r.protocol << (r.routes_planned > 0 ? "; route planned" : "") << "\n";
   bool any = false;

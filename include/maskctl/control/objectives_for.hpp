@@ -28,6 +28,7 @@ struct BodyPriorOptions {
   // Feet skate no more than in `reference` (skating_prior, with ground_prior so they are not
   // lifted instead); needs a reference.
   bool skating = true;
+  double skating_weight = 1.0;  // x `weight`
   // [B, T, 22, 3] (optional): the motion the priors hold to; default: where the optimiser starts.
   torch::Tensor reference;
   // Per sample (optional), metres: the skeleton-fit residual above which the body counts as bent
