@@ -248,6 +248,37 @@ TEST(ControlledGenerator, BodyRoundsRepairABentBodyAndNeverKeepAWorseOne) {
   EXPECT_EQ(plausible.report.final_iterations, once.report.final_iterations);
 }
 
+// Goals see a rigid body (control/rigid_bones.hpp) while the body priors see the raw joints: an
+// objective that records what it is shown sees every bone at one length over frames with
+// rigid_goals, and the random model's wobbling bones without.
+TEST(ControlledGenerator, GoalsSeeARigidBodyAndBodyPriorsTheRawJoints) {
+  TinyControl tc(3);
+  std::vector<model::GenerateRequest> reqs{{"a person walks", 20}};
+  auto spread_seen = [&](bool rigid, bool body) {
+    auto worst = std::make_shared<double>(0.0);
+    JointObjective o = loss_objective("spy", [worst](const torch::Tensor& j) {
+      torch::Tensor len = bone_lengths(j.detach());
+      *worst = std::max(*worst, (len.amax(1) - len.amin(1)).max().item<double>());
+      return j.select(2, 21).select(-1, 1).mean(1) * 0;  // never met below zero: a constant 0 loss
+    });
+    o.body = body;
+    o.regulariser = body;
+    ControlSchedule s;
+    s.final_iterations = 3;
+    s.early_stop = false;
+    s.fit_rounds = 0;
+    s.refinement.iterations = 0;
+    s.rigid_goals = rigid;
+    // A second, real goal so the stage runs (a lone body prior is not a goal to optimise for).
+    JointObjective head = loss_objective("head", [](const torch::Tensor& j) { return j.select(2, 15).select(-1, 1).mean(1) * 0; });
+    tc.cg.generate(reqs, tc.opt, s, {o, head});
+    return *worst;
+  };
+  EXPECT_LT(spread_seen(true, false), 1e-5);   // a goal, rigid: one length per bone
+  EXPECT_GT(spread_seen(false, false), 1e-3);  // a goal, raw: the network's wobble
+  EXPECT_GT(spread_seen(true, true), 1e-3);    // a body prior sees the raw joints either way
+}
+
 TEST(EvalControl, DensitiesAndJointsAreCheckedBeforeAnyWork) {
   evaluation::JointControlOptions job;
   EXPECT_EQ(job.Validate(), "");  // the protocol's five densities, pelvis
