@@ -157,6 +157,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   const torch::Tensor C0 = tok.model->quantizer->codebook(0);
   const torch::Tensor code_rows = M->token_emb->weight.narrow(0, 0, K);  // [K, d]
   auto crop = [F](const torch::Tensor& j) { return j.narrow(1, 0, F); };
+  auto decode = [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); };
   // Goals see the decoded joints on a rigid body (control/rigid_bones.hpp) with the bone lengths
   // of the first motion decoded; the body priors see them raw.
   std::vector<JointObjective> goals_only, body_only;
@@ -213,13 +214,12 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     residual_codes.index_put_({Slice(), Slice(), 0}, -1);  // -1 contributes nothing
     torch::Tensor rest = tok.model->quantizer->embed(residual_codes).transpose(1, 2);
     latent = expected_embedding(logits, C0, 1.0, torch::Tensor(), pad) + rest;
-    auto decode = [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); };
     final_iterations = optimise(latent, schedule.final_lr, schedule, schedule.final_iterations, objectives, decode, begun,
                                 [&](const torch::Tensor& e) { return evaluate_raw(decode(e)); });
   } else {
     latent = tok.model->quantizer->embed(codes).transpose(1, 2);
   }
-  torch::Tensor joints = crop(decode_joints(tok, latent)).detach().contiguous();
+  torch::Tensor joints = decode(latent).detach().contiguous();
   // The goals are judged on what is written: the motion fitted to a fixed skeleton. The fit moves
   // joints where the network bent a bone, which can undo a goal met on the raw joints; then the
   // embeddings are optimised again against raw + (fit - raw), the fit's displacement held fixed,
@@ -305,13 +305,12 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     const double body_scale = goals_hold ? schedule.fit_round_body_scale : 1.0;
     // Body priors see the raw joints; the goals their goal view moved by the fit's displacement.
     const torch::Tensor shift = fitted - goal_view(joints);
-    auto decode = [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); };
     final_iterations += optimise(latent, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, schedule.fit_round_iterations, objectives,
                                  decode, begun, [&](const torch::Tensor& e) {
                                    const torch::Tensor raw = decode(e);
                                    return evaluate_split(goal_view(raw) + shift, raw, body_scale);
                                  });
-    joints = crop(decode_joints(tok, latent)).detach().contiguous();
+    joints = decode(latent).detach().contiguous();
     fitted = fit_all(joints);
     keep_better(fitted, [](int64_t, const RoundScore&) { return true; });
   }
