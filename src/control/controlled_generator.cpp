@@ -158,15 +158,15 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   const torch::Tensor code_rows = M->token_emb->weight.narrow(0, 0, K);  // [K, d]
   auto crop = [F](const torch::Tensor& j) { return j.narrow(1, 0, F); };
   auto decode = [&](const torch::Tensor& e) { return crop(decode_joints(tok, e)); };
-  // Goals see the decoded joints on a rigid body (control/rigid_bones.hpp) with the bone lengths
-  // of the first motion decoded; the body priors see them raw.
+  // Goals see the decoded joints on a rigid body (control/rigid_bones.hpp) with each bone at its
+  // median length over the motion (held fixed in the gradient), the lengths the skeleton fit will
+  // give it (BoneLengths::kPerMotion): stretching a bone on a few frames moves no goal, and what
+  // the goals see is close to what is written. The body priors see the raw joints.
   std::vector<JointObjective> goals_only, body_only;
   for (const auto& o : objectives) (o.body ? body_only : goals_only).push_back(o);
-  torch::Tensor rigid_lengths;  // [B, 21]
   auto goal_view = [&](const torch::Tensor& raw) {
     if (!schedule.rigid_goals || !opt.fit_skeleton) return raw;  // raw outputs are judged raw
-    if (!rigid_lengths.defined()) rigid_lengths = median_bone_lengths(raw);
-    return with_bone_lengths(raw, rigid_lengths);
+    return with_bone_lengths(raw, median_bone_lengths(raw));
   };
   // The goals on `seen` (the goal view of the raw joints, or that moved by the fit), the body
   // priors on `raw` at `body_scale` x their weight.

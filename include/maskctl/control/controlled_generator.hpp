@@ -25,8 +25,8 @@ struct ControlSchedule {
   // pelvis error at the same cost (bench/results/control_schedules.md).
   double lr_end_ratio = 0.05;
   bool early_stop = true;       // stop a stage once every objective has converged (goals: within min(tolerance, 1 mm))
-  // Goals see the decoded joints re-boned to the first decoded motion's bone lengths
-  // (control/rigid_bones.hpp), so none is met by stretching a bone; false: the raw joints.
+  // Goals see the decoded joints re-boned to their median bone lengths (control/rigid_bones.hpp),
+  // so none is met by stretching a bone; false: the raw joints.
   bool rigid_goals = true;
   // Outputs are fitted to a fixed skeleton and judged as fitted. Where the fit undoes a goal, or
   // where the body is not plausible (a fit residual above an objective's `fit_residual_limit`),

@@ -12,7 +12,7 @@ namespace maskctl::control {
 // joints [B, T, 22, 3] with the same pelvis and bone directions and those lengths. Differentiable.
 torch::Tensor with_bone_lengths(const torch::Tensor& joints, const torch::Tensor& lengths);
 
-// Each bone's median length over frames: joints [B, T, 22, 3] -> [B, 21].
+// Each bone's median length over frames, detached: joints [B, T, 22, 3] -> [B, 21].
 torch::Tensor median_bone_lengths(const torch::Tensor& joints);
 
 }  // namespace maskctl::control
