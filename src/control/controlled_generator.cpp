@@ -233,7 +233,10 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
       pins = pins.defined() ? torch::maximum(pins, p) : p;
     }
   // Fits every row of `j` into `out` and returns the fitted joints.
-  auto fit_all = [&](const torch::Tensor& j) {
+  // Pinned joints enter the fit where the goals saw them (the rigid goal view), so a target met
+  // there is met by the fit too (HSI-1's head was 2-3 mm off otherwise); the rest as decoded.
+  auto fit_all = [&](const torch::Tensor& raw) {
+    const torch::Tensor j = pins.defined() ? torch::where(pins.unsqueeze(-1) > 0, goal_view(raw), raw) : raw;
     for (int64_t b = 0; b < B; ++b) {
       auto& m = out[size_t(b)];
       m.motion.codes = codes[b];
