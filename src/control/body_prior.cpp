@@ -33,6 +33,11 @@ torch::Tensor to_frames(const torch::Tensor& t, int64_t n) {
   return torch::cat({t, t.narrow(1, t.size(1) - 1, 1).expand(sizes)}, 1);
 }
 
+// The ankles and feet, the joints the ground and skating priors hold.
+torch::Tensor foot_joints() {
+  return torch::tensor(std::vector<int64_t>{smpl22::kLeftAnkle, smpl22::kRightAnkle, smpl22::kLeftFoot, smpl22::kRightFoot});
+}
+
 ObjectiveValue trivially_met(const torch::Tensor& j) {
   ObjectiveValue v;
   v.loss = torch::zeros({j.size(0)});
@@ -97,7 +102,7 @@ JointObjective bone_length_prior(double tolerance, const torch::Tensor& referenc
 }
 
 JointObjective ground_prior(const torch::Tensor& reference, double slack) {
-  const torch::Tensor feet = torch::tensor(std::vector<int64_t>{smpl22::kLeftAnkle, smpl22::kRightAnkle, smpl22::kLeftFoot, smpl22::kRightFoot});
+  const torch::Tensor feet = foot_joints();
   auto lowest = [feet](const torch::Tensor& j) { return std::get<0>(j.index_select(2, feet).select(-1, 1).min(2)); };  // [B, T]
   const torch::Tensor bound = lowest(reference.detach()) + slack;
   JointObjective o;
@@ -119,7 +124,7 @@ JointObjective ground_prior(const torch::Tensor& reference, double slack) {
 
 JointObjective skating_prior(const torch::Tensor& reference) {
   namespace ph = goals::physical;
-  const torch::Tensor feet = torch::tensor(std::vector<int64_t>{smpl22::kLeftAnkle, smpl22::kRightAnkle, smpl22::kLeftFoot, smpl22::kRightFoot});
+  const torch::Tensor feet = foot_joints();
   auto violation = [feet](const torch::Tensor& j) {
     torch::Tensor p = j.index_select(2, feet);
     return ph::foot_skating_violation(p, p.select(-1, 1), ph::kSkateSpeed, ph::kContactHeight);  // [B, T-1, 4]

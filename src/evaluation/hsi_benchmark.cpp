@@ -14,6 +14,7 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/eval/text_motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/render/motion_picture.hpp"
@@ -168,20 +169,11 @@ Embedded embed_all(model::LoadedEvaluator& ev, const std::vector<JointPositions>
   return {ev.embed_motions(made), ev.embed_motions(plain), ev.embed_captions(texts)};
 }
 
-double mean_distance(const std::vector<std::vector<double>>& a, const std::vector<std::vector<double>>& b) {
-  double sum = 0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    double d2 = 0;
-    for (size_t k = 0; k < a[i].size(); ++k) d2 += (a[i][k] - b[i][k]) * (a[i][k] - b[i][k]);
-    sum += std::sqrt(d2);
-  }
-  return a.empty() ? -1 : sum / double(a.size());
-}
-
 void measure_quality(const Embedded& e, const std::vector<std::vector<double>>& truth, double& mm, double& mm_plain, double& fid,
                      double& fid_plain) {
-  mm = mean_distance(e.made, e.text);
-  mm_plain = mean_distance(e.plain, e.text);
+  if (e.made.empty()) return;
+  mm = eval::matching_distance(e.text, e.made);
+  mm_plain = eval::matching_distance(e.text, e.plain);
   if (truth.size() < 2 || e.made.size() < 2) return;
   fid = eval::frechet_distance(truth, e.made, eval::FeatureScaling::kNone);
   fid_plain = eval::frechet_distance(truth, e.plain, eval::FeatureScaling::kNone);
