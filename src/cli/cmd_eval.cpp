@@ -88,6 +88,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--body-weight", o->job.body.weight, "weight of the body priors against the goals")->capture_default_str();
   c->add_flag("--no-skating-prior{false}", o->job.body.skating, "let controlled feet skate more than the unconstrained motion's");
   c->add_option("--skating-weight", o->job.body.skating_weight, "weight of the skating prior, x --body-weight")->capture_default_str();
+  c->add_flag("--no-foot-lock{false}", o->job.foot_lock, "fit outputs without locking planted feet");
   c->add_option("--route-weight", o->job.route_weight, "weight of following the planned route")->capture_default_str();
   c->add_option("--evaluator", o->evaluator, "text-motion evaluator for FID and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
   c->add_flag("--no-quality", o->no_quality, "skip the evaluator's FID and MM-Dist");
@@ -156,6 +157,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   gc->add_option("--seed", gj->options.seed, "random seed")->capture_default_str();
   gc->add_option("--cfg", gj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   gc->add_option("--residual-layers", gj->options.residual_layers, "residual layers drawn and decoded (-1 = all)")->capture_default_str();
+  gc->add_flag("--no-foot-lock{false}", gj->options.foot_lock, "fit outputs without locking planted feet");
   add_report_options(gc, *gen_report);
   run_on_callback(gc, gj, gen_report, g, cmd,
                   "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers");

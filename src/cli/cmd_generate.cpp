@@ -104,6 +104,7 @@ void add_generate(CLI::App& app, Globals& g) {
 #endif
   c->add_option("--tolerance", o->tolerance, "waypoint tolerance in metres")->capture_default_str();
   c->add_flag("--raw-joints", o->raw_joints, "write the network's joints, not their fit to a fixed skeleton (bones then change length, and the BVH differs from the npy)");
+  c->add_flag("--no-foot-lock{false}", o->gen.fit.foot_lock.enabled, "fit the output without locking planted feet (skeleton/foot_lock.hpp)");
   c->add_flag("--no-body-prior", o->no_body_prior, "optimise the goals alone, without the bone-length and acceleration priors");
   c->add_flag("--no-plan", o->no_plan, "do not plan a pelvis route around the scene before optimising");
   c->add_option("--route-weight", o->route_weight, "weight of following the planned route")->capture_default_str();

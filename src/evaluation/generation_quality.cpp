@@ -30,7 +30,7 @@ nlohmann::json GenerationQuality::to_json() const {
           {"fit_residual_max_m", fit_residual_max}, {"fid_k_raw", fid_k_raw}, {"fid_g_raw", fid_g_raw},
           {"foot_skate_raw", foot_skate_raw},      {"self_penetration_ground_truth_m", self_penetration_gt},
           {"self_penetration_generated_m", self_penetration_gen}, {"residual_layers", options.residual_layers},
-          {"seconds", seconds}};
+          {"foot_lock", options.foot_lock}, {"foot_lock_shift_max_mean_m", foot_lock_shift_mean}, {"seconds", seconds}};
 }
 
 std::string GenerationQuality::to_markdown(const std::string& command, const std::string& machine) const {
@@ -49,6 +49,7 @@ std::string GenerationQuality::to_markdown(const std::string& command, const std
     << "| self-penetration (deepest per motion, mean, m) | " << self_penetration_gt << " | " << self_penetration_gen << " |\n"
     << "| bone-length change (largest relative change from the median, mean over samples) | | " << bone_change_gen << " (network's raw joints " << bone_change_raw << ") |\n"
     << "| skeleton-fit residual mean / mean of max / max (m) | | " << fit_residual_mean << " / " << fit_residual_max_mean << " / " << fit_residual_max << " |\n"
+    << "| foot lock: largest horizontal move of a foot (mean over samples, m) | | " << (options.foot_lock ? std::to_string(foot_lock_shift_mean) : std::string("off")) << " |\n"
     << "| raw joints: FID_k / FID_g / foot skating | | " << fid_k_raw << " / " << fid_g_raw << " / " << foot_skate_raw << " |\n"
     << "| generation latency (ms/sample, batch " << options.batch << ") | | " << std::setprecision(1) << ms_per_sample << " |\n";
   return o.str();
@@ -75,6 +76,7 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
     opt.seed = options.seed + b0;
     opt.cfg = options.cfg;
     opt.residual_layers = options.residual_layers;
+    opt.fit.foot_lock.enabled = options.foot_lock;
     auto tg = std::chrono::steady_clock::now();
     auto out = gen.generate(reqs, opt);
     gen_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count();
@@ -90,6 +92,7 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
         r.fit_residual_mean += out[k].fit->mean_residual_m;
         r.fit_residual_max_mean += out[k].fit->max_residual_m;
         r.fit_residual_max = std::max(r.fit_residual_max, out[k].fit->max_residual_m);
+        r.foot_lock_shift_mean += out[k].fit->foot_lock_shift_max_m;
       }
       r.self_penetration_gt += skeleton::max_self_penetration(g);
       r.self_penetration_gen += skeleton::max_self_penetration(q);
@@ -106,7 +109,7 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
   r.max_accel_gt /= r.samples, r.max_accel_gen /= r.samples;
   r.self_penetration_gt /= r.samples, r.self_penetration_gen /= r.samples;
   r.bone_change_raw /= r.samples, r.bone_change_gen /= r.samples;
-  r.fit_residual_mean /= r.samples, r.fit_residual_max_mean /= r.samples;
+  r.fit_residual_mean /= r.samples, r.fit_residual_max_mean /= r.samples, r.foot_lock_shift_mean /= r.samples;
   r.fid_k_raw = raw_pairs.fid_k(), r.fid_g_raw = raw_pairs.fid_g(), r.foot_skate_raw = raw_pairs.foot_skate_made();
   r.ms_per_sample = 1000 * gen_seconds / r.samples;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -271,6 +271,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       model::GenerateOptions go;
       go.seed = opt.seed + uint64_t(i);
       go.cfg = opt.cfg;
+      go.fit.foot_lock.enabled = opt.foot_lock;
       // The unconstrained motion, made once: the task may read it, the priors hold to it, and it
       // is the plausibility baseline.
       auto t0 = std::chrono::steady_clock::now();  // a sample's time includes its unconstrained motion

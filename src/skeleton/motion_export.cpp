@@ -60,6 +60,7 @@ nlohmann::json skeleton_fit_json(const SkeletonFitResult& f) {
           {"worst_joint", std::string(smpl22::kNames[size_t(f.worst_joint)])},
           {"worst_frame", f.worst_frame},
           {"bone_lengths_m", bones},
+          {"foot_lock", {{"contacts", f.foot_contacts}, {"locked_frames", f.foot_locked_frames}, {"max_shift_m", f.foot_lock_shift_max_m}}},
           {"iterations", f.iterations},
           {"seconds", f.seconds}};
 }

@@ -19,6 +19,7 @@ struct GenerationQualityOptions {
   uint64_t seed = 1;
   double cfg = 4.0;
   int residual_layers = -1;  // model::GenerateOptions::residual_layers (-1 all)
+  bool foot_lock = true;     // the fit locks planted feet (skeleton/foot_lock.hpp)
   bool progress = true;
   std::string Validate() const;
 };
@@ -34,6 +35,7 @@ struct GenerationQuality {
   // samples; the fit's residual in metres; and the quality of the raw joints beside the fitted.
   double bone_change_raw = 0, bone_change_gen = 0;
   double fit_residual_mean = 0, fit_residual_max_mean = 0, fit_residual_max = 0;
+  double foot_lock_shift_mean = 0;  // the foot lock's largest move per motion, m, mean over samples
   // Deepest self-penetration per motion (skeleton/self_collision.hpp), m, mean over samples.
   double self_penetration_gt = 0, self_penetration_gen = 0;
   double fid_k_raw = 0, fid_g_raw = 0, foot_skate_raw = 0;

@@ -34,7 +34,8 @@ struct GenerateOptions {
   // skeleton fit, and `joints` holds the fitted ones, which the BVH reproduces exactly. False
   // keeps the network's joints (`--raw-joints`).
   bool fit_skeleton = true;
-  SkeletonFitOptions fit;
+  // With the feet locked where they are on the floor (skeleton/foot_lock.hpp; `--no-foot-lock`).
+  SkeletonFitOptions fit{.foot_lock = {}};
 };
 
 struct GenerateRequest {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "maskctl/skeleton/body_pose.hpp"
+#include "maskctl/skeleton/foot_lock.hpp"
 
 namespace maskctl {
 
@@ -30,6 +31,10 @@ struct SkeletonFitOptions {
   // Optional per joint and frame weights of the position error [T*22] (empty: all 1), so that
   // joints a goal pins are kept closer than the rest.
   std::vector<float> weights;
+  // Off here (a fit reproduces what it is given); generated outputs turn it on
+  // (GenerateOptions::fit). With it the fit's targets are the locked feet, and the residual is
+  // measured against them.
+  FootLockOptions foot_lock{.enabled = false};
   std::string Validate(const JointPositions& joints) const;  // "" when fine
 };
 
@@ -39,6 +44,8 @@ struct SkeletonFitResult {
   double mean_residual_m = 0;      // mean distance fitted-to-input over joints and frames
   double max_residual_m = 0;       // the largest
   int worst_frame = 0, worst_joint = 0;
+  int foot_contacts = 0, foot_locked_frames = 0;  // what the foot lock held (0 without it)
+  double foot_lock_shift_max_m = 0;               // the largest horizontal move it made to a foot
   int iterations = 0;
   double seconds = 0;
 };

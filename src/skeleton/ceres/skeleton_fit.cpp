@@ -253,6 +253,8 @@ std::string SkeletonFitOptions::Validate(const JointPositions& joints) const {
     for (float w : weights)
       if (!(w >= 0) || !std::isfinite(w)) return "skeleton fit: weights must be finite and >= 0";
   }
+  if (foot_lock.enabled)
+    if (auto why = foot_lock.Validate(); !why.empty()) return "skeleton fit: " + why;
   if (bones == BoneLengths::kGiven)
     for (int j = 1; j < sj::kJoints; ++j)
       if (!(body.bone_length(j) > 1e-4) || !std::isfinite(body.bone_length(j)))
@@ -281,9 +283,12 @@ void residual_between(const JointPositions& a, const JointPositions& b, Skeleton
 SkeletonFitResult SkeletonFitJob::Run() const {
   if (std::string e = Validate(); !e.empty()) throw Error(e);
   const auto start = std::chrono::steady_clock::now();
-  const JointPositions& in = *joints;
+  // Foot locking edits the targets; the fit below is what makes a leg reach them.
+  const FootLockResult locked = options.foot_lock.enabled ? lock_feet(*joints, options.foot_lock, options.weights) : FootLockResult{};
+  const JointPositions& in = options.foot_lock.enabled ? locked.targets : *joints;
+  const std::vector<float>& weights = options.foot_lock.enabled ? locked.weights : options.weights;
   const int T = in.frames;
-  const BodyProportions body = options.bones == BoneLengths::kGiven ? options.body : estimate_proportions(in);
+  const BodyProportions body = options.bones == BoneLengths::kGiven ? options.body : estimate_proportions(*joints);  // the network's bones, not the locked targets'
   const BodyPose init = swing_pose(in, body);
   const auto& rot = rotating();
 
@@ -293,7 +298,7 @@ SkeletonFitResult SkeletonFitJob::Run() const {
     FrameTarget& f = targets[size_t(t)];
     for (int j = 0; j < sj::kJoints; ++j) {
       for (int c = 0; c < 3; ++c) f.xyz[size_t(j * 3 + c)] = in.at(t, j)[c];
-      f.weight[size_t(j)] = options.weights.empty() ? 1.0 : options.weights[size_t(t) * sj::kJoints + size_t(j)];
+      f.weight[size_t(j)] = weights.empty() ? 1.0 : weights[size_t(t) * sj::kJoints + size_t(j)];
     }
     for (int s = 0; s < kRotating; ++s) {
       Quaterniond q = init.local[size_t(t)][size_t(rot.joints[size_t(s)])];
@@ -333,6 +338,9 @@ SkeletonFitResult SkeletonFitJob::Run() const {
   }
   out.joints = pose_joints(out.pose);
   residual_between(out.joints, in, out);
+  out.foot_contacts = locked.contacts;
+  out.foot_locked_frames = locked.locked_frames;
+  out.foot_lock_shift_max_m = locked.max_shift_m;
   for (int it : iterations) out.iterations = std::max(out.iterations, it);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return out;

@@ -1,0 +1,49 @@
+#pragma once
+// Foot locking, the animator's fix for skating feet: where a foot is on the floor and slow, its
+// horizontal position is held at one anchor per contact, and the skeleton fit (skeleton_fit.hpp)
+// then bends the leg to reach it. This is the step that edits the targets; the fit does the IK.
+//
+//   contact     the foot joint (toe) below `contact_height` and slower than `contact_speed`
+//               horizontally (central difference), for at least `min_frames` frames in a row
+//   anchor      the mean horizontal position of the foot over the contact (the smallest edit for
+//               a sliding foot); a contact whose foot strays more than `max_shift` from it is left
+//               alone
+//   edit        toe and ankle move by the same horizontal offset (the foot stays rigid), the knee
+//               by half of it (what a two-bone leg does with its hip in place); heights are kept
+//   ease        between contacts the offset passes from one's exit offset to the next one's entry
+//               offset along a smoothstep, through zero when they are more than 2 ramp_frames
+//               apart, so the foot leaves and enters a contact at its own speed
+// The defaults were chosen on the val split (bench/results/foot_lock.md): contact speed 1.5 m/s
+// took generated foot skating from 1.50x to 1.07x the capture's with the largest joint
+// acceleration 6% up; 1.0 m/s kept 1.22x, 2.0 m/s cost 13% acceleration.
+// Entries whose weight is above 1 (a goal pins them, SkeletonFitOptions::weights) are not locked.
+#include <string>
+#include <vector>
+
+#include "maskctl/skeleton/motion.hpp"
+
+namespace maskctl {
+
+struct FootLockOptions {
+  bool enabled = true;
+  double contact_height = 0.05;  // metres above the floor (y = 0); eval::foot_skating_ratio's height
+  double contact_speed = 1.5;    // m/s, horizontal
+  int min_frames = 2;
+  double max_shift = 0.15;  // metres
+  int ramp_frames = 4;  // the lock eases in and out over this many frames on either side
+  float weight = 4;  // the locked toe's and ankle's fit weight inside a contact, x their own
+  std::string Validate() const;  // "" when fine
+};
+
+struct FootLockResult {
+  JointPositions targets;     // the input with locked feet
+  std::vector<float> weights;  // [T*22], the input weights (or 1) with locked entries raised
+  int contacts = 0;            // contact segments locked, both feet
+  int locked_frames = 0;       // foot-frames inside them
+  double max_shift_m = 0;      // the largest horizontal move of a foot
+};
+
+// `weights` is empty (all 1) or holds T*22 values.
+FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& options, const std::vector<float>& weights = {});
+
+}  // namespace maskctl

@@ -1,0 +1,124 @@
+#include "maskctl/skeleton/foot_lock.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "maskctl/core/error.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
+
+namespace maskctl {
+namespace sj = smpl22;
+
+namespace {
+
+struct Leg {
+  int toe, ankle, knee;
+};
+
+}  // namespace
+
+std::string FootLockOptions::Validate() const {
+  if (!(contact_height > 0 && std::isfinite(contact_height))) return "foot lock: contact height must be a positive number of metres";
+  if (!(contact_speed > 0 && std::isfinite(contact_speed))) return "foot lock: contact speed must be a positive number of m/s";
+  if (min_frames < 1 || min_frames > 1000) return "foot lock: min frames must be in 1..1000";
+  if (!(max_shift > 0 && std::isfinite(max_shift))) return "foot lock: max shift must be a positive number of metres";
+  if (ramp_frames < 0 || ramp_frames > 1000) return "foot lock: ramp frames must be in 0..1000";
+  if (!(weight >= 1 && std::isfinite(weight))) return "foot lock: weight must be >= 1";
+  return "";
+}
+
+FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& o, const std::vector<float>& weights) {
+  if (auto why = o.Validate(); !why.empty()) throw Error(why);
+  if (joints.joints != sj::kJoints) throw Error("foot lock: 22 joints expected, got " + std::to_string(joints.joints));
+  const int T = joints.frames;
+  if (!weights.empty() && weights.size() != size_t(T) * sj::kJoints) throw Error("foot lock: weights must hold frames x 22 values");
+  FootLockResult r;
+  r.targets = joints;
+  r.weights = weights.empty() ? std::vector<float>(size_t(T) * sj::kJoints, 1.f) : weights;
+  if (!o.enabled || T < 2) return r;
+  const float fps = joints.fps > 0 ? joints.fps : kMotionFps;
+  auto w = [&](int t, int j) -> float& { return r.weights[size_t(t) * sj::kJoints + size_t(j)]; };
+  for (const Leg leg : {Leg{sj::kLeftFoot, sj::kLeftAnkle, sj::kLeftKnee}, Leg{sj::kRightFoot, sj::kRightAnkle, sj::kRightKnee}}) {
+    std::vector<uint8_t> contact(static_cast<size_t>(T), 0);
+    for (int t = 0; t < T; ++t) {
+      const int a = std::max(0, t - 1), b = std::min(T - 1, t + 1);
+      const double speed = std::hypot(joints.at(b, leg.toe)[0] - joints.at(a, leg.toe)[0], joints.at(b, leg.toe)[2] - joints.at(a, leg.toe)[2]) *
+                           fps / double(b - a);
+      const bool pinned = w(t, leg.toe) > 1 || w(t, leg.ankle) > 1 || w(t, leg.knee) > 1;
+      contact[size_t(t)] = !pinned && joints.at(t, leg.toe)[1] < o.contact_height && speed < o.contact_speed;
+    }
+    // Each contact of min_frames or more holds the foot at its mean horizontal position; one
+    // that slides further than max_shift from it is left alone (no lock can be small there).
+    struct Contact {
+      int begin, end;  // [begin, end)
+      double x, z;
+    };
+    std::vector<Contact> held;
+    for (int t = 0; t < T;) {
+      if (!contact[size_t(t)]) {
+        ++t;
+        continue;
+      }
+      int e = t;
+      while (e < T && contact[size_t(e)]) ++e;
+      double x = 0, z = 0, worst = 0;
+      for (int u = t; u < e; ++u) x += joints.at(u, leg.toe)[0], z += joints.at(u, leg.toe)[2];
+      x /= double(e - t), z /= double(e - t);
+      for (int u = t; u < e; ++u) worst = std::max(worst, std::hypot(joints.at(u, leg.toe)[0] - x, joints.at(u, leg.toe)[2] - z));
+      if (e - t >= o.min_frames && worst <= o.max_shift) {
+        held.push_back({t, e, x, z});
+        r.contacts += 1;
+        r.locked_frames += e - t;
+        r.max_shift_m = std::max(r.max_shift_m, worst);
+      }
+      t = e;
+    }
+    // The offset: anchor - foot inside a contact; between contacts it passes from one's exit
+    // offset to the next one's entry offset along a smoothstep (zero slope at both ends, so the
+    // foot leaves and enters at its own speed), through zero when they are more than
+    // 2 ramp_frames apart.
+    std::vector<double> dx(static_cast<size_t>(T), 0.0), dz(static_cast<size_t>(T), 0.0), lock(static_cast<size_t>(T), 0.0);
+    auto ease = [](double f) { return f * f * (3 - 2 * f); };
+    auto toe = [&](int t, int c) { return double(joints.at(t, leg.toe)[c]); };
+    for (size_t i = 0; i < held.size(); ++i) {
+      const Contact& h = held[i];
+      for (int t = h.begin; t < h.end; ++t) dx[size_t(t)] = h.x - toe(t, 0), dz[size_t(t)] = h.z - toe(t, 2), lock[size_t(t)] = 1;
+      const double ex = h.x - toe(h.end - 1, 0), ez = h.z - toe(h.end - 1, 2);
+      const int next = i + 1 < held.size() ? held[i + 1].begin : T + 2 * o.ramp_frames + 2;
+      const int gap = next - h.end;  // frames strictly between
+      if (gap <= 2 * o.ramp_frames) {
+        const Contact& n = held[i + 1];
+        const double nx = n.x - toe(n.begin, 0), nz = n.z - toe(n.begin, 2);
+        for (int t = h.end; t < next; ++t) {
+          const double f = ease(double(t - h.end + 1) / double(gap + 1));
+          dx[size_t(t)] = (1 - f) * ex + f * nx, dz[size_t(t)] = (1 - f) * ez + f * nz;
+        }
+      } else {
+        for (int k = 1; k <= o.ramp_frames && h.end - 1 + k < T; ++k) {
+          const double f = 1 - ease(double(k) / double(o.ramp_frames + 1));
+          dx[size_t(h.end - 1 + k)] = f * ex, dz[size_t(h.end - 1 + k)] = f * ez;
+        }
+      }
+      const int prev = i > 0 ? held[i - 1].end : -2 * o.ramp_frames - 2;
+      if (h.begin - prev > 2 * o.ramp_frames) {
+        const double bx = h.x - toe(h.begin, 0), bz = h.z - toe(h.begin, 2);
+        for (int k = 1; k <= o.ramp_frames && h.begin - k >= 0; ++k) {
+          const double f = 1 - ease(double(k) / double(o.ramp_frames + 1));
+          dx[size_t(h.begin - k)] = f * bx, dz[size_t(h.begin - k)] = f * bz;
+        }
+      }
+    }
+    for (int t = 0; t < T; ++t) {
+      if (dx[size_t(t)] == 0 && dz[size_t(t)] == 0) continue;
+      for (const auto& [j, share] : {std::pair{leg.toe, 1.0}, std::pair{leg.ankle, 1.0}, std::pair{leg.knee, 0.5}}) {
+        float* p = r.targets.at(t, j);
+        p[0] = float(p[0] + share * dx[size_t(t)]);
+        p[2] = float(p[2] + share * dz[size_t(t)]);
+      }
+      if (lock[size_t(t)] > 0) w(t, leg.toe) *= o.weight, w(t, leg.ankle) *= o.weight;
+    }
+  }
+  return r;
+}
+
+}  // namespace maskctl
