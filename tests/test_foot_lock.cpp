@@ -2,6 +2,7 @@
 // fit with the lock against eval::foot_skating_ratio (a separate metric) on real capture.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "maskctl/core/error.hpp"
@@ -37,7 +38,8 @@ double smoothstep(double f) { return f * f * (3 - 2 * f); }
 
 TEST(FootLock, APlantedSlidingFootIsHeldAtItsMeanAndEasedOut) {
   const JointPositions p = walking_toe(40, [](int t) { return t >= 10 && t < 30; });
-  const FootLockOptions o;  // ramp 4
+  FootLockOptions o;  // ramp 4
+  o.smoothing = 0;    // the offsets as the anchors make them (the Gaussian is tested below)
   const FootLockResult r = lock_feet(p, o);
   EXPECT_EQ(r.contacts, 1);
   EXPECT_EQ(r.locked_frames, 20);
@@ -65,7 +67,9 @@ TEST(FootLock, TwoContactsCloseTogetherHandOverAlongASmoothstep) {
   // Contacts 5..14 and 18..27: a 3-frame gap (<= 2 x ramp), so the offset goes straight from the
   // first one's exit offset to the second one's entry offset.
   const JointPositions p = walking_toe(40, [](int t) { return (t >= 5 && t < 15) || (t >= 18 && t < 28); });
-  const FootLockResult r = lock_feet(p, {});
+  FootLockOptions o;
+  o.smoothing = 0;
+  const FootLockResult r = lock_feet(p, o);
   ASSERT_EQ(r.contacts, 2);
   const double toe0 = 0.1 * int(sj::kLeftFoot);
   auto raw = [&](int t) { return 0.01 * t + toe0; };
@@ -75,6 +79,33 @@ TEST(FootLock, TwoContactsCloseTogetherHandOverAlongASmoothstep) {
     const double f = smoothstep((t - 14) / 4.0);
     EXPECT_NEAR(r.targets.at(t, sj::kLeftFoot)[0], raw(t) + (1 - f) * exit + f * entry, 1e-5) << t;
   }
+}
+
+TEST(FootLock, TheGaussianSpreadsTheStopAndAddsLessAcceleration) {
+  const JointPositions p = walking_toe(40, [](int t) { return t >= 10 && t < 30; });
+  FootLockOptions hard, soft;
+  hard.smoothing = 0;
+  soft.smoothing = 1.5;
+  const FootLockResult a = lock_feet(p, hard), b = lock_feet(p, soft);
+  // The soft offsets are the hard ones under a Gaussian of 1.5 frames (truncated at 3 sigma, ends
+  // repeated), done here by hand.
+  auto offset = [&](const FootLockResult& r, int t) { return double(r.targets.at(t, sj::kLeftFoot)[0]) - p.at(t, sj::kLeftFoot)[0]; };
+  for (int t = 0; t < 40; ++t) {
+    double sum = 0, norm = 0;
+    for (int k = -5; k <= 5; ++k) {
+      const double g = std::exp(-k * k / (2 * 1.5 * 1.5));
+      sum += g * offset(a, std::clamp(t + k, 0, 39)), norm += g;
+    }
+    EXPECT_NEAR(offset(b, t), sum / norm, 1e-5) << t;
+  }
+  auto worst_acceleration = [&](const FootLockResult& r) {
+    double m = 0;
+    for (int t = 1; t + 1 < 40; ++t)
+      m = std::max(m, std::abs(double(r.targets.at(t + 1, sj::kLeftFoot)[0]) - 2.0 * r.targets.at(t, sj::kLeftFoot)[0] + r.targets.at(t - 1, sj::kLeftFoot)[0]));
+    return m;
+  };
+  EXPECT_GT(worst_acceleration(a), 0.009);  // the hard lock stops a 0.01 m/frame foot in one frame
+  EXPECT_LT(worst_acceleration(b), 0.5 * worst_acceleration(a));
 }
 
 TEST(FootLock, FeetThatAreFastHighPinnedOrSlidingFarAreLeftAlone) {
@@ -107,6 +138,9 @@ TEST(FootLock, BadOptionsAreRejectedWithTheirReason) {
   o = {};
   o.weight = 0.5f;
   EXPECT_NE(o.Validate().find("weight"), std::string::npos);
+  o = {};
+  o.smoothing = -1;
+  EXPECT_NE(o.Validate().find("smoothing"), std::string::npos);
   o = {};
   o.ramp_frames = -1;
   EXPECT_NE(o.Validate().find("ramp"), std::string::npos);

@@ -88,7 +88,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--body-weight", o->job.body.weight, "weight of the body priors against the goals")->capture_default_str();
   c->add_flag("--no-skating-prior{false}", o->job.body.skating, "let controlled feet skate more than the unconstrained motion's");
   c->add_option("--skating-weight", o->job.body.skating_weight, "weight of the skating prior, x --body-weight")->capture_default_str();
-  c->add_flag("--no-foot-lock{false}", o->job.foot_lock, "fit outputs without locking planted feet");
+  c->add_flag("--foot-lock", o->job.foot_lock, "lock planted feet in the skeleton fit of both sides (off by default under goals)");
   c->add_option("--route-weight", o->job.route_weight, "weight of following the planned route")->capture_default_str();
   c->add_option("--evaluator", o->evaluator, "text-motion evaluator for FID and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
   c->add_flag("--no-quality", o->no_quality, "skip the evaluator's FID and MM-Dist");

@@ -65,6 +65,7 @@ void add_generate(CLI::App& app, Globals& g) {
     std::vector<double> arrive;
     double tolerance = 0.01;
     bool no_body_prior = false, no_plan = false, raw_joints = false;
+    std::string foot_lock = "auto";
     double body_weight = control::BodyPriorOptions{}.weight;
     double route_weight = control::ObjectiveRequest{}.route_weight, route_band = control::ObjectiveRequest{}.route_band;
     ScheduleOptions schedule;
@@ -104,7 +105,11 @@ void add_generate(CLI::App& app, Globals& g) {
 #endif
   c->add_option("--tolerance", o->tolerance, "waypoint tolerance in metres")->capture_default_str();
   c->add_flag("--raw-joints", o->raw_joints, "write the network's joints, not their fit to a fixed skeleton (bones then change length, and the BVH differs from the npy)");
-  c->add_flag("--no-foot-lock{false}", o->gen.fit.foot_lock.enabled, "fit the output without locking planted feet (skeleton/foot_lock.hpp)");
+  c->add_option("--foot-lock", o->foot_lock,
+                "lock planted feet in the skeleton fit (skeleton/foot_lock.hpp): auto = on without goals, off under goals (where it "
+                "raised failures on the val split)")
+      ->check(CLI::IsMember({"auto", "on", "off"}))
+      ->capture_default_str();
   c->add_flag("--no-body-prior", o->no_body_prior, "optimise the goals alone, without the bone-length and acceleration priors");
   c->add_flag("--no-plan", o->no_plan, "do not plan a pelvis route around the scene before optimising");
   c->add_option("--route-weight", o->route_weight, "weight of following the planned route")->capture_default_str();
@@ -130,6 +135,7 @@ void add_generate(CLI::App& app, Globals& g) {
     if (o->prompt.empty() && o->prompts.empty()) throw Error("generate: give --prompt TEXT or --prompts FILE");
     if (o->samples < 1 || o->samples > 1024) throw Error("--num-samples must be in 1..1024");
     o->gen.fit_skeleton = !o->raw_joints;
+    o->gen.fit.foot_lock.enabled = o->foot_lock == "on" || (o->foot_lock == "auto" && !o->controlled());
     o->gen.fit.threads = g.threads;
     std::string info = model::configure_runtime(g.threads);
     if (!g.quiet) std::cerr << info << "\n";

@@ -150,6 +150,7 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     model::GenerateOptions opt;
     opt.seed = seed + k;
     opt.cfg = options.cfg;
+    opt.fit.foot_lock.enabled = false;  // as controlled `generate` (auto): the figures stay comparable
     // One controlled batch, a row per density; the uncontrolled motion is generated on its own.
     std::vector<Selection> sel(D);
     JointTargets targets{torch::zeros({int64_t(D), F, 22, 3}), torch::zeros({int64_t(D), F, 22}, torch::kBool)};

@@ -24,6 +24,7 @@ std::string FootLockOptions::Validate() const {
   if (!(max_shift > 0 && std::isfinite(max_shift))) return "foot lock: max shift must be a positive number of metres";
   if (ramp_frames < 0 || ramp_frames > 1000) return "foot lock: ramp frames must be in 0..1000";
   if (!(weight >= 1 && std::isfinite(weight))) return "foot lock: weight must be >= 1";
+  if (!(smoothing >= 0 && smoothing <= 100)) return "foot lock: smoothing must be in 0..100 frames";
   return "";
 }
 
@@ -107,6 +108,27 @@ FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& o,
           dx[size_t(h.begin - k)] = f * bx, dz[size_t(h.begin - k)] = f * bz;
         }
       }
+    }
+    // A contact stops the foot in one frame (its velocity jumps from the network's to zero); a
+    // Gaussian over the offset spreads that stop over a few frames, so the lock adds no
+    // acceleration spike of its own (the plausibility rule reads the largest one).
+    if (o.smoothing > 0) {
+      const int half = int(std::ceil(3 * o.smoothing));
+      std::vector<double> kernel(size_t(2 * half + 1));
+      for (int k = -half; k <= half; ++k) kernel[size_t(k + half)] = std::exp(-0.5 * k * k / (o.smoothing * o.smoothing));
+      auto blur = [&](const std::vector<double>& v) {
+        std::vector<double> out(v.size(), 0.0);
+        for (int t = 0; t < T; ++t) {
+          double sum = 0, norm = 0;
+          for (int k = -half; k <= half; ++k) {
+            const int u = std::clamp(t + k, 0, T - 1);  // the ends repeat
+            sum += kernel[size_t(k + half)] * v[size_t(u)], norm += kernel[size_t(k + half)];
+          }
+          out[size_t(t)] = sum / norm;
+        }
+        return out;
+      };
+      dx = blur(dx), dz = blur(dz);
     }
     for (int t = 0; t < T; ++t) {
       if (dx[size_t(t)] == 0 && dz[size_t(t)] == 0) continue;

@@ -48,7 +48,10 @@ struct HsiOptions {
   int samples = 32;                       // per task (prompts cycle, each sample its own seed)
   uint64_t seed = 1;
   double cfg = 4.0;
-  bool foot_lock = true;  // the skeleton fit locks planted feet (skeleton/foot_lock.hpp), both sides
+  // The skeleton fit locks planted feet (skeleton/foot_lock.hpp) on both sides. Off by default,
+  // as in controlled `generate`: on the val split it raised the low ceiling's failures from 0 to
+  // 50% of 8 (the lock's edit grows the fit residual of skating controlled feet past the rule).
+  bool foot_lock = false;
   // An implausible sample: acceleration above this (the data's 99.9th percentile, m/frame^2), or a
   // skeleton-fit residual (outputs are fitted to a fixed skeleton, skeleton/skeleton_fit.hpp) more
   // than `fit_slack` metres above the unconstrained motion's of the same prompt and seed: the

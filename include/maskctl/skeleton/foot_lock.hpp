@@ -13,9 +13,10 @@
 //   ease        between contacts the offset passes from one's exit offset to the next one's entry
 //               offset along a smoothstep, through zero when they are more than 2 ramp_frames
 //               apart, so the foot leaves and enters a contact at its own speed
-// The defaults were chosen on the val split (bench/results/foot_lock.md): contact speed 1.5 m/s
-// took generated foot skating from 1.50x to 1.07x the capture's with the largest joint
-// acceleration 6% up; 1.0 m/s kept 1.22x, 2.0 m/s cost 13% acceleration.
+//   spread      a Gaussian of `smoothing` frames over the offset spreads each stop over a few
+//               frames (a hard stop is an acceleration spike)
+// The defaults were chosen on the val split (bench/results/foot_lock.md): generated foot skating
+// from 1.50x to 1.07x the capture's, the largest joint acceleration 1.4% up, FID unchanged.
 // Entries whose weight is above 1 (a goal pins them, SkeletonFitOptions::weights) are not locked.
 #include <string>
 #include <vector>
@@ -31,6 +32,7 @@ struct FootLockOptions {
   int min_frames = 2;
   double max_shift = 0.15;  // metres
   int ramp_frames = 4;  // the lock eases in and out over this many frames on either side
+  double smoothing = 0.7;  // frames, the Gaussian over the offset that spreads a contact's stop
   float weight = 4;  // the locked toe's and ankle's fit weight inside a contact, x their own
   std::string Validate() const;  // "" when fine
 };
