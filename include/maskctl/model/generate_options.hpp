@@ -34,7 +34,10 @@ struct GenerateOptions {
   // skeleton fit, and `joints` holds the fitted ones, which the BVH reproduces exactly. False
   // keeps the network's joints (`--raw-joints`).
   bool fit_skeleton = true;
-  // With the feet locked where they are on the floor (skeleton/foot_lock.hpp; `--no-foot-lock`).
+  // With the feet locked where they are on the floor (skeleton/foot_lock.hpp). The CLI turns it
+  // off under goals (`generate --foot-lock auto`, `eval hsi`, `eval control`: it raised implausible
+  // failures there, bench/results/foot_lock.md); a library caller of controlled generation sets
+  // `fit.foot_lock.enabled` itself, the same for the unconstrained reference and the controlled motion.
   SkeletonFitOptions fit{.foot_lock = {}};
 };
 
