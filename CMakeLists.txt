@@ -57,7 +57,7 @@ add_library(maskctl_base STATIC
   src/skeleton/body_pose.cpp src/skeleton/self_collision.cpp src/skeleton/ceres/skeleton_fit.cpp src/skeleton/foot_lock.cpp
   src/skeleton/bvh_to_smpl.cpp src/skeleton/motion_export.cpp src/features/recover_cpu.cpp
   src/features/humanml3d.cpp
-  src/data/captions.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
+  src/data/captions.cpp src/data/wordnet.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
   src/data/humanml3d_source.cpp src/eval/motion_metrics.cpp src/eval/text_motion_metrics.cpp src/eval/control_metrics.cpp
   ${CMAKE_BINARY_DIR}/generated/builtin_maps.cpp)
 target_include_directories(maskctl_base PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

@@ -211,9 +211,10 @@ TEST(Generator, LengthLimitsComeFromTheModel) {
 
 TEST(Generator, UnknownWordIsReportedNotFatal) {
   Generator g = tiny_generator();
-  auto out = g.generate({{"a person moonwalks forward", 16}}, GenerateOptions{});
+  // Not a word WordNet knows either ("moonwalks" is: WordNet reads it as a known word).
+  auto out = g.generate({{"a person zorbles forward", 16}}, GenerateOptions{});
   ASSERT_EQ(out[0].unknown_words.size(), 1u);
-  EXPECT_EQ(out[0].unknown_words[0], "moonwalks");
+  EXPECT_EQ(out[0].unknown_words[0], "zorbles");
   EXPECT_EQ(out[0].joints.frames, 16);
 }
 

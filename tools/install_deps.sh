@@ -9,6 +9,7 @@ PKGS=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev libcairo2-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libopenblas0-openmp libopenblas-dev
+  wordnet-base
   clang libclang-rt-14-dev clang-tidy
 )
 missing=()

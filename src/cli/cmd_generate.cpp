@@ -191,9 +191,15 @@ void add_generate(CLI::App& app, Globals& g) {
     nlohmann::json summary = nlohmann::json::array();
     for (size_t i = 0; i < motions.size(); ++i) {
       const auto& m = motions[i];
+      for (const auto& w : m.mapped_words)
+        std::cerr << "maskctl: '" << w.word << "' is not in the captions' words: read as '" << w.known << "' (WordNet " << w.how << ")\n";
       for (const auto& w : m.unknown_words) std::cerr << "maskctl: warning: unknown word '" << w << "' in prompt '" << m.prompt << "' (ignored)\n";
       std::string stem = all.size() == 1 ? o->out : o->out + "_" + std::to_string(i);
       nlohmann::json meta{{"prompt", m.prompt}, {"seed", o->gen.seed}, {"tokens", m.tokens}, {"cfg", o->gen.cfg}};
+      nlohmann::json mapped = nlohmann::json::array();
+      for (const auto& w : m.mapped_words) mapped.push_back({{"word", w.word}, {"read_as", w.known}, {"how", w.how}});
+      meta["mapped_words"] = mapped;
+      meta["unknown_words"] = m.unknown_words;
       if (!reports.empty()) meta["control"] = reports[i].to_json();
 #ifdef MASKCTL_HAVE_GEOMETRY
       if (i < plans.size()) meta["control"]["route"] = control::route_json(plans[i]);

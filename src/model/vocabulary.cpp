@@ -8,10 +8,18 @@ Vocabulary::Vocabulary(std::vector<std::string> words) : words_(std::move(words)
   for (size_t i = 0; i < words_.size(); ++i) index_[words_[i]] = int(i) + 2;
 }
 
-std::vector<int64_t> Vocabulary::encode(const std::string& caption, std::vector<std::string>* unknown) const {
+std::vector<int64_t> Vocabulary::encode(const std::string& caption, std::vector<std::string>* unknown, std::vector<data::WordMapping>* mapped,
+                                        const data::WordNet* wordnet, bool use_wordnet) const {
   std::vector<int64_t> ids;
   for (const auto& w : data::tokenize_words(caption)) {
     auto it = index_.find(w);
+    if (it == index_.end() && use_wordnet && !wordnet) wordnet = data::WordNet::shared();
+    if (it == index_.end() && wordnet)
+      if (auto m = data::map_to_known(*wordnet, w, [&](const std::string& k) { return index_.count(k) > 0; })) {
+        ids.push_back(index_.at(m->known));
+        if (mapped) mapped->push_back(*m);
+        continue;
+      }
     if (it == index_.end()) {
       ids.push_back(kUnknown);
       if (unknown) unknown->push_back(w);

@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "maskctl/data/wordnet.hpp"
+
 #include <optional>
 
 #include "maskctl/skeleton/motion.hpp"
@@ -54,6 +56,7 @@ struct GeneratedMotion {
   std::optional<SkeletonFitResult> fit;  // the fit behind `joints` (pose, residual), when made
   torch::Tensor codes;       // [tokens, Q]
   std::vector<std::string> unknown_words;
+  std::vector<data::WordMapping> mapped_words;  // unknown words read as known ones (WordNet)
 };
 
 // Sets raw_joints from joints and, when options.fit_skeleton, fits: joints become the fit's.

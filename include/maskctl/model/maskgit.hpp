@@ -18,6 +18,7 @@ struct EncodedPrompts {
   torch::Tensor words;           // [B, W] padded word ids
   torch::Tensor text_c, text_u;  // [B, d] the text feature, and the same with the text dropped (CFG)
   std::vector<std::vector<std::string>> unknown_words;  // per prompt, the words the vocabulary lacks
+  std::vector<std::vector<data::WordMapping>> mapped_words;  // per prompt, unknown words WordNet mapped
 };
 EncodedPrompts encode_prompts(LoadedMaskTransformer& masked, const std::vector<GenerateRequest>& reqs);
 

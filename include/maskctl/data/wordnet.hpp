@@ -1,0 +1,54 @@
+#pragma once
+// WordNet 3.0 as Debian's wordnet-base installs it (/usr/share/wordnet, or MASKCTL_WORDNET): maps
+// a word the captions never used onto one they did, so "a person strolls forward" keeps its verb.
+// Read in place: the index files are sorted (binary search over their lines) and a synset's
+// offset is its byte offset in the data file, so nothing is loaded beyond the index lines.
+//
+// A word's base forms come from morphy (the exception lists, then the suffix rules); the
+// candidates, in the order tried, are each sense's synonyms, the lemmas its derivational pointers
+// reach, then its hypernyms breadth-first (two levels), senses in WordNet's frequency order. A
+// candidate is tried with the word's own inflection first ("strolls" -> "walk" -> "walks").
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace maskctl::data {
+
+class WordNet {
+ public:
+  // The folder with index.noun, data.noun, verb.exc, ...; nullopt when it is not there.
+  static std::optional<WordNet> open(const std::filesystem::path& dir);
+  // MASKCTL_WORDNET, else /usr/share/wordnet.
+  static std::filesystem::path default_dir();
+  // A shared instance of default_dir(), opened on first use; null when absent.
+  static const WordNet* shared();
+
+  struct Base {
+    std::string lemma;
+    char pos;             // 'n', 'v', 'a', 'r'
+    std::string removed;  // the suffix morphy took off ("s", "ing"; "" for the word itself)
+  };
+  std::vector<Base> base_forms(const std::string& word) const;
+  struct Candidate {
+    std::string lemma, how;  // how: "synonym", "derivation" or "hypernym"
+    std::string removed;     // the suffix the word's base form lost, to put back on the lemma
+  };
+  // Candidates for `word`, in the order to try (see above), without duplicates.
+  std::vector<Candidate> related(const std::string& word) const;
+
+ private:
+  struct Files;
+  std::shared_ptr<const Files> files_;
+};
+
+struct WordMapping {
+  std::string word, known, how;
+};
+
+// The first candidate of `word` that `known` accepts, or nullopt.
+std::optional<WordMapping> map_to_known(const WordNet& wordnet, const std::string& word, const std::function<bool(const std::string&)>& known);
+
+}  // namespace maskctl::data

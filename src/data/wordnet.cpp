@@ -1,0 +1,207 @@
+#include "maskctl/data/wordnet.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+
+namespace maskctl::data {
+
+namespace {
+
+constexpr std::array<char, 4> kPos = {'n', 'v', 'a', 'r'};
+const char* pos_name(char p) { return p == 'n' ? "noun" : p == 'v' ? "verb" : p == 'a' ? "adj" : "adv"; }
+
+std::string read_all(const std::filesystem::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// A sorted WordNet text file (index.*, *.exc): binary search on the first field of its lines.
+struct SortedLines {
+  std::string text;
+  std::vector<size_t> starts;  // lines that are not the licence header (which starts with spaces)
+  explicit SortedLines(std::string t) : text(std::move(t)) {
+    for (size_t i = 0; i < text.size();) {
+      const size_t e = text.find('\n', i);
+      if (text[i] != ' ') starts.push_back(i);
+      i = e == std::string::npos ? text.size() : e + 1;
+    }
+  }
+  std::string_view key(size_t line) const {
+    const size_t b = starts[line], e = text.find(' ', b);
+    return std::string_view(text).substr(b, (e == std::string::npos ? text.size() : e) - b);
+  }
+  // The whole line whose first field is `k`, or "".
+  std::string find(const std::string& k) const {
+    size_t lo = 0, hi = starts.size();
+    while (lo < hi) {
+      const size_t mid = (lo + hi) / 2;
+      if (key(mid) < k) lo = mid + 1;
+      else hi = mid;
+    }
+    if (lo == starts.size() || key(lo) != k) return "";
+    const size_t e = text.find('\n', starts[lo]);
+    return text.substr(starts[lo], (e == std::string::npos ? text.size() : e) - starts[lo]);
+  }
+};
+
+std::vector<std::string> fields(const std::string& line) {
+  std::istringstream s(line);
+  std::vector<std::string> out;
+  for (std::string f; s >> f;) out.push_back(f);
+  return out;
+}
+
+struct Synset {
+  std::vector<std::string> lemmas;
+  std::vector<std::pair<std::string, std::pair<long, char>>> pointers;  // symbol, (offset, pos)
+};
+
+}  // namespace
+
+struct WordNet::Files {
+  std::filesystem::path dir;
+  std::map<char, SortedLines> index, exceptions;
+  std::map<char, std::filesystem::path> data;
+
+  // A synset from its data file: "offset lex ss_type w_cnt(hex) word lex_id ... p_cnt ptr..."
+  Synset synset(char pos, long offset) const {
+    std::ifstream f(data.at(pos == 's' ? 'a' : pos), std::ios::binary);
+    f.seekg(offset);
+    std::string line;
+    std::getline(f, line);
+    const auto bar = line.find(" | ");
+    const std::vector<std::string> v = fields(line.substr(0, bar));
+    Synset s;
+    if (v.size() < 4) return s;
+    const int words = int(std::strtol(v[3].c_str(), nullptr, 16));
+    size_t i = 4;
+    for (int w = 0; w < words && i + 1 < v.size(); ++w, i += 2) {
+      std::string lemma = v[i];
+      if (auto paren = lemma.find('('); paren != std::string::npos) lemma.resize(paren);  // adjective markers
+      std::transform(lemma.begin(), lemma.end(), lemma.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+      s.lemmas.push_back(lemma);
+    }
+    if (i >= v.size()) return s;
+    const int ptrs = std::atoi(v[i].c_str());
+    ++i;
+    for (int p = 0; p < ptrs && i + 3 < v.size(); ++p, i += 4) s.pointers.push_back({v[i], {std::atol(v[i + 1].c_str()), v[i + 2][0]}});
+    return s;
+  }
+};
+
+std::filesystem::path WordNet::default_dir() {
+  if (const char* e = std::getenv("MASKCTL_WORDNET"); e && *e) return e;
+  return "/usr/share/wordnet";
+}
+
+std::optional<WordNet> WordNet::open(const std::filesystem::path& dir) {
+  auto files = std::make_shared<Files>();
+  files->dir = dir;
+  for (char p : kPos) {
+    const auto index = dir / (std::string("index.") + pos_name(p)), data = dir / (std::string("data.") + pos_name(p));
+    if (!std::filesystem::exists(index) || !std::filesystem::exists(data)) return std::nullopt;
+    files->index.emplace(p, SortedLines(read_all(index)));
+    files->data.emplace(p, data);
+    const auto exc = dir / (std::string(pos_name(p)) + ".exc");
+    files->exceptions.emplace(p, SortedLines(std::filesystem::exists(exc) ? read_all(exc) : std::string()));
+  }
+  WordNet w;
+  w.files_ = std::move(files);
+  return w;
+}
+
+const WordNet* WordNet::shared() {
+  static const std::optional<WordNet> w = open(default_dir());
+  return w ? &*w : nullptr;
+}
+
+std::vector<WordNet::Base> WordNet::base_forms(const std::string& word) const {
+  // morphy's detachment rules (WordNet's morph.c), per part of speech.
+  static const std::map<char, std::vector<std::pair<std::string, std::string>>> rules = {
+      {'n', {{"s", ""}, {"ses", "s"}, {"xes", "x"}, {"zes", "z"}, {"ches", "ch"}, {"shes", "sh"}, {"men", "man"}, {"ies", "y"}}},
+      {'v', {{"s", ""}, {"ies", "y"}, {"es", "e"}, {"es", ""}, {"ed", "e"}, {"ed", ""}, {"ing", "e"}, {"ing", ""}}},
+      {'a', {{"er", ""}, {"est", ""}, {"er", "e"}, {"est", "e"}}},
+      {'r', {}}};
+  std::vector<Base> out;
+  std::set<std::pair<std::string, char>> seen;
+  auto add = [&](const std::string& lemma, char p, const std::string& removed) {
+    if (lemma.empty() || files_->index.at(p).find(lemma).empty() || !seen.insert({lemma, p}).second) return;
+    out.push_back({lemma, p, removed});
+  };
+  // Verbs first: prompts are about what a body does.
+  for (char p : {'v', 'n', 'a', 'r'}) {
+    add(word, p, "");
+    const std::vector<std::string> exc = fields(files_->exceptions.at(p).find(word));
+    for (size_t i = 1; i < exc.size(); ++i) add(exc[i], p, "");
+    for (const auto& [suffix, ending] : rules.at(p))
+      if (word.size() > suffix.size() && word.compare(word.size() - suffix.size(), suffix.size(), suffix) == 0)
+        add(word.substr(0, word.size() - suffix.size()) + ending, p, suffix);
+  }
+  return out;
+}
+
+std::vector<WordNet::Candidate> WordNet::related(const std::string& word) const {
+  std::vector<Candidate> out;
+  std::set<std::string> seen{word};
+  auto offer = [&](const std::vector<std::string>& lemmas, const std::string& how, const std::string& removed) {
+    for (const auto& l : lemmas)
+      if (l.find('_') == std::string::npos && seen.insert(l).second) out.push_back({l, how, removed});
+  };
+  for (const Base& b : base_forms(word)) {
+    // index line: lemma pos synset_cnt p_cnt [ptr_symbol...] sense_cnt tagsense_cnt offsets...
+    const std::vector<std::string> v = fields(files_->index.at(b.pos).find(b.lemma));
+    if (v.size() < 4) continue;
+    const int synsets = std::atoi(v[2].c_str()), pointer_kinds = std::atoi(v[3].c_str());
+    std::vector<long> offsets;
+    for (size_t i = 4 + size_t(pointer_kinds) + 2; i < v.size() && int(offsets.size()) < synsets; ++i) offsets.push_back(std::atol(v[i].c_str()));
+    // Sense by sense (WordNet orders them by frequency): its synonyms, the lemmas its
+    // derivational and pertainym pointers reach ("quickly" -> "quick"), then its hypernyms.
+    offer({b.lemma}, "base form", b.removed);  // "waving" -> "wave" -> "waves" before any synonym
+    for (long o : offsets) {
+      const Synset sense = files_->synset(b.pos, o);
+      offer(sense.lemmas, "synonym", b.removed);
+      for (const auto& [sym, to] : sense.pointers)
+        if (sym == "+" || sym == "\\") offer(files_->synset(to.second, to.first).lemmas, "derivation", b.removed);
+      std::vector<Synset> level{sense};
+      for (int depth = 0; depth < 2; ++depth) {
+        std::vector<Synset> next;
+        for (const Synset& s : level)
+          for (const auto& [sym, to] : s.pointers)
+            if (sym == "@" || sym == "@i") next.push_back(files_->synset(to.second, to.first));
+        for (const Synset& s : next) offer(s.lemmas, "hypernym", b.removed);
+        level = std::move(next);
+      }
+    }
+  }
+  return out;
+}
+
+std::optional<WordMapping> map_to_known(const WordNet& wordnet, const std::string& word, const std::function<bool(const std::string&)>& known) {
+  for (const auto& c : wordnet.related(word)) {
+    // The word's own inflection first ("strolls" -> "walk" + "s"), then the lemma's other
+    // regular forms (the captions say "sprints", a user "sprinting"), then the lemma itself.
+    std::vector<std::string> forms;
+    auto inflect = [&](const std::string& suffix) {
+      if (suffix.empty()) return;
+      const std::string& l = c.lemma;
+      if (l.size() > 1 && l.back() == 'e' && (suffix == "ing" || suffix == "ed")) forms.push_back(l.substr(0, l.size() - 1) + suffix);
+      else if (l.size() > 1 && l.back() == 'y' && (suffix == "s" || suffix == "es")) forms.push_back(l.substr(0, l.size() - 1) + "ies");
+      forms.push_back(l + suffix);
+    };
+    inflect(c.removed);
+    for (const char* suffix : {"s", "es", "ing", "ed"}) inflect(suffix);
+    forms.push_back(c.lemma);
+    for (const auto& f : forms)
+      if (known(f)) return WordMapping{word, f, c.how};
+  }
+  return std::nullopt;
+}
+
+}  // namespace maskctl::data

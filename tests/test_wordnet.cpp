@@ -1,0 +1,75 @@
+// WordNet mapping of a user's words onto the captions' vocabulary, on paraphrases written for
+// this test (none of these words occurs in the caption tables). The expected readings are what
+// a person would accept; WordNet 3.0's own entries decide them, so these check the reader
+// (index search, data offsets, morphy, pointers) against the database.
+#include <gtest/gtest.h>
+
+#include <set>
+
+#include "maskctl/data/wordnet.hpp"
+#include "maskctl/model/vocabulary.hpp"
+
+using namespace maskctl;
+
+namespace {
+
+// A part of the shipped model's vocabulary (models/default/t2m.ckpt).
+const std::set<std::string> kKnown = {"a", "person", "walks", "walking", "runs", "jogs", "sprints", "waves", "wave", "kicks", "punches",
+                                      "woman", "man", "forward", "fast", "angry", "bows", "moves", "turns", "steps", "dashes"};
+
+const data::WordNet* wordnet() {
+  static const std::optional<data::WordNet> w = data::WordNet::open(data::WordNet::default_dir());
+  return w ? &*w : nullptr;
+}
+
+}  // namespace
+
+TEST(WordNet, ParaphrasesMapOntoTheCaptionsWords) {
+  if (!wordnet()) GTEST_SKIP() << "WordNet is not installed (Debian: wordnet-base)";
+  auto known = [](const std::string& w) { return kKnown.count(w) > 0; };
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"strolls", "walks"},  {"ambles", "walks"},    {"trudges", "walks"}, {"somebody", "person"}, {"sprinting", "sprints"},
+      {"jogging", "jogs"},   {"waving", "waves"},    {"kicked", "kicks"},  {"punched", "punches"}, {"lady", "woman"},
+      {"gentleman", "man"},  {"quickly", "fast"},    {"walked", "walks"}, {"hops", "moves"}};
+  for (const auto& [word, expect] : cases) {
+    auto m = data::map_to_known(*wordnet(), word, known);
+    ASSERT_TRUE(m) << word;
+    EXPECT_EQ(m->known, expect) << word << " (" << m->how << ")";
+  }
+  EXPECT_FALSE(data::map_to_known(*wordnet(), "xqzzy", known));  // not a word at all
+}
+
+TEST(WordNet, MorphyFindsBaseFormsFromRulesAndExceptions) {
+  if (!wordnet()) GTEST_SKIP() << "WordNet is not installed (Debian: wordnet-base)";
+  auto has = [](const std::vector<data::WordNet::Base>& b, const std::string& lemma, char pos) {
+    for (const auto& x : b)
+      if (x.lemma == lemma && x.pos == pos) return true;
+    return false;
+  };
+  EXPECT_TRUE(has(wordnet()->base_forms("strolls"), "stroll", 'v'));  // rule: -s
+  EXPECT_TRUE(has(wordnet()->base_forms("ran"), "run", 'v'));         // verb.exc
+  EXPECT_TRUE(has(wordnet()->base_forms("women"), "woman", 'n'));     // noun.exc / -men
+  EXPECT_TRUE(has(wordnet()->base_forms("hurries"), "hurry", 'v'));   // rule: -ies -> y
+}
+
+TEST(WordNet, TheVocabularyReadsAMappedWordAsItsKnownOneAndReportsIt) {
+  if (!wordnet()) GTEST_SKIP() << "WordNet is not installed (Debian: wordnet-base)";
+  const model::Vocabulary v({"a", "person", "walks", "forward"});
+  std::vector<std::string> unknown;
+  std::vector<data::WordMapping> mapped;
+  const auto ids = v.encode("Somebody strolls forward xqzzy", &unknown, &mapped, wordnet());
+  ASSERT_EQ(ids.size(), 4u);
+  EXPECT_EQ(ids[0], 3);  // person
+  EXPECT_EQ(ids[1], 4);  // walks
+  EXPECT_EQ(ids[2], 5);  // forward
+  EXPECT_EQ(ids[3], model::Vocabulary::kUnknown);
+  ASSERT_EQ(mapped.size(), 2u);
+  EXPECT_EQ(mapped[0].word, "somebody");
+  EXPECT_EQ(mapped[1].known, "walks");
+  EXPECT_EQ(unknown, std::vector<std::string>{"xqzzy"});
+  std::vector<std::string> unknown2;
+  v.encode("somebody strolls", &unknown2, nullptr, nullptr, false);  // mapping off
+  EXPECT_EQ(unknown2, (std::vector<std::string>{"somebody", "strolls"}));
+}
+
+TEST(WordNet, AMissingFolderIsNoWordNet) { EXPECT_FALSE(data::WordNet::open("/nonexistent/wordnet")); }
