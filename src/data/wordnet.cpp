@@ -1,5 +1,8 @@
 #include "maskctl/data/wordnet.hpp"
 
+#include "maskctl/core/atomic_file.hpp"
+#include "maskctl/core/error.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cstdlib>
@@ -14,13 +17,6 @@ namespace {
 
 constexpr std::array<char, 4> kPos = {'n', 'v', 'a', 'r'};
 const char* pos_name(char p) { return p == 'n' ? "noun" : p == 'v' ? "verb" : p == 'a' ? "adj" : "adv"; }
-
-std::string read_all(const std::filesystem::path& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::ostringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
 
 // A sorted WordNet text file (index.*, *.exc): binary search on the first field of its lines.
 struct SortedLines {
@@ -66,7 +62,6 @@ struct Synset {
 }  // namespace
 
 struct WordNet::Files {
-  std::filesystem::path dir;
   std::map<char, SortedLines> index, exceptions;
   std::map<char, std::filesystem::path> data;
 
@@ -101,20 +96,21 @@ std::filesystem::path WordNet::default_dir() {
   return "/usr/share/wordnet";
 }
 
-std::optional<WordNet> WordNet::open(const std::filesystem::path& dir) {
+std::optional<WordNet> WordNet::open(const std::filesystem::path& dir) try {
   auto files = std::make_shared<Files>();
-  files->dir = dir;
   for (char p : kPos) {
     const auto index = dir / (std::string("index.") + pos_name(p)), data = dir / (std::string("data.") + pos_name(p));
     if (!std::filesystem::exists(index) || !std::filesystem::exists(data)) return std::nullopt;
-    files->index.emplace(p, SortedLines(read_all(index)));
+    files->index.emplace(p, SortedLines(read_text_file(index)));
     files->data.emplace(p, data);
     const auto exc = dir / (std::string(pos_name(p)) + ".exc");
-    files->exceptions.emplace(p, SortedLines(std::filesystem::exists(exc) ? read_all(exc) : std::string()));
+    files->exceptions.emplace(p, SortedLines(std::filesystem::exists(exc) ? read_text_file(exc) : std::string()));
   }
   WordNet w;
   w.files_ = std::move(files);
   return w;
+} catch (const Error&) {  // a file there but unreadable: no mapping, as when WordNet is absent
+  return std::nullopt;
 }
 
 const WordNet* WordNet::shared() {

@@ -6,6 +6,7 @@
 
 #include "maskctl/skeleton/joint_position.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/core/gaussian_filter.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::features {
@@ -29,20 +30,6 @@ double wrap(double a) {
   return a;
 }
 
-// Gaussian filter with 'nearest' edges, as scipy.ndimage.gaussian_filter1d (truncate 4).
-std::vector<Vector3d> gaussian_smooth(const std::vector<Vector3d>& x, double sigma) {
-  if (sigma <= 0) return x;
-  int r = int(std::lround(4 * sigma));
-  std::vector<double> w(size_t(2 * r + 1));
-  double sum = 0;
-  for (int i = -r; i <= r; ++i) sum += w[size_t(i + r)] = std::exp(-0.5 * i * i / (sigma * sigma));
-  std::vector<Vector3d> y(x.size(), Vector3d::Zero());
-  int n = int(x.size());
-  for (int t = 0; t < n; ++t)
-    for (int i = -r; i <= r; ++i) y[size_t(t)] += w[size_t(i + r)] / sum * x[size_t(std::clamp(t + i, 0, n - 1))];
-  return y;
-}
-
 // Global rotation that takes unit u to unit v by the shortest arc.
 Matrix3d between(const Vector3d& u, const Vector3d& v) {
   return Quaterniond::FromTwoVectors(u, v).toRotationMatrix();
@@ -59,7 +46,7 @@ std::vector<double> facing_yaw(const JointPositions& p, const Options& opt) {
     if (f.norm() < 1e-9) f = last;  // degenerate pose: keep the previous facing
     fwd[size_t(t)] = last = f.normalized();
   }
-  fwd = gaussian_smooth(fwd, opt.facing_sigma);
+  fwd = gaussian_filter(fwd, opt.facing_sigma, int(std::lround(4 * opt.facing_sigma)), Vector3d(Vector3d::Zero()));  // truncate 4, as scipy
   std::vector<double> yaw(size_t(p.frames));
   for (int t = 0; t < p.frames; ++t) {
     double a = std::atan2(fwd[size_t(t)].x(), fwd[size_t(t)].z());

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/core/gaussian_filter.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl {
@@ -54,6 +55,7 @@ FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& o,
       int begin, end;  // [begin, end)
       double x, z;
     };
+    auto toe = [&](int t, int c) { return double(joints.at(t, leg.toe)[c]); };
     std::vector<Contact> held;
     for (int t = 0; t < T;) {
       if (!contact[size_t(t)]) {
@@ -63,9 +65,9 @@ FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& o,
       int e = t;
       while (e < T && contact[size_t(e)]) ++e;
       double x = 0, z = 0, worst = 0;
-      for (int u = t; u < e; ++u) x += joints.at(u, leg.toe)[0], z += joints.at(u, leg.toe)[2];
+      for (int u = t; u < e; ++u) x += toe(u, 0), z += toe(u, 2);
       x /= double(e - t), z /= double(e - t);
-      for (int u = t; u < e; ++u) worst = std::max(worst, std::hypot(joints.at(u, leg.toe)[0] - x, joints.at(u, leg.toe)[2] - z));
+      for (int u = t; u < e; ++u) worst = std::max(worst, std::hypot(toe(u, 0) - x, toe(u, 2) - z));
       if (e - t >= o.min_frames && worst <= o.max_shift) {
         held.push_back({t, e, x, z});
         r.contacts += 1;
@@ -78,9 +80,19 @@ FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& o,
     // offset to the next one's entry offset along a smoothstep (zero slope at both ends, so the
     // foot leaves and enters at its own speed), through zero when they are more than
     // 2 ramp_frames apart.
-    std::vector<double> dx(static_cast<size_t>(T), 0.0), dz(static_cast<size_t>(T), 0.0), lock(static_cast<size_t>(T), 0.0);
+    std::vector<double> dx(static_cast<size_t>(T), 0.0), dz(static_cast<size_t>(T), 0.0);
+    std::vector<uint8_t> lock(static_cast<size_t>(T), 0);
     auto ease = [](double f) { return f * f * (3 - 2 * f); };
-    auto toe = [&](int t, int c) { return double(joints.at(t, leg.toe)[c]); };
+    // From a contact's edge frame outward (step +1 after it, -1 before it): the edge's offset
+    // eased to zero over ramp_frames.
+    auto fade = [&](int edge, int step, double ox, double oz) {
+      for (int k = 1; k <= o.ramp_frames; ++k) {
+        const int t = edge + step * k;
+        if (t < 0 || t >= T) return;
+        const double f = 1 - ease(double(k) / double(o.ramp_frames + 1));
+        dx[size_t(t)] = f * ox, dz[size_t(t)] = f * oz;
+      }
+    };
     for (size_t i = 0; i < held.size(); ++i) {
       const Contact& h = held[i];
       for (int t = h.begin; t < h.end; ++t) dx[size_t(t)] = h.x - toe(t, 0), dz[size_t(t)] = h.z - toe(t, 2), lock[size_t(t)] = 1;
@@ -95,41 +107,16 @@ FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& o,
           dx[size_t(t)] = (1 - f) * ex + f * nx, dz[size_t(t)] = (1 - f) * ez + f * nz;
         }
       } else {
-        for (int k = 1; k <= o.ramp_frames && h.end - 1 + k < T; ++k) {
-          const double f = 1 - ease(double(k) / double(o.ramp_frames + 1));
-          dx[size_t(h.end - 1 + k)] = f * ex, dz[size_t(h.end - 1 + k)] = f * ez;
-        }
+        fade(h.end - 1, +1, ex, ez);
       }
       const int prev = i > 0 ? held[i - 1].end : -2 * o.ramp_frames - 2;
-      if (h.begin - prev > 2 * o.ramp_frames) {
-        const double bx = h.x - toe(h.begin, 0), bz = h.z - toe(h.begin, 2);
-        for (int k = 1; k <= o.ramp_frames && h.begin - k >= 0; ++k) {
-          const double f = 1 - ease(double(k) / double(o.ramp_frames + 1));
-          dx[size_t(h.begin - k)] = f * bx, dz[size_t(h.begin - k)] = f * bz;
-        }
-      }
+      if (h.begin - prev > 2 * o.ramp_frames) fade(h.begin, -1, h.x - toe(h.begin, 0), h.z - toe(h.begin, 2));
     }
     // A contact stops the foot in one frame (its velocity jumps from the network's to zero); a
     // Gaussian over the offset spreads that stop over a few frames, so the lock adds no
     // acceleration spike of its own (the plausibility rule reads the largest one).
-    if (o.smoothing > 0) {
-      const int half = int(std::ceil(3 * o.smoothing));
-      std::vector<double> kernel(size_t(2 * half + 1));
-      for (int k = -half; k <= half; ++k) kernel[size_t(k + half)] = std::exp(-0.5 * k * k / (o.smoothing * o.smoothing));
-      auto blur = [&](const std::vector<double>& v) {
-        std::vector<double> out(v.size(), 0.0);
-        for (int t = 0; t < T; ++t) {
-          double sum = 0, norm = 0;
-          for (int k = -half; k <= half; ++k) {
-            const int u = std::clamp(t + k, 0, T - 1);  // the ends repeat
-            sum += kernel[size_t(k + half)] * v[size_t(u)], norm += kernel[size_t(k + half)];
-          }
-          out[size_t(t)] = sum / norm;
-        }
-        return out;
-      };
-      dx = blur(dx), dz = blur(dz);
-    }
+    const int radius = int(std::ceil(3 * o.smoothing));
+    dx = gaussian_filter(dx, o.smoothing, radius, 0.0), dz = gaussian_filter(dz, o.smoothing, radius, 0.0);
     for (int t = 0; t < T; ++t) {
       if (dx[size_t(t)] == 0 && dz[size_t(t)] == 0) continue;
       for (const auto& [j, share] : {std::pair{leg.toe, 1.0}, std::pair{leg.ankle, 1.0}, std::pair{leg.knee, 0.5}}) {
@@ -137,7 +124,7 @@ FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& o,
         p[0] = float(p[0] + share * dx[size_t(t)]);
         p[2] = float(p[2] + share * dz[size_t(t)]);
       }
-      if (lock[size_t(t)] > 0) w(t, leg.toe) *= o.weight, w(t, leg.ankle) *= o.weight;
+      if (lock[size_t(t)]) w(t, leg.toe) *= o.weight, w(t, leg.ankle) *= o.weight;
     }
   }
   return r;

@@ -5,9 +5,10 @@
 // offset is its byte offset in the data file, so nothing is loaded beyond the index lines.
 //
 // A word's base forms come from morphy (the exception lists, then the suffix rules); the
-// candidates, in the order tried, are each sense's synonyms, the lemmas its derivational pointers
-// reach, then its hypernyms breadth-first (two levels), senses in WordNet's frequency order. A
-// candidate is tried with the word's own inflection first ("strolls" -> "walk" -> "walks").
+// candidates, in the order tried, are the base form itself, then sense by sense (WordNet's
+// frequency order) its synonyms, the lemmas its derivational and pertainym pointers reach, and its
+// hypernyms breadth-first (two levels). A candidate is tried with the word's own inflection first
+// ("strolls" -> "walk" -> "walks"), then the other regular ones.
 #include <filesystem>
 #include <functional>
 #include <memory>
@@ -33,7 +34,7 @@ class WordNet {
   };
   std::vector<Base> base_forms(const std::string& word) const;
   struct Candidate {
-    std::string lemma, how;  // how: "synonym", "derivation" or "hypernym"
+    std::string lemma, how;  // how: "base form", "synonym", "derivation" or "hypernym"
     std::string removed;     // the suffix the word's base form lost, to put back on the lemma
   };
   // Candidates for `word`, in the order to try (see above), without duplicates.
