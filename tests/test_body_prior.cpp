@@ -4,6 +4,7 @@
 #include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
+#include "maskctl/goals/physical.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 using namespace maskctl;
@@ -11,15 +12,15 @@ using namespace maskctl::control;
 
 namespace {
 
-// A T-pose-like body: joint k at its parent plus 0.1 m along the rest direction (pelvis at 1 m).
-torch::Tensor rest_body(int T) {
+// A T-pose-like body: joint k at its parent plus `bone` m along the rest direction (pelvis at 1 m).
+torch::Tensor rest_body(int T, float bone = 0.1f) {
   torch::Tensor j = torch::zeros({1, T, 22, 3});
   for (int t = 0; t < T; ++t) {
     j[0][t][0][1] = 1.0;
     for (int k = 1; k < 22; ++k) {
       const int p = smpl22::kParents[size_t(k)];
       const auto& d = smpl22::kRestDirections[size_t(k)];
-      for (int a = 0; a < 3; ++a) j[0][t][k][a] = j[0][t][p][a] + 0.1f * d[size_t(a)];
+      for (int a = 0; a < 3; ++a) j[0][t][k][a] = j[0][t][p][a] + bone * d[size_t(a)];
     }
   }
   return j;
@@ -118,6 +119,34 @@ TEST(BodyPrior, FeetSkateNoMoreThanInTheReferenceByHand) {
   JointObjective sliding = skating_prior(slide.detach());
   EXPECT_NEAR(sliding.evaluate(slide.detach()).error.item<float>(), 0.0f, 1e-6);
   EXPECT_TRUE(sliding.evaluate(slide.detach()).met.item<bool>());
+}
+
+TEST(BodyPrior, LimbsSinkNoDeeperThanInTheReferenceByHand) {
+  // A body with 0.3 m bones whose arms hang 0.3 m in front of it (+z): no two checked capsules touch.
+  const int T = 3;
+  torch::Tensor ref = rest_body(T, 0.3f);
+  for (int k : {smpl22::kLeftShoulder, smpl22::kRightShoulder, smpl22::kLeftElbow, smpl22::kRightElbow, smpl22::kLeftWrist,
+                smpl22::kRightWrist})
+    ref.select(2, k).select(2, 2).add_(0.3f);
+  ASSERT_LE(goals::physical::self_penetration(ref).max().item<float>(), 0.0f);
+  JointObjective prior = self_collision_prior(ref);  // slack 0.01 m
+  EXPECT_NEAR(prior.evaluate(ref).error.item<float>(), 0.0f, 1e-6);
+  EXPECT_TRUE(prior.evaluate(ref).met.item<bool>());
+  // Frame 1: the right wrist 2 cm right (-x) of spine2, so the forearm runs from the elbow to 2 cm
+  // from the torso's axis, nearest there. Its capsule
+  // (radius 0.03) and the spine's (0.07) then overlap by 0.10 - 0.02 = 0.08 m, 0.07 beyond the slack.
+  torch::Tensor j = ref.clone();
+  j[0][1][smpl22::kRightWrist] = j[0][1][smpl22::kSpine2] + torch::tensor({-0.02f, 0.f, 0.f});
+  torch::Tensor jg = j.clone().requires_grad_(true);
+  ObjectiveValue v = prior.evaluate(jg);
+  EXPECT_NEAR(v.error.item<float>(), 0.07f, 1e-5);
+  EXPECT_FALSE(v.met.item<bool>());
+  // Descent moves the wrist out of the torso: right is -x in SMPL's rest pose, so toward -x.
+  v.loss.sum().backward();
+  EXPECT_GT(jg.grad()[0][1][smpl22::kRightWrist][0].item<float>(), 0);
+  EXPECT_EQ(jg.grad()[0][0].abs().sum().item<float>(), 0.0f);  // frames that do not collide get none
+  // A reference that already holds the wrist there allows it (a hand resting on the belly).
+  EXPECT_NEAR(self_collision_prior(j).evaluate(j).error.item<float>(), 0.0f, 1e-6);
 }
 
 TEST(RigidBones, EveryBoneGetsItsLengthAlongItsOwnDirection) {

@@ -7,11 +7,15 @@
 #include <fstream>
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/data/build_dataset.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/features/recover.hpp"
 #include "maskctl/model/checkpoint.hpp"
 #include "maskctl/model/generator.hpp"
+#include "maskctl/model/train_tokenizer.hpp"
 #include "maskctl/model/train_transformer.hpp"
+#include "maskctl/features/humanml3d.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
 #include "test_util.hpp"
 #include "tiny_model.hpp"
 
@@ -57,6 +61,65 @@ TEST(Tokenizer, ReconstructionLossFallsWhenTrained) {
     last = loss.item<double>();
   }
   EXPECT_LT(last, 0.7 * first) << "first " << first << " last " << last;
+}
+
+TEST(Tokenizer, PlantedFootSpeedAveragesTheHorizontalSpeedOverPlantedRows) {
+  // 4 frames, 3 rows of steps. The left toe moves 3 cm in x and 4 cm in z per frame (5 cm
+  // horizontal) and 7 cm up (ignored); the right ankle moves 1 cm in x. Every other foot joint stays.
+  torch::Tensor j = torch::zeros({1, 4, 22, 3});
+  for (int t = 0; t < 4; ++t) {
+    j[0][t][smpl22::kLeftFoot] = torch::tensor({0.03f * t, 0.07f * t, 0.04f * t});
+    j[0][t][smpl22::kRightAnkle] = torch::tensor({0.01f * t, 0.f, 0.f});
+  }
+  torch::Tensor f = torch::zeros({1, 4, 263});
+  const int c = features::kContactBegin;  // channels: left ankle, left toe, right ankle, right toe
+  f[0][0][c + 1] = 1;                      // left toe planted on step 0 -> 0.05
+  f[0][1][c + 2] = 1;                      // right ankle planted on step 1 -> 0.01
+  f[0][2][c + 0] = 1;                      // left ankle planted on step 2 -> 0
+  f[0][3][c + 1] = 1;                      // row 3 has no step after it: not counted
+  EXPECT_NEAR(planted_foot_speed(j, f).item<double>(), (0.05 + 0.01 + 0.0) / 3, 1e-5);  // sqrt(1e-10) guard at rest
+  EXPECT_EQ(planted_foot_speed(j, torch::zeros({1, 4, 263})).item<double>(), 0.0);
+  // Differentiable: the gradient reaches the planted toe.
+  torch::Tensor jg = j.clone().requires_grad_(true);
+  planted_foot_speed(jg, f).backward();
+  EXPECT_GT(jg.grad()[0][1][smpl22::kLeftFoot].abs().sum().item<double>(), 0);
+}
+
+TEST(Tokenizer, DecoderOnlyTrainingKeepsEveryCodeAndChangesTheDecoder) {
+  if (!std::filesystem::exists(sample_dir())) GTEST_SKIP() << "no data";
+  auto dir = temp_dir("decoder_only");
+  data::BuildOptions o;
+  o.source = "bvh:" + sample_dir().string();
+  o.out = dir / "built";
+  o.phrases = std::filesystem::path(MASKCTL_SOURCE_DIR) / "data/captions/bandai_namco.yaml";
+  o.progress = false;
+  data::build_dataset(o);
+  TrainTokenizerJob start;
+  start.opt.data = o.out;
+  start.opt.out = dir / "start";
+  start.opt.iterations = 3;
+  start.opt.batch = 4;
+  start.opt.eval_every = 3;
+  start.opt.progress = false;
+  start.cfg = tiny_tokenizer();
+  start.window = 16;
+  start.Run();
+  TrainTokenizerJob fine = start;
+  fine.opt.out = dir / "fine";
+  fine.opt.lr = 1e-2;
+  fine.init = dir / "start" / "tokenizer.ckpt";
+  fine.decoder_only = true;
+  fine.contact_weight = 1;
+  fine.Run();
+  LoadedTokenizer a = load_tokenizer(dir / "start" / "tokenizer.ckpt"), b = load_tokenizer(dir / "fine" / "tokenizer.ckpt");
+  a.model->eval();
+  b.model->eval();
+  torch::Tensor x = smooth_features(2, 32);
+  EXPECT_TRUE(torch::equal(a.model->encode(x), b.model->encode(x)));
+  EXPECT_FALSE(torch::allclose(a.model->forward(x).recon, b.model->forward(x).recon));
+  TrainTokenizerJob bad = fine;
+  bad.init.clear();
+  EXPECT_NE(bad.Validate().find("--init"), std::string::npos);
 }
 
 TEST(MaskTransformer, LossFallsOnAFixedBatch) {

@@ -86,6 +86,9 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--seed", o->job.seed, "first seed (sample i uses seed + i)")->capture_default_str();
   c->add_option("--tasks", o->job.tasks, "hsi1, hsi2, hsi2_literal, hsi3, scenes (comma-separated; default all)")->delimiter(',');
   c->add_option("--body-weight", o->job.body.weight, "weight of the body priors against the goals")->capture_default_str();
+  c->add_option("--bone-tolerance", o->job.body.bone_tolerance, "relative change a bone may have from the unconstrained motion's length")
+      ->capture_default_str();
+  c->add_flag("--no-self-collision-prior{false}", o->job.body.self_collision, "let controlled limbs sink deeper into each other than the unconstrained motion's");
   c->add_flag("--no-skating-prior{false}", o->job.body.skating, "let controlled feet skate more than the unconstrained motion's");
   c->add_option("--skating-weight", o->job.body.skating_weight, "weight of the skating prior, x --body-weight")->capture_default_str();
   c->add_flag("--foot-lock", o->job.foot_lock, "lock planted feet in the skeleton fit of both sides (off by default under goals)");
@@ -99,6 +102,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
     if (o->quick) o->job.samples = 4;
+    o->job.seed_offset = evaluation::split_seed_offset(o->split);
     if (o->specs.empty())
       for (const char* s : {"obstacle_course", "room", "narrow_gap", "low_ceiling"}) o->specs.push_back(shipped_path(std::string("objectives/") + s + ".yaml"));
     for (const auto& s : o->specs) o->job.scene_specs.push_back(s);

@@ -67,6 +67,7 @@ void add_generate(CLI::App& app, Globals& g) {
     bool no_body_prior = false, no_plan = false, raw_joints = false;
     std::string foot_lock = "auto";
     double body_weight = control::BodyPriorOptions{}.weight;
+    double bone_tolerance = control::BodyPriorOptions{}.bone_tolerance;
     double route_weight = control::ObjectiveRequest{}.route_weight, route_band = control::ObjectiveRequest{}.route_band;
     ScheduleOptions schedule;
     bool scene_goals() const {
@@ -115,6 +116,8 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--route-weight", o->route_weight, "weight of following the planned route")->capture_default_str();
   c->add_option("--route-band", o->route_band, "metres the pelvis may stray from the route for free")->capture_default_str();
   c->add_option("--body-weight", o->body_weight, "weight of the body priors against the goals")->capture_default_str();
+  c->add_option("--bone-tolerance", o->bone_tolerance, "relative change a bone may have from the unconstrained motion's length")
+      ->capture_default_str();
   add_schedule_options(c, o->schedule);
   c->callback([o, &g, c] {
 #ifdef MASKCTL_HAVE_GEOMETRY
@@ -167,6 +170,7 @@ void add_generate(CLI::App& app, Globals& g) {
       oq.waypoint_tolerance = o->tolerance;
       oq.body.enabled = !o->no_body_prior;
       oq.body.weight = o->body_weight;
+      oq.body.bone_tolerance = o->bone_tolerance;
       oq.route_weight = o->route_weight;
       oq.route_band = o->route_band;
       std::vector<control::ControlledMotion> controlled;

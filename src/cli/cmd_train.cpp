@@ -36,6 +36,11 @@ void add_train(CLI::App& app, Globals& g) {
   tk->add_option("--quantizers", job->cfg.quantizers, "quantizer layers")->capture_default_str();
   tk->add_option("--window", job->window, "training window (rows, multiple of 4)")->capture_default_str();
   tk->add_option("--joint-weight", job->joint_weight, "weight of the loss on recovered global joints")->capture_default_str();
+  tk->add_option("--contact-weight", job->contact_weight, "weight of the loss on the speed of planted feet (m/frame)")
+      ->capture_default_str();
+  tk->add_option("--init", job->init, "start from this tokenizer checkpoint (its configuration wins over the flags above)");
+  tk->add_flag("--decoder-only", job->decoder_only,
+               "train the decoder alone (needs --init): every clip keeps its codes, so transformers trained on them stay valid");
   tk->callback([job, &g] {
     std::cerr << model::configure_runtime(g.threads) << "\n";
     job->opt.progress = !g.quiet;

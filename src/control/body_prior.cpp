@@ -148,6 +148,27 @@ JointObjective skating_prior(const torch::Tensor& reference) {
   return o;
 }
 
+JointObjective self_collision_prior(const torch::Tensor& reference, double slack) {
+  namespace ph = goals::physical;
+  // Per frame and capsule pair, the reference's own depth (a hand resting on a hip) is allowed.
+  const torch::Tensor allowed = torch::relu(ph::self_penetration(reference.detach())) + slack;
+  JointObjective o;
+  o.name = "body: no self-collision";
+  o.regulariser = true;
+  o.body = true;
+  o.evaluate = [allowed](const torch::Tensor& j) {
+    torch::Tensor excess = ph::self_penetration(j) - to_frames(allowed, j.size(1));
+    ObjectiveValue v;
+    v.loss = hinge_mean_max(excess);
+    torch::NoGradGuard ng;
+    v.error = torch::relu(excess).reshape({j.size(0), -1}).amax(1);
+    v.worst = v.error;
+    v.met = v.error <= 1e-3;
+    return v;
+  };
+  return o;
+}
+
 JointObjective acceleration_prior(double limit, const torch::Tensor& reference) {
   auto allowed = std::make_shared<torch::Tensor>();  // [B, 1, 1]
   JointObjective o;

@@ -269,7 +269,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
     acc.r.protocol = task.protocol;
     for (int i = 0; i < opt.samples; ++i) {
       model::GenerateOptions go;
-      go.seed = opt.seed + uint64_t(i);
+      go.seed = opt.seed + opt.seed_offset + uint64_t(i);
       go.cfg = opt.cfg;
       go.fit.foot_lock.enabled = opt.foot_lock;
       // The unconstrained motion, made once: the task may read it, the priors hold to it, and it
@@ -452,6 +452,13 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
       o << "![" << r.name << "](" << std::filesystem::path(r.picture).filename().string() << ")\n";
     }
   return o.str();
+}
+
+uint64_t split_seed_offset(const std::string& split) {
+  if (split == "test") return 0;
+  if (split == "val") return 100000;
+  if (split == "train") return 200000;
+  throw Error("eval hsi: --split must be train, val or test, not '" + split + "'");
 }
 
 HsiInputs hsi_inputs_from_data(const model::MotionData& data, const std::string& split, uint64_t seed) {

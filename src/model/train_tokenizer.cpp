@@ -11,7 +11,10 @@
 #include "maskctl/features/recover.hpp"
 #include "maskctl/model/joint_error_sums.hpp"
 #include "maskctl/model/training_loop.hpp"
+#include "maskctl/model/model_files.hpp"
 #include "maskctl/model/motion_data.hpp"
+#include "maskctl/features/humanml3d.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::model {
 
@@ -20,6 +23,9 @@ std::string TrainTokenizerJob::Validate() const {
   if (!e.empty()) return e;
   if (window < 8 || window % 4) return "--window must be a multiple of 4, >= 8";
   if (!(joint_weight >= 0)) return "--joint-weight must be >= 0";
+  if (!(contact_weight >= 0)) return "--contact-weight must be >= 0";
+  if (decoder_only && init.empty()) return "--decoder-only needs --init (the tokenizer whose codes stay)";
+  if (!init.empty() && !std::filesystem::exists(init)) return "--init: no such checkpoint: " + init.string();
   if (cfg.quantizers < 1 || cfg.codes < 2 || cfg.width < 4 || cfg.code_dim < 2) return "tokenizer configuration out of range";
   return "";
 }
@@ -48,6 +54,35 @@ double tokenizer_mpjpe_mm(Tokenizer& tok, const MotionData& d, int split, int ma
   return err.mean_mm();
 }
 
+namespace {
+
+// A decoder trained on other statistics would decode the same codes into other units.
+void check_same_normaliser(const Normaliser& a, const Normaliser& b, const std::filesystem::path& init) {
+  const double dm = (a.mean - b.mean).abs().max().item<double>(), ds = (a.std - b.std).abs().max().item<double>();
+  if (dm > 1e-4 || ds > 1e-4)
+    throw Error({init.string(), 0, 0, "mean/std"},
+                "this tokenizer was trained on a dataset with other feature statistics (largest difference " +
+                    std::to_string(std::max(dm, ds)) + "); --init needs the same built dataset");
+}
+
+}  // namespace
+
+torch::Tensor planted_foot_speed(const torch::Tensor& joints, const torch::Tensor& features) {
+  using torch::indexing::Slice;
+  static const int64_t feet[4] = {smpl22::kLeftAnkle, smpl22::kLeftFoot, smpl22::kRightAnkle,
+                                  smpl22::kRightFoot};
+  torch::Tensor idx = torch::tensor(std::vector<int64_t>(feet, feet + 4));
+  // Feature row t's contact says the foot is still from frame t to t+1 (R(features) gives T frames).
+  torch::Tensor p = joints.index_select(2, idx);                                        // [B, T, 4, 3]
+  torch::Tensor v = p.index({Slice(), Slice(1), Slice(), Slice()}) - p.index({Slice(), Slice(0, -1), Slice(), Slice()});
+  torch::Tensor speed = (v.index({"...", 0}).square() + v.index({"...", 2}).square() + 1e-10).sqrt();  // [B, T-1, 4]
+  torch::Tensor contact =
+      features.index({Slice(), Slice(0, -1), Slice(features::kContactBegin, features::kContactBegin + 4)}) > 0.5;
+  torch::Tensor n = contact.sum();
+  if (n.item<int64_t>() == 0) return speed.sum() * 0.0;
+  return (speed * contact.to(speed.dtype())).sum() / n.to(speed.dtype());
+}
+
 TrainingResult TrainTokenizerJob::Run() {
   std::string err = Validate();
   if (!err.empty()) throw Error("train tokenizer: " + err);
@@ -61,24 +96,43 @@ TrainingResult TrainTokenizerJob::Run() {
   }
   torch::manual_seed(opt.seed);
   Tokenizer tok(cfg);
-  torch::optim::AdamW adam(tok->parameters(), torch::optim::AdamWOptions(opt.lr).betas({0.9, 0.99}).weight_decay(0.0));
+  if (!init.empty()) {
+    LoadedTokenizer start = load_tokenizer(init);
+    check_same_normaliser(start.norm, d.norm, init);
+    tok = start.model;
+  }
+  const TokenizerConfig used = tok->config();
+  torch::optim::AdamW adam(decoder_only ? tok->decoder_parameters() : tok->parameters(), torch::optim::AdamWOptions(opt.lr).betas({0.9, 0.99}).weight_decay(0.0));
   TrainingLoop loop;
   loop.name = "tokenizer";
   loop.log_columns = {"recon", "commit", "perplexity0"};
   loop.val_columns = {"val_mpjpe_mm", "val_root_aligned_mm"};
   loop.step = [&](std::mt19937_64& rng) {
     torch::Tensor x = sample_windows(d, pool, opt.batch, window, rng);
-    auto out = tok->forward(x);
+    Tokenizer::Impl::Out out;
+    if (decoder_only) {
+      torch::Tensor codes;
+      {
+        torch::NoGradGuard ng;
+        tok->eval();
+        codes = tok->encode(x);
+        tok->train();
+      }
+      out = {tok->decode(codes), codes, torch::zeros({}), 0.0};
+    } else {
+      out = tok->forward(x);
+    }
     using torch::indexing::Slice;
     torch::Tensor rec = torch::smooth_l1_loss(out.recon, x);
     torch::Tensor pos = torch::smooth_l1_loss(out.recon.index({"...", Slice(4, 67)}), x.index({"...", Slice(4, 67)}));
     torch::Tensor loss = rec + 0.5 * pos + 0.02 * out.commit;
     // Feature losses alone let root-velocity errors integrate into metres of drift over a clip;
     // a loss on the recovered global joints (metres) ties the root channels to what MPJPE sees.
-    if (joint_weight > 0) {
+    if (joint_weight > 0 || contact_weight > 0) {
       torch::Tensor jr = features::recover_joints(d.norm.denormalise(out.recon));
       torch::Tensor jg = features::recover_joints(d.norm.denormalise(x));
-      loss = loss + joint_weight * (jr - jg).abs().mean();
+      if (joint_weight > 0) loss = loss + joint_weight * (jr - jg).abs().mean();
+      if (contact_weight > 0) loss = loss + contact_weight * planted_foot_speed(jr, d.norm.denormalise(x));
     }
     std::ostringstream note;
     note.precision(4);
@@ -91,9 +145,10 @@ TrainingResult TrainTokenizerJob::Run() {
     return std::vector<double>{v, local};
   };
   loop.meta = [&] {
-    return nlohmann::json{{"window", window}, {"joint_weight", joint_weight}, {"mean", d.norm.mean_vector()}, {"std", d.norm.std_vector()}};
+    return nlohmann::json{{"window", window}, {"joint_weight", joint_weight}, {"contact_weight", contact_weight},
+                          {"init", init.string()}, {"decoder_only", decoder_only}, {"mean", d.norm.mean_vector()}, {"std", d.norm.std_vector()}};
   };
-  return run_training_loop(opt, cfg.to_json(), *tok, adam, loop, t0);
+  return run_training_loop(opt, used.to_json(), *tok, adam, loop, t0);
 }
 
 }  // namespace maskctl::model

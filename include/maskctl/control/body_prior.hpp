@@ -39,6 +39,12 @@ JointObjective ground_prior(const torch::Tensor& reference, double slack = 0.01)
 // are y (a flat floor).
 JointObjective skating_prior(const torch::Tensor& reference);
 
+// Limbs sink into each other no deeper than in the reference motion (the unconstrained one) at the
+// same frame, plus `slack` metres: goals::physical::self_penetration per capsule pair. A goal that
+// narrows the body (a corridor, an obstacle past the hands) is then met by tucking the arms in,
+// not through the torso. Loss and error in metres (the largest excess).
+JointObjective self_collision_prior(const torch::Tensor& reference, double slack = 0.01);
+
 // The data's 99.9th percentile of joint acceleration, m/frame^2 (goals/physical_limits.hpp).
 inline constexpr double kDataAcceleration999 = goals::physical::kDataAccelerationPerFrame999;
 

@@ -47,6 +47,10 @@ struct HsiOptions {
   double route_weight = control::ObjectiveRequest{}.route_weight;
   int samples = 32;                       // per task (prompts cycle, each sample its own seed)
   uint64_t seed = 1;
+  // Sample i draws seed + seed_offset + i. A scene task's prompt and length come from its spec,
+  // so without an offset the val and test runs of it would be the same motions:
+  // split_seed_offset gives each split its own seeds (test keeps 0).
+  uint64_t seed_offset = 0;
   double cfg = 4.0;
   // The skeleton fit locks planted feet (skeleton/foot_lock.hpp) on both sides. Off by default,
   // as in controlled `generate`: on the val split it raised the low ceiling's failures from 0 to
@@ -124,6 +128,9 @@ struct HsiInputs {
   std::vector<HsiPrompt> prompts;
   std::vector<HeadTargets> head;
 };
+// 0 for test, 100000 for val, 200000 for train: seeds that never meet between splits.
+uint64_t split_seed_offset(const std::string& split);
+
 HsiInputs hsi_inputs_from_data(const model::MotionData& data, const std::string& split, uint64_t seed);
 
 // HsiQuality's ground truth: the evaluator's embeddings of every original clip of the split (at

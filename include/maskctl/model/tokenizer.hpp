@@ -77,6 +77,7 @@ class TokenizerImpl : public torch::nn::Module {
   torch::Tensor encode(const torch::Tensor& x);           // -> codes [B, T/4, Q]
   torch::Tensor decode(const torch::Tensor& codes);       // codes [B, N, q] -> [B, 4N, 263]
   const TokenizerConfig& config() const { return cfg_; }
+  std::vector<torch::Tensor> decoder_parameters() const { return decoder->parameters(); }
   ResidualVQ quantizer{nullptr};
 
  private:

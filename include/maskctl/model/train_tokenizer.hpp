@@ -2,6 +2,7 @@
 // `maskctl train tokenizer`: a job struct (Validate, Run) that trains the RVQ tokenizer on
 // random windows of the train split, evaluates reconstruction MPJPE on the val split, writes
 // RUN/tokenizer.ckpt (latest, resumable), RUN/tokenizer_best.ckpt and RUN/tokenizer_log.csv.
+#include <filesystem>
 #include <string>
 
 #include "maskctl/model/limits.hpp"
@@ -15,9 +16,23 @@ struct TrainTokenizerJob {
   TokenizerConfig cfg;
   int window = 64;
   double joint_weight = 1.0;  // weight of the L1 loss on recovered global joints (metres)
+  // Weight of the foot-contact loss: the horizontal speed (m/frame) of the reconstruction's
+  // ankles and toes at the frames where the data's contact channels say they are planted.
+  double contact_weight = 0.0;
+  // Start from this checkpoint's weights and configuration (the cfg above is then ignored).
+  std::filesystem::path init;
+  // Train the decoder alone: encoder and codebooks stay frozen (and in eval mode, so no EMA
+  // update and no quantizer dropout), so every clip keeps its codes and transformers trained on
+  // the init tokenizer's codes stay valid with the new decoder. Needs `init`.
+  bool decoder_only = false;
   std::string Validate() const;
   TrainingResult Run();
 };
+
+// Mean horizontal speed (m/frame) of the ankles and toes of `joints` [B, T, 22, 3] (R of `features`) over the
+// feature rows of `features` [B, T, 263] (denormalised) whose contact channel is set: the
+// foot-contact loss. Zero when no foot is planted.
+torch::Tensor planted_foot_speed(const torch::Tensor& joints, const torch::Tensor& features);
 
 // Mean per-joint position error (mm) of reconstructions of up to `max_clips` clips of `split`.
 struct MotionData;
