@@ -7,6 +7,7 @@
 #include "maskctl/eval/motion_metrics.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/des.hpp"
@@ -307,4 +308,35 @@ TEST(ControlSchedule, LearningRateFollowsACosineToItsEndRatio) {
     s.lr_end_ratio = bad;
     EXPECT_NE(s.Validate(), "") << bad;
   }
+}
+
+// The shipped model's walk has planted feet. Under a loose pelvis target the output keeps a
+// locked fit (ControlSchedule::lock_feet_where_goals_hold): its feet skate less than the unlocked
+// fit's, and every goal the unlocked output met still holds.
+TEST(ControlledGenerator, TheShippedWalkKeepsALockedFitWhereTheGoalStillHolds) {
+  const auto dir = std::filesystem::path(MASKCTL_SOURCE_DIR) / "models" / "default";
+  if (!std::filesystem::exists(dir / "t2m.ckpt")) GTEST_SKIP() << "no shipped weights";
+  model::Generator g = model::Generator::load(dir);
+  ControlledGenerator cg{g};
+  model::GenerateOptions opt;
+  opt.seed = 1;
+  opt.fit.foot_lock.enabled = false;  // as `generate --goals` fits (--foot-lock auto)
+  std::vector<model::GenerateRequest> reqs{{"a person walks forward", 80}};
+  ControlSchedule none;
+  none.final_iterations = 0;
+  const auto free = cg.generate(reqs, opt, none, {})[0].motion;
+  const float* p = free.joints.at(79, 0);
+  Waypoint w{0, 79, {p[0] + 0.2f, p[1], p[2] - 0.2f}};
+  auto run = [&](bool lock) {
+    ControlSchedule s;
+    s.lock_feet_where_goals_hold = lock;
+    return cg.generate(reqs, opt, s, {joint_control_objective(targets_from_waypoints({w}, 80), 0.05)})[0];
+  };
+  const auto plain = run(false), locked = run(true);
+  ASSERT_TRUE(plain.motion.fit && locked.motion.fit);
+  EXPECT_EQ(plain.motion.fit->foot_locked_frames, 0);
+  EXPECT_GT(locked.motion.fit->foot_locked_frames, 0);
+  EXPECT_GE(locked.report.all_met, plain.report.all_met) << locked.report.one_line();
+  EXPECT_LT(eval::foot_skating_ratio(locked.motion.joints), eval::foot_skating_ratio(plain.motion.joints));
+  EXPECT_LT(eval::max_bone_length_change(locked.motion.joints), 1e-4);  // still the fitted skeleton
 }

@@ -48,8 +48,19 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
     EXPECT_NEAR(t.constraint_error, error / 2, 1e-12) << t.name;
     EXPECT_EQ(t.per_sample[1].seed, t.per_sample[0].seed + 1) << t.name;
   }
+  EXPECT_EQ(r.tasks[2].per_sample[0].seed, o.seed);
   EXPECT_EQ(r.to_json()["tasks"].size(), 3u);
   EXPECT_NE(r.to_markdown("cmd", "machine").find("| HSI-3 limited space | 2 |"), std::string::npos);
+  // The val split draws other seeds than test's, so a scene task's val motions are not its test ones.
+  EXPECT_EQ(evaluation::split_seed_offset("test"), 0u);
+  EXPECT_GE(evaluation::split_seed_offset("val"), 1000u);
+  EXPECT_NE(evaluation::split_seed_offset("val"), evaluation::split_seed_offset("train"));
+  EXPECT_THROW(evaluation::split_seed_offset("validation"), Error);
+  evaluation::HsiOptions shifted = o;
+  shifted.tasks = {"hsi3"};
+  shifted.samples = 1;
+  shifted.seed_offset = evaluation::split_seed_offset("val");
+  EXPECT_EQ(evaluation::run_hsi_benchmark(gen, prompts, {}, shifted).tasks[0].per_sample[0].seed, o.seed + shifted.seed_offset);
   EXPECT_THROW(evaluation::run_hsi_benchmark(gen, {}, {}, o), Error);
   // Pictures: the first sample of each task, decoded back: a PNG of the picture's size.
   auto dir = std::filesystem::temp_directory_path() / ("maskctl_hsi_pictures_" + std::to_string(::getpid()));

@@ -91,7 +91,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_flag("--no-self-collision-prior{false}", o->job.body.self_collision, "let controlled limbs sink deeper into each other than the unconstrained motion's");
   c->add_flag("--no-skating-prior{false}", o->job.body.skating, "let controlled feet skate more than the unconstrained motion's");
   c->add_option("--skating-weight", o->job.body.skating_weight, "weight of the skating prior, x --body-weight")->capture_default_str();
-  c->add_flag("--foot-lock", o->job.foot_lock, "lock planted feet in the skeleton fit of both sides (off by default under goals)");
+  c->add_flag("--foot-lock", o->job.foot_lock, "lock planted feet in every fit of both sides from the start (by default only the controlled output tries it, last, keeping it where the goals and a plausible body hold)");
   c->add_option("--route-weight", o->job.route_weight, "weight of following the planned route")->capture_default_str();
   c->add_option("--evaluator", o->evaluator, "text-motion evaluator for FID and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
   c->add_flag("--no-quality", o->no_quality, "skip the evaluator's FID and MM-Dist");

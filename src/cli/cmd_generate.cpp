@@ -107,8 +107,8 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--tolerance", o->tolerance, "waypoint tolerance in metres")->capture_default_str();
   c->add_flag("--raw-joints", o->raw_joints, "write the network's joints, not their fit to a fixed skeleton (bones then change length, and the BVH differs from the npy)");
   c->add_option("--foot-lock", o->foot_lock,
-                "lock planted feet in the skeleton fit (skeleton/foot_lock.hpp): auto = on without goals, off under goals (where it "
-                "raised failures on the val split)")
+                "lock planted feet in the skeleton fit (skeleton/foot_lock.hpp): auto = on without goals; under goals, kept where every "
+                "goal and a plausible body still hold; off = never")
       ->check(CLI::IsMember({"auto", "on", "off"}))
       ->capture_default_str();
   c->add_flag("--no-body-prior", o->no_body_prior, "optimise the goals alone, without the bone-length and acceleration priors");
@@ -165,6 +165,7 @@ void add_generate(CLI::App& app, Globals& g) {
       if (!o->prompts.empty()) throw Error("generate: --waypoint and --goals take one --prompt (with --num-samples), not --prompts");
       if (all[0].frames < 0) throw Error("generate: controlled generation needs a length: --length, --seconds or the goal spec's length");
       control::ControlSchedule sched = resolve_schedule(c, o->schedule);
+      if (o->foot_lock == "off") sched.lock_feet_where_goals_hold = false;
       control::ObjectiveRequest oq;
       for (const auto& w : o->waypoints) oq.waypoints.push_back(control::parse_waypoint(w));
       oq.waypoint_tolerance = o->tolerance;

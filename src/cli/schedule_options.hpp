@@ -12,6 +12,7 @@ struct ScheduleOptions {
   std::string name = "fast";
   control::ControlSchedule given;  // the values of the override flags
   bool no_rigid_goals = false;
+  bool no_goal_foot_lock = false;
 };
 
 void add_schedule_options(CLI::App* c, ScheduleOptions& s);

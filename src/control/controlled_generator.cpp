@@ -236,13 +236,16 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   // Fits every row of `j` into `out` and returns the fitted joints.
   // Pinned joints enter the fit where the goals saw them (the rigid goal view), so a target met
   // there is met by the fit too (HSI-1's head was 2-3 mm off otherwise); the rest as decoded.
-  auto fit_all = [&](const torch::Tensor& raw) {
+  torch::Tensor last_raw;  // what fit_all last fitted
+  auto fit_all = [&](const torch::Tensor& raw, bool lock_feet = false) {
+    last_raw = raw;
     const torch::Tensor j = pins.defined() ? torch::where(pins.unsqueeze(-1) > 0, goal_view(raw), raw) : raw;
     for (int64_t b = 0; b < B; ++b) {
       auto& m = out[size_t(b)];
       m.motion.codes = codes[b];
       m.motion.joints = features::joints_from_tensor(j[b]);
       model::GenerateOptions o = opt;
+      o.fit.foot_lock.enabled = o.fit.foot_lock.enabled || lock_feet;
       if (pins.defined()) {
         torch::Tensor w = (1 + kPinWeight * pins[b]).contiguous();
         o.fit.weights.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
@@ -273,7 +276,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   };
   std::vector<RoundScore> best = score(fitted);
   std::vector<ControlledMotion> best_out = out;
-  torch::Tensor best_joints = fitted.clone();
+  torch::Tensor best_joints = fitted.clone(), best_raw = last_raw.clone();
   // Each sample keeps `f` (just fitted into `out`) where it scores better and `take` allows.
   auto keep_better = [&](const torch::Tensor& f, auto take) {
     const std::vector<RoundScore> now = score(f);
@@ -282,6 +285,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
         best[size_t(b)] = now[size_t(b)];
         best_out[size_t(b)] = out[size_t(b)];
         best_joints[b].copy_(f[b]);
+        best_raw[b].copy_(last_raw[b]);
       }
   };
   // Goals the decoder could not reach: move the joints themselves, refit, keep what scores better
@@ -319,6 +323,19 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     keep_better(fitted, [](int64_t, const RoundScore&) { return true; });
   }
   refine_failing();
+  if (final_stage && opt.fit_skeleton && schedule.lock_feet_where_goals_hold && !opt.fit.foot_lock.enabled) {
+    const torch::Tensor locked = fit_all(best_raw, true);
+    const std::vector<RoundScore> now = score(locked);
+    for (int64_t b = 0; b < B; ++b) {
+      const RoundScore &n = now[size_t(b)], &was = best[size_t(b)];
+      // A body already bent (beyond the fit-residual limit) takes the lock only where it bends it no further.
+      if (n.goals_failed <= was.goals_failed && n.implausible <= was.implausible && (!was.implausible || n.residual <= was.residual)) {
+        best[size_t(b)] = n;
+        best_out[size_t(b)] = out[size_t(b)];
+        best_joints[b].copy_(locked[b]);
+      }
+    }
+  }
   out = best_out;
   fitted = best_joints;
   joints = fitted;

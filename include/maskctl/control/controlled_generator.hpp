@@ -44,6 +44,12 @@ struct ControlSchedule {
   // Then, where a sample's goals still fail, its joints move directly (control/joint_refinement.hpp)
   // and are fitted again; kept only where that scores better.
   JointRefinementJob refinement;
+  // Last, where the fit ran without the foot lock (skeleton/foot_lock.hpp), each sample is fitted
+  // again with it from its best raw joints and keeps the locked fit where that still meets every
+  // goal its unlocked fit met and its body stays as plausible (the lock's edit counts in the fit
+  // residual; a body already bent beyond the limit takes it only with no larger residual). Planted feet then stop sliding wherever the goals let them; a lock that would push
+  // a foot into an obstacle or bend a leg is not taken.
+  bool lock_feet_where_goals_hold = true;
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
   // maskctl's default: embeddings only, at most 150 decoder passes, at a higher, decaying learning
