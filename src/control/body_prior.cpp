@@ -122,6 +122,23 @@ JointObjective ground_prior(const torch::Tensor& reference, double slack) {
   return o;
 }
 
+namespace {
+
+// A prior held to the reference motion: `excess` [B, ...] > 0 where the motion goes beyond what
+// the reference allows. Loss: mean + max of the excess, / loss_divisor; error: the largest excess;
+// met within 1 mm (or 1 mm/s).
+ObjectiveValue excess_beyond_reference(const torch::Tensor& excess, double loss_divisor) {
+  ObjectiveValue v;
+  v.loss = hinge_mean_max(excess) / loss_divisor;
+  torch::NoGradGuard ng;
+  v.error = torch::relu(excess).reshape({excess.size(0), -1}).amax(1);
+  v.worst = v.error;
+  v.met = v.error <= 1e-3;
+  return v;
+}
+
+}  // namespace
+
 JointObjective skating_prior(const torch::Tensor& reference) {
   namespace ph = goals::physical;
   const torch::Tensor feet = foot_joints();
@@ -136,14 +153,7 @@ JointObjective skating_prior(const torch::Tensor& reference) {
   o.body = true;
   o.evaluate = [violation, allowed](const torch::Tensor& j) {
     if (j.size(1) < 2) return trivially_met(j);
-    torch::Tensor excess = violation(j) - to_frames(allowed, j.size(1) - 1);
-    ObjectiveValue v;
-    v.loss = hinge_mean_max(excess) / kMotionFps;
-    torch::NoGradGuard ng;
-    v.error = torch::relu(excess).reshape({j.size(0), -1}).amax(1);
-    v.worst = v.error;
-    v.met = v.error <= 1e-3;
-    return v;
+    return excess_beyond_reference(violation(j) - to_frames(allowed, j.size(1) - 1), kMotionFps);
   };
   return o;
 }
@@ -157,14 +167,7 @@ JointObjective self_collision_prior(const torch::Tensor& reference, double slack
   o.regulariser = true;
   o.body = true;
   o.evaluate = [allowed](const torch::Tensor& j) {
-    torch::Tensor excess = ph::self_penetration(j) - to_frames(allowed, j.size(1));
-    ObjectiveValue v;
-    v.loss = hinge_mean_max(excess);
-    torch::NoGradGuard ng;
-    v.error = torch::relu(excess).reshape({j.size(0), -1}).amax(1);
-    v.worst = v.error;
-    v.met = v.error <= 1e-3;
-    return v;
+    return excess_beyond_reference(ph::self_penetration(j) - to_frames(allowed, j.size(1)), 1.0);
   };
   return o;
 }

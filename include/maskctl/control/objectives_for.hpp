@@ -20,11 +20,11 @@ struct BodyPriorOptions {
   bool enabled = true;
   double bone_tolerance = 0.02;  // relative change of a bone from its median over the motion
   double acceleration_limit = 0; // m/frame^2; 0: the data's 99.9th percentile (body_prior.hpp)
-  // Against goals in metres, held to the unconstrained motion (`reference`): at 1, `eval hsi
-  // --quick` met HSI-1 and HSI-3 on every sample with no implausible body; at 0.3 a quarter to
-  // three quarters of them stretched a bone beyond the unconstrained motion's; at 3 HSI-3 and the
-  // obstacle course failed more (bench/results/hsi_weights.md).
-  double weight = 1.0;
+  // Against goals in metres, held to the unconstrained motion (`reference`). With the
+  // self-collision prior, 2 failed fewest val samples over HSI-3 and the four scenes (87.5 points
+  // summed, against 100 at 1); 3 and 10 lose the obstacle course's goals to the body
+  // (bench/results/hsi_body_priors.md).
+  double weight = 2.0;
   // Feet skate no more than in `reference` (skating_prior, with ground_prior so they are not
   // lifted instead); needs a reference.
   bool skating = true;
