@@ -136,7 +136,8 @@ TrainingResult TrainTokenizerJob::Run() {
     }
     std::ostringstream note;
     note.precision(4);
-    note << "ppl0 " << out.perplexity0;
+    if (decoder_only) note << "decoder only";
+    else note << "ppl0 " << out.perplexity0;
     return StepReport{loss, {rec.item<double>(), out.commit.item<double>(), out.perplexity0}, note.str()};
   };
   loop.validate = [&] {
