@@ -277,16 +277,20 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   std::vector<RoundScore> best = score(fitted);
   std::vector<ControlledMotion> best_out = out;
   torch::Tensor best_joints = fitted.clone(), best_raw = last_raw.clone();
-  // Each sample keeps `f` (just fitted into `out`) where it scores better and `take` allows.
-  auto keep_better = [&](const torch::Tensor& f, auto take) {
+  // Each sample keeps `f` (just fitted into `out`) where `accept(b, its score, the best so far)`.
+  auto keep_where = [&](const torch::Tensor& f, auto accept) {
     const std::vector<RoundScore> now = score(f);
     for (int64_t b = 0; b < B; ++b)
-      if (take(b, now[size_t(b)]) && now[size_t(b)] < best[size_t(b)]) {
+      if (accept(b, now[size_t(b)], best[size_t(b)])) {
         best[size_t(b)] = now[size_t(b)];
         best_out[size_t(b)] = out[size_t(b)];
         best_joints[b].copy_(f[b]);
         best_raw[b].copy_(last_raw[b]);
       }
+  };
+  // ... where it scores better and `take` allows.
+  auto keep_better = [&](const torch::Tensor& f, auto take) {
+    keep_where(f, [&](int64_t b, const RoundScore& now, const RoundScore& was) { return take(b, now) && now < was; });
   };
   // Goals the decoder could not reach: move the joints themselves, refit, keep what scores better
   // with a plausible body (a goal met by bending the body, such as HSI-2's head under a barrier
@@ -323,19 +327,11 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     keep_better(fitted, [](int64_t, const RoundScore&) { return true; });
   }
   refine_failing();
-  if (final_stage && opt.fit_skeleton && schedule.lock_feet_where_goals_hold && !opt.fit.foot_lock.enabled) {
-    const torch::Tensor locked = fit_all(best_raw, true);
-    const std::vector<RoundScore> now = score(locked);
-    for (int64_t b = 0; b < B; ++b) {
-      const RoundScore &n = now[size_t(b)], &was = best[size_t(b)];
-      // A body already bent (beyond the fit-residual limit) takes the lock only where it bends it no further.
-      if (n.goals_failed <= was.goals_failed && n.implausible <= was.implausible && (!was.implausible || n.residual <= was.residual)) {
-        best[size_t(b)] = n;
-        best_out[size_t(b)] = out[size_t(b)];
-        best_joints[b].copy_(locked[b]);
-      }
-    }
-  }
+  if (final_stage && opt.fit_skeleton && schedule.lock_feet_where_goals_hold && !opt.fit.foot_lock.enabled)
+    // Not worse in goals or plausibility; a body already bent takes the lock only where it bends it no further.
+    keep_where(fit_all(best_raw.clone(), true), [](int64_t, const RoundScore& now, const RoundScore& was) {
+      return now.goals_failed <= was.goals_failed && now.implausible <= was.implausible && (!was.implausible || now.residual <= was.residual);
+    });
   out = best_out;
   fitted = best_joints;
   joints = fitted;

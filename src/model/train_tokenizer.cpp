@@ -95,8 +95,10 @@ TrainingResult TrainTokenizerJob::Run() {
     std::cerr << "tokenizer: " << pool.size() << " train clips with >= " << window << " rows\n";
   }
   torch::manual_seed(opt.seed);
-  Tokenizer tok(cfg);
-  if (!init.empty()) {
+  Tokenizer tok{nullptr};
+  if (init.empty()) {
+    tok = Tokenizer(cfg);
+  } else {
     LoadedTokenizer start = load_tokenizer(init);
     check_same_normaliser(start.norm, d.norm, init);
     tok = start.model;
@@ -129,10 +131,9 @@ TrainingResult TrainTokenizerJob::Run() {
     // Feature losses alone let root-velocity errors integrate into metres of drift over a clip;
     // a loss on the recovered global joints (metres) ties the root channels to what MPJPE sees.
     if (joint_weight > 0 || contact_weight > 0) {
-      torch::Tensor jr = features::recover_joints(d.norm.denormalise(out.recon));
-      torch::Tensor jg = features::recover_joints(d.norm.denormalise(x));
-      if (joint_weight > 0) loss = loss + joint_weight * (jr - jg).abs().mean();
-      if (contact_weight > 0) loss = loss + contact_weight * planted_foot_speed(jr, d.norm.denormalise(x));
+      torch::Tensor jr = features::recover_joints(d.norm.denormalise(out.recon)), xd = d.norm.denormalise(x);
+      if (joint_weight > 0) loss = loss + joint_weight * (jr - features::recover_joints(xd)).abs().mean();
+      if (contact_weight > 0) loss = loss + contact_weight * planted_foot_speed(jr, xd);
     }
     std::ostringstream note;
     note.precision(4);

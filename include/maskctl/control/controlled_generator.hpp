@@ -47,8 +47,9 @@ struct ControlSchedule {
   // Last, where the fit ran without the foot lock (skeleton/foot_lock.hpp), each sample is fitted
   // again with it from its best raw joints and keeps the locked fit where that still meets every
   // goal its unlocked fit met and its body stays as plausible (the lock's edit counts in the fit
-  // residual; a body already bent beyond the limit takes it only with no larger residual). Planted feet then stop sliding wherever the goals let them; a lock that would push
-  // a foot into an obstacle or bend a leg is not taken.
+  // residual; a body already bent beyond the limit takes it only with no larger residual).
+  // Planted feet then stop sliding wherever the goals let them; a lock that would push a foot
+  // into an obstacle or bend a leg is not taken.
   bool lock_feet_where_goals_hold = true;
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();

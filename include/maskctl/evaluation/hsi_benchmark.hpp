@@ -52,9 +52,10 @@ struct HsiOptions {
   // split_seed_offset gives each split its own seeds (test keeps 0).
   uint64_t seed_offset = 0;
   double cfg = 4.0;
-  // The skeleton fit locks planted feet (skeleton/foot_lock.hpp) on both sides. Off by default,
+  // Every skeleton fit locks planted feet (skeleton/foot_lock.hpp) on both sides. Off by default,
   // as in controlled `generate`: on the val split it raised the low ceiling's failures from 0 to
   // 50% of 8 (the lock's edit grows the fit residual of skating controlled feet past the rule).
+  // The controlled side still tries it last where its goals hold (schedule.lock_feet_where_goals_hold).
   bool foot_lock = false;
   // An implausible sample: acceleration above this (the data's 99.9th percentile, m/frame^2), or a
   // skeleton-fit residual (outputs are fitted to a fixed skeleton, skeleton/skeleton_fit.hpp) more

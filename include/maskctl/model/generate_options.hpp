@@ -5,13 +5,11 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "maskctl/data/wordnet.hpp"
-
-#include <optional>
-
 #include "maskctl/skeleton/motion.hpp"
 #include "maskctl/skeleton/skeleton_fit.hpp"
 
@@ -37,9 +35,11 @@ struct GenerateOptions {
   // keeps the network's joints (`--raw-joints`).
   bool fit_skeleton = true;
   // With the feet locked where they are on the floor (skeleton/foot_lock.hpp). The CLI turns it
-  // off under goals (`generate --foot-lock auto`, `eval hsi`, `eval control`: it raised implausible
-  // failures there, bench/results/foot_lock.md); a library caller of controlled generation sets
-  // `fit.foot_lock.enabled` itself, the same for the unconstrained reference and the controlled motion.
+  // off under goals (`generate --foot-lock auto`, `eval hsi`, `eval control`: in every fit it
+  // raised implausible failures, bench/results/foot_lock.md); controlled generation then tries it
+  // once at the end instead (ControlSchedule::lock_feet_where_goals_hold). A library caller of
+  // controlled generation sets `fit.foot_lock.enabled` itself, the same for the unconstrained
+  // reference and the controlled motion.
   SkeletonFitOptions fit{.foot_lock = {}};
 };
 
