@@ -230,6 +230,28 @@ TEST(RouteForGoals, ACorridorOverSomeFramesKeepsTheRouteInside) {
   for (const auto& q : p.polyline) EXPECT_LE(std::abs(q[0]), 0.25 - RouteOptions{}.body_radius + 1e-6);
 }
 
+TEST(RouteForGoals, AWholeMotionRegionWithNoSceneTakesALoopInsideIt) {
+  // HSI-3's spec: a straight 5.9 m walk leaves the 2 m square; the route loops inside it, the
+  // pelvis a body radius (0.22 m) in from the sides. With a pelvis waypoint the spec says where
+  // to go itself, and no loop is planned.
+  auto g = compile_goals(fs::path(MASKCTL_SOURCE_DIR) / "objectives" / "hsi3_region.yaml");
+  JointPositions plain = JointPositions::zeros(g.spec().length, 22);
+  for (int t = 0; t < plain.frames; ++t)
+    for (int k = 0; k < 22; ++k) plain.at(t, k)[1] = 0.9f, plain.at(t, k)[2] = 0.05f * float(t);
+  ASSERT_TRUE(control::needs_route(g.spec()));
+  RoutePlan p = control::plan_for_goals(g, plain);
+  ASSERT_TRUE(p.found) << p.why;
+  EXPECT_TRUE(p.loop);
+  ASSERT_EQ(int(p.pelvis.size()), g.spec().length);
+  for (const auto& q : p.pelvis) EXPECT_LE(std::max(std::abs(q[0]), std::abs(q[1])), 1.0 - RouteOptions{}.body_radius + 1e-6);
+  EXPECT_GT(p.length, 3.0);  // it walks on (1 m/s, slowed only where it bends hardest), not on the spot
+  auto dir = test::temp_dir("region_waypoint");
+  write_text_atomically(dir / "g.yaml", "length: 60\ngoals:\n  - type: region\n    joints: all\n    frames: all\n"
+                                        "    box: {min: [-1, null, -1], max: [1, null, 1]}\n"
+                                        "  - type: waypoint\n    joint: pelvis\n    frame: last\n    position: [0.5, null, 0.5]\n");
+  EXPECT_FALSE(control::needs_route(compile_goals(dir / "g.yaml").spec()));
+}
+
 TEST(Goals, QuickGoalsAreTheYamlGoalsTheyStandFor) {
   auto dir = test::temp_dir("quick_goals");
   write_text_atomically(dir / "s.yaml", "objects:\n  - name: crate\n    box: {size: [0.8, 1.0, 0.8]}\n    translate: [0, 0.5, 2]\n");

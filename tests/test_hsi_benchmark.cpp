@@ -43,12 +43,18 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
     ASSERT_EQ(t.per_sample.size(), 2u) << t.name;
     int failed = 0;
     double error = 0;
-    for (const auto& s : t.per_sample) failed += s.goal_failed || s.implausible, error += s.error;
+    for (const auto& s : t.per_sample) {
+      failed += s.goal_failed || s.implausible, error += s.error;
+      // Every failure says why, and a pass says nothing.
+      EXPECT_EQ(s.why.empty(), !(s.goal_failed || s.implausible)) << t.name << ": " << s.why;
+    }
     EXPECT_DOUBLE_EQ(t.failure_rate, failed / 2.0) << t.name;
     EXPECT_NEAR(t.constraint_error, error / 2, 1e-12) << t.name;
     EXPECT_EQ(t.per_sample[1].seed, t.per_sample[0].seed + 1) << t.name;
   }
   EXPECT_EQ(r.tasks[2].per_sample[0].seed, o.seed);
+  EXPECT_DOUBLE_EQ(r.tasks[2].routes_planned, 1.0);  // HSI-3's square, no scene: a loop in it (goals/region_loop.hpp)
+  EXPECT_DOUBLE_EQ(r.tasks[1].routes_planned, 0.0);  // HSI-2 has no region
   EXPECT_EQ(r.to_json()["tasks"].size(), 3u);
   EXPECT_NE(r.to_markdown("cmd", "machine").find("| HSI-3 limited space | 2 |"), std::string::npos);
   // The val split draws other seeds than test's, so a scene task's val motions are not its test ones.

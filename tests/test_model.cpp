@@ -122,6 +122,67 @@ TEST(Tokenizer, DecoderOnlyTrainingKeepsEveryCodeAndChangesTheDecoder) {
   EXPECT_NE(bad.Validate().find("--init"), std::string::npos);
 }
 
+TEST(TrainTransformer, InitStartsFromTheCheckpointsWeightsWithTheNewDropout) {
+  if (!std::filesystem::exists(sample_dir())) GTEST_SKIP() << "no data";
+  auto dir = temp_dir("transformer_init");
+  data::BuildOptions o;
+  o.source = "bvh:" + sample_dir().string();
+  o.out = dir / "built";
+  o.phrases = std::filesystem::path(MASKCTL_SOURCE_DIR) / "data/captions/bandai_namco.yaml";
+  o.progress = false;
+  data::build_dataset(o);
+  TrainTokenizerJob tj;
+  tj.opt.data = o.out;
+  tj.opt.out = dir / "tok";
+  tj.opt.iterations = 2;
+  tj.opt.batch = 4;
+  tj.opt.progress = false;
+  tj.cfg = tiny_tokenizer();
+  tj.window = 16;
+  tj.Run();
+  TrainTransformerJob start;
+  start.kind = TrainTransformerJob::Kind::kResidual;
+  start.opt = tj.opt;
+  start.opt.out = dir / "start";
+  start.opt.lr = 1e-2;
+  start.tokenizer = dir / "tok" / "tokenizer.ckpt";
+  start.cfg = tiny_transformer(2);
+  start.Run();
+  // One step at a learning rate too small to move a float: the weights are the checkpoint's.
+  TrainTransformerJob fine = start;
+  fine.opt.out = dir / "fine";
+  fine.opt.iterations = 1;
+  fine.opt.lr = 1e-20;
+  fine.opt.warmup = 0;
+  fine.init = dir / "start" / "residual.ckpt";
+  fine.cfg.dropout = 0.3;
+  fine.cfg.d_model = 999;  // ignored: the architecture is the checkpoint's
+  fine.cfg.heads = 1;
+  fine.Run();
+  LoadedResidualTransformer a = load_residual_transformer(dir / "start" / "residual.ckpt"),
+                            b = load_residual_transformer(dir / "fine" / "residual.ckpt");
+  EXPECT_DOUBLE_EQ(b.model->config().dropout, 0.3);
+  EXPECT_EQ(b.model->config().d_model, a.model->config().d_model);
+  auto pa = a.model->named_parameters(true);
+  for (auto& p : b.model->named_parameters(true)) EXPECT_TRUE(torch::allclose(p.value(), pa[p.key()], 0, 1e-7)) << p.key();
+  // A fresh start from the same seed gives other weights, so the test can tell the two apart.
+  TrainTransformerJob fresh = fine;
+  fresh.init.clear();
+  fresh.cfg = start.cfg;
+  fresh.opt.out = dir / "fresh";
+  fresh.opt.seed = 99;
+  fresh.Run();
+  LoadedResidualTransformer c = load_residual_transformer(dir / "fresh" / "residual.ckpt");
+  bool all_same = true;
+  for (auto& p : c.model->named_parameters(true)) all_same = all_same && torch::allclose(p.value(), pa[p.key()], 0, 1e-7);
+  EXPECT_FALSE(all_same);
+  TrainTransformerJob bad = fine;
+  bad.init = dir / "missing.ckpt";
+  EXPECT_NE(bad.Validate().find("--init"), std::string::npos);
+  bad.init = dir / "tok" / "tokenizer.ckpt";  // another stage's checkpoint is an error, not garbage
+  EXPECT_THROW(bad.Run(), Error);
+}
+
 TEST(MaskTransformer, LossFallsOnAFixedBatch) {
   torch::manual_seed(2);
   MaskTransformer m(tiny_transformer(8));

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "maskctl/goals/region_loop.hpp"
 #include "maskctl/goals/route_planner.hpp"
 #include "test_util.hpp"
 
@@ -88,4 +89,86 @@ TEST(RoutePlanner, RegionsBoundTheRoute) {
   RoutePlan p = plan_route(*s, {1, 0}, {{50, {1, 4}}}, 60, {right});
   ASSERT_TRUE(p.found) << p.why;
   for (const auto& q : p.polyline) EXPECT_GE(q[0], 0.5 - 1e-6);
+}
+
+namespace {
+
+// A pelvis at `speed` m/frame from the origin along +z, turning by `turn` rad per frame.
+std::vector<std::array<double, 2>> walk(int frames, double speed, double turn) {
+  std::vector<std::array<double, 2>> p{{0, 0}};
+  double heading = 0;  // from +z toward +x (left of a body facing +z)
+  for (int f = 1; f < frames; ++f) {
+    heading += turn;
+    p.push_back({p.back()[0] + speed * std::sin(heading), p.back()[1] + speed * std::cos(heading)});
+  }
+  return p;
+}
+
+double step_length(const std::vector<std::array<double, 2>>& p, size_t f) {
+  return std::hypot(p[f][0] - p[f - 1][0], p[f][1] - p[f - 1][1]);
+}
+
+}  // namespace
+
+// HSI-3's square with the pelvis inset by a body radius: a 9.8 s run at 2.4 m/s (23.5 m).
+TEST(RegionLoop, ARunStaysInTheBoxNoFasterThanItRunsOrABodyTurns) {
+  const RouteRegion box{{-0.78, -0.78}, {0.78, 0.78}};
+  const auto plain = walk(196, 0.12, 0.0);
+  RoutePlan p = plan_region_loop(plain, box);
+  ASSERT_TRUE(p.found) << p.why;
+  ASSERT_EQ(p.pelvis.size(), plain.size());
+  for (const auto& q : p.pelvis) {
+    EXPECT_LE(std::abs(q[0]), 0.78 - 0.05 + 1e-9);
+    EXPECT_LE(std::abs(q[1]), 0.78 - 0.05 + 1e-9);
+  }
+  EXPECT_GE(p.min_clearance, 0.05 - 1e-9);
+  // No frame covers more than the unconstrained motion's, and the body turns no harder than
+  // 3 m/s^2 sideways (|v x a| / |v| by central differences at 20 fps): at 2.4 m/s round the loop
+  // that would be 8.
+  for (size_t f = 1; f < p.pelvis.size(); ++f) EXPECT_LE(step_length(p.pelvis, f), 0.12 + 1e-9) << f;
+  double worst = 0;
+  for (size_t f = 1; f + 1 < p.pelvis.size(); ++f) {
+    const std::array<double, 2> v{(p.pelvis[f + 1][0] - p.pelvis[f - 1][0]) * 10, (p.pelvis[f + 1][1] - p.pelvis[f - 1][1]) * 10},
+        a{(p.pelvis[f + 1][0] - 2 * p.pelvis[f][0] + p.pelvis[f - 1][0]) * 400, (p.pelvis[f + 1][1] - 2 * p.pelvis[f][1] + p.pelvis[f - 1][1]) * 400};
+    worst = std::max(worst, std::abs(v[0] * a[1] - v[1] * a[0]) / std::max(1e-9, std::hypot(v[0], v[1])));
+  }
+  EXPECT_LE(worst, 3.0 * 1.1);
+  EXPECT_GT(worst, 2.0);  // and it does turn about that hard: the cap is what sets the pace
+  // Round a loop of radius r <= 0.73 m at sqrt(3 r) <= 1.48 m/s for 9.75 s: at most 14.4 m.
+  EXPECT_GT(p.length, 8.0);
+  EXPECT_LT(p.length, 14.5);
+}
+
+TEST(RegionLoop, TurnsTheWayTheUnconstrainedMotionTurnsWithBoundedCurvature) {
+  const RouteRegion box{{-1, -1}, {1, 1}};
+  for (double turn : {0.01, -0.01}) {
+    RoutePlan p = plan_region_loop(walk(150, 0.06, turn), box);
+    ASSERT_TRUE(p.found) << p.why;
+    double signed_turn = 0, max_curvature = 0;
+    for (size_t f = 2; f < p.pelvis.size(); ++f) {
+      std::array<double, 2> a{p.pelvis[f - 1][0] - p.pelvis[f - 2][0], p.pelvis[f - 1][1] - p.pelvis[f - 2][1]},
+          b{p.pelvis[f][0] - p.pelvis[f - 1][0], p.pelvis[f][1] - p.pelvis[f - 1][1]};
+      const double angle = std::atan2(a[0] * b[1] - a[1] * b[0], a[0] * b[0] + a[1] * b[1]);
+      signed_turn += angle;
+      max_curvature = std::max(max_curvature, std::abs(angle) / 0.06);
+    }
+    // walk() turns toward +x, which is clockwise in (x, z), so cross(a, b) < 0 for turn > 0.
+    EXPECT_EQ(signed_turn < 0, turn > 0) << signed_turn;
+    // The loop's radius is at most 0.95 m; the tightest turn half of it, never under 0.15 / 2.
+    EXPECT_LE(max_curvature, 1.0 / (0.5 * 0.15) + 1e-6);
+    EXPECT_GT(std::abs(signed_turn), 2 * M_PI);  // 8.9 m (1.2 m/s: slowed only on the entry) round a loop of at most 6 m
+  }
+}
+
+TEST(RegionLoop, KeepsAPathThatStaysInAndSaysWhyWhenThereIsNoLoop) {
+  const auto plain = walk(60, 0.01, 0.0);  // 0.59 m
+  RoutePlan same = plan_region_loop(plain, {{-1, -1}, {1, 1}});
+  ASSERT_TRUE(same.found);
+  EXPECT_EQ(same.pelvis, plain);
+  RoutePlan outside = plan_region_loop(walk(60, 0.1, 0.0), {{0.5, 0.5}, {1, 1}});
+  EXPECT_FALSE(outside.found);
+  EXPECT_NE(outside.why.find("outside the region"), std::string::npos) << outside.why;
+  RoutePlan tight = plan_region_loop(walk(60, 0.1, 0.0), {{-0.1, -0.1}, {0.1, 0.1}});
+  EXPECT_FALSE(tight.found);
+  EXPECT_NE(tight.why.find("no loop"), std::string::npos) << tight.why;
 }

@@ -93,6 +93,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--skating-weight", o->job.body.skating_weight, "weight of the skating prior, x --body-weight")->capture_default_str();
   c->add_flag("--foot-lock", o->job.foot_lock, "lock planted feet in every fit of both sides from the start (by default only the controlled output tries it, last, keeping it where the goals and a plausible body hold)");
   c->add_option("--route-weight", o->job.route_weight, "weight of following the planned route")->capture_default_str();
+  c->add_option("--loop-weight", o->job.loop_weight, "the route's weight where it is a loop in a region with no scene (HSI-3)")->capture_default_str();
   c->add_option("--evaluator", o->evaluator, "text-motion evaluator for FID and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
   c->add_flag("--no-quality", o->no_quality, "skip the evaluator's FID and MM-Dist");
   c->add_option("--specs", o->specs, "goal specs with a scene, one task each (default: the shipped obstacle_course, room, narrow_gap, low_ceiling)")->delimiter(',');

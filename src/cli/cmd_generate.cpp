@@ -68,7 +68,7 @@ void add_generate(CLI::App& app, Globals& g) {
     std::string foot_lock = "auto";
     double body_weight = control::BodyPriorOptions{}.weight;
     double bone_tolerance = control::BodyPriorOptions{}.bone_tolerance;
-    double route_weight = control::ObjectiveRequest{}.route_weight, route_band = control::ObjectiveRequest{}.route_band;
+    double route_weight = control::ObjectiveRequest{}.route_weight, loop_weight = control::ObjectiveRequest{}.loop_weight, route_band = control::ObjectiveRequest{}.route_band;
     ScheduleOptions schedule;
     bool scene_goals() const {
       return !goals.empty() || !goal_request.scene.empty() || goal_request.quick.avoid || goal_request.quick.physical || !arrive.empty();
@@ -114,6 +114,7 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_flag("--no-body-prior", o->no_body_prior, "optimise the goals alone, without the bone-length and acceleration priors");
   c->add_flag("--no-plan", o->no_plan, "do not plan a pelvis route around the scene before optimising");
   c->add_option("--route-weight", o->route_weight, "weight of following the planned route")->capture_default_str();
+  c->add_option("--loop-weight", o->loop_weight, "the route's weight where it is a loop in a region with no scene")->capture_default_str();
   c->add_option("--route-band", o->route_band, "metres the pelvis may stray from the route for free")->capture_default_str();
   c->add_option("--body-weight", o->body_weight, "weight of the body priors against the goals")->capture_default_str();
   c->add_option("--bone-tolerance", o->bone_tolerance, "relative change a bone may have from the unconstrained motion's length")
@@ -173,6 +174,7 @@ void add_generate(CLI::App& app, Globals& g) {
       oq.body.weight = o->body_weight;
       oq.body.bone_tolerance = o->bone_tolerance;
       oq.route_weight = o->route_weight;
+      oq.loop_weight = o->loop_weight;
       oq.route_band = o->route_band;
       std::vector<control::ControlledMotion> controlled;
 #ifdef MASKCTL_HAVE_GEOMETRY

@@ -62,6 +62,7 @@ void add_train(CLI::App& app, Globals& g) {
     c->add_option("--ff", tj->cfg.ff, "feed-forward width")->capture_default_str();
     c->add_option("--dropout", tj->cfg.dropout, "dropout")->capture_default_str();
     c->add_option("--cond-drop", tj->cond_drop, "condition dropout for CFG (default 0.1 masked, 0.2 residual)");
+    c->add_option("--init", tj->init, "start from this checkpoint of the same stage (its architecture wins; --dropout applies)");
     if (masked) c->add_option("--ce-all", tj->ce_all_weight, "weight of cross-entropy on unmasked positions too (MaskControl base)");
     c->callback([tj, &g] {
       std::cerr << model::configure_runtime(g.threads) << "\n";

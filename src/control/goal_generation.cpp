@@ -30,8 +30,10 @@ GoalGeneration generate_under_goals(model::Generator& generator, const std::vect
   if (routed) {
     for (const auto& m : out.plain) out.plans.push_back(plan_for_goals(*request.goals, m.joints, route));
     // One route per sample or none: the objective is batched.
-    if (std::all_of(out.plans.begin(), out.plans.end(), [](const goals::RoutePlan& p) { return p.found; }))
+    if (std::all_of(out.plans.begin(), out.plans.end(), [](const goals::RoutePlan& p) { return p.found; })) {
       for (const auto& p : out.plans) request.routes.push_back(p.pelvis);
+      if (std::all_of(out.plans.begin(), out.plans.end(), [](const goals::RoutePlan& p) { return p.loop; })) request.route_weight = request.loop_weight;
+    }
   }
   out.controlled = generate_under_request(generator, reqs, opt, schedule, std::move(request));
   return out;

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/goals/region_loop.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::control {
@@ -37,36 +38,63 @@ JointObjective route_objective(const std::vector<std::vector<std::array<double, 
   return o;
 }
 
+namespace {
+
+bool holds_pelvis(const goals::Goal& g) { return std::find(g.joints.begin(), g.joints.end(), smpl22::kPelvis) != g.joints.end(); }
+
+// A box the pelvis must stay in over every frame, or null.
+const goals::Goal* pelvis_region_over_all_frames(const goals::GoalSpec& spec) {
+  for (const auto& g : spec.goals)
+    if (g.type == goals::GoalType::kRegionBox && holds_pelvis(g) && int(g.frames.size()) == spec.length) return &g;
+  return nullptr;
+}
+
+// The pelvis's box for a region goal: every joint in the box keeps the pelvis about a body
+// radius from its sides.
+goals::RouteRegion pelvis_box(const goals::Goal& g, double body_radius) {
+  const double inset = g.joints.size() > 1 ? body_radius : 0.0;
+  return {{g.box_min[0] + inset, g.box_min[2] + inset}, {g.box_max[0] - inset, g.box_max[2] - inset}};
+}
+
+}  // namespace
+
 bool needs_route(const goals::GoalSpec& spec) {
-  if (spec.scene.empty()) return false;
-  bool scene_goal = false;
+  bool scene_goal = false, waypoint = false;
   for (const auto& g : spec.goals) {
-    if (g.type == goals::GoalType::kTrajectory && std::find(g.joints.begin(), g.joints.end(), smpl22::kPelvis) != g.joints.end()) return false;
+    if (g.type == goals::GoalType::kTrajectory && holds_pelvis(g)) return false;
     scene_goal = scene_goal || g.type == goals::GoalType::kObstacle || g.type == goals::GoalType::kUnderCeiling;
+    waypoint = waypoint || (g.type == goals::GoalType::kWaypoint && holds_pelvis(g));
   }
-  return scene_goal;
+  if (!spec.scene.empty()) return scene_goal;
+  // No scene: a box for the whole motion takes a loop inside it (goals/region_loop.hpp), unless
+  // pelvis waypoints say where to go (they are joint control already).
+  return !waypoint && pelvis_region_over_all_frames(spec) != nullptr;
 }
 
 goals::RoutePlan plan_for_goals(const goals::CompiledGoals& compiled, const JointPositions& plain, const goals::RouteOptions& opt) {
   const auto& spec = compiled.spec();
-  if (!compiled.scene()) throw Error({spec.file.string()}, "a route needs the spec's scene");
   if (plain.frames < 2 || plain.joints != smpl22::kJoints) throw Error("route planning: a motion of [T >= 2, 22, 3] expected");
+  const int T = std::min(plain.frames, spec.length);
+  if (!compiled.scene()) {
+    const goals::Goal* region = pelvis_region_over_all_frames(spec);
+    if (!region) throw Error({spec.file.string()}, "a route needs the spec's scene or a region for the whole motion");
+    std::vector<std::array<double, 2>> pelvis;
+    // One point per frame of the controlled motion (spec.length); past the end of `plain` it holds.
+    for (int f = 0; f < spec.length; ++f) {
+      const float* q = plain.at(std::min(f, T - 1), smpl22::kPelvis);
+      pelvis.push_back({q[0], q[2]});
+    }
+    return goals::plan_region_loop(pelvis, pelvis_box(*region, opt.body_radius));
+  }
   std::vector<goals::RouteStop> stops;
-  std::vector<goals::RouteRegion> regions;
   std::vector<std::pair<bool, goals::RouteRegion>> windowed;  // (over every frame, region)
   for (const auto& g : spec.goals) {
-    const bool pelvis = std::find(g.joints.begin(), g.joints.end(), smpl22::kPelvis) != g.joints.end();
-    if (g.type == goals::GoalType::kWaypoint && pelvis && g.axes[0] && g.axes[2])
+    if (g.type == goals::GoalType::kWaypoint && holds_pelvis(g) && g.axes[0] && g.axes[2])
       stops.push_back({g.frames[0], {g.targets[0][0], g.targets[0][2]}});
-    if (g.type == goals::GoalType::kRegionBox && pelvis) {
-      // Every joint in the box keeps the pelvis about a body radius from its sides.
-      const double inset = g.joints.size() > 1 ? opt.body_radius : 0.0;
-      windowed.push_back({int(g.frames.size()) == spec.length,
-                          {{g.box_min[0] + inset, g.box_min[2] + inset}, {g.box_max[0] - inset, g.box_max[2] - inset}}});
-    }
+    if (g.type == goals::GoalType::kRegionBox && holds_pelvis(g))
+      windowed.push_back({int(g.frames.size()) == spec.length, pelvis_box(g, opt.body_radius)});
   }
   std::sort(stops.begin(), stops.end(), [](const auto& a, const auto& b) { return a.frame < b.frame; });
-  const int T = std::min(plain.frames, spec.length);
   if (stops.empty()) {
     const float* end = plain.at(T - 1, smpl22::kPelvis);
     stops.push_back({T - 1, {end[0], end[2]}});
@@ -76,6 +104,7 @@ goals::RoutePlan plan_for_goals(const goals::CompiledGoals& compiled, const Join
   // start and every stop lie in it: the route can then stay inside, and a detour round the
   // corridor's walls would leave it in those frames.
   auto inside = [](const goals::RouteRegion& r, double x, double z) { return x >= r.min[0] && x <= r.max[0] && z >= r.min[1] && z <= r.max[1]; };
+  std::vector<goals::RouteRegion> regions;
   for (const auto& [all_frames, r] : windowed) {
     bool contains = inside(r, s[0], s[2]);
     for (const auto& st : stops) contains = contains && inside(r, st.xz[0], st.xz[1]);
@@ -93,6 +122,7 @@ nlohmann::json route_json(const goals::RoutePlan& plan) {
   j["min_clearance_m"] = plan.min_clearance;
   j["ducking_cells"] = plan.ducking_cells;
   j["seconds"] = plan.seconds;
+  j["kind"] = plan.loop ? "loop in region" : "scene";
   j["pelvis_xz"] = per_frame;
   return j;
 }

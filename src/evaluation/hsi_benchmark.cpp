@@ -289,6 +289,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       q.goals = sample.goals;
       q.body = opt.body;
       q.route_weight = opt.route_weight;
+      q.loop_weight = opt.loop_weight;
       auto run = control::generate_under_goals(gen, {{prompt.text, prompt.frames}}, go, opt.schedule, q, true, {}, &plain_motion);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       acc.seconds += seconds;
@@ -315,9 +316,19 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
         acc.fit_mean_plain += plain_motion[0].fit->mean_residual_m;
       }
       const double error = sample.error(j);
+      std::ostringstream why;
+      why.precision(3);
+      for (const auto& o : m.report.objectives)
+        if (!o.regulariser && !o.met) why << (why.tellp() > 0 ? ", " : "goals failed: ") << o.name << " (worst " << o.worst << ")";
+      if (sample.failed && sample.failed(j)) why << (why.tellp() > 0 ? "; " : "") << "the protocol's failure rule";
+      if (a > opt.acceleration_limit) why << (why.tellp() > 0 ? "; " : "") << "acceleration " << a << " > " << opt.acceleration_limit << " m/frame^2";
+      if (fitted && fit_max > fit_plain + opt.fit_slack)
+        why << (why.tellp() > 0 ? "; " : "") << "fit residual " << 100 * fit_max << " cm > " << 100 * fit_plain << " + " << 100 * opt.fit_slack << " cm";
+      if (!fitted && bone > bone_plain + opt.bone_slack)
+        why << (why.tellp() > 0 ? "; " : "") << "bone-length change " << bone << " > " << bone_plain << " + " << opt.bone_slack;
       acc.r.per_sample.push_back({go.seed, prompt.text, goal_failed, implausible, error, fit_max, fit_plain, a,
                                   eval::foot_skating_ratio(j), eval::foot_skating_ratio(plain_joints), seconds,
-                                  double(m.report.decoder_passes)});
+                                  double(m.report.decoder_passes), why.str()});
       acc.error += error;
       acc.goal_failed += goal_failed ? 1 : 0;
       acc.failed += goal_failed || implausible ? 1 : 0;
@@ -359,7 +370,7 @@ nlohmann::json HsiTaskResult::to_json() const {
                     {"constraint_error_m", s.error}, {"fit_residual_max_m", s.fit_residual_max},
                     {"fit_residual_max_unconstrained_m", s.fit_residual_max_unconstrained}, {"max_acceleration", s.max_acceleration},
                     {"foot_skate", s.foot_skate}, {"foot_skate_unconstrained", s.foot_skate_unconstrained}, {"seconds", s.seconds},
-                    {"decoder_passes", s.decoder_passes}});
+                    {"decoder_passes", s.decoder_passes}, {"why", s.why}});
   return {{"task", name},
           {"protocol", protocol},
           {"samples", samples},

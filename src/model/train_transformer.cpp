@@ -20,6 +20,8 @@ std::string TrainTransformerJob::Validate() const {
   if (tokenizer.empty()) return "--tokenizer checkpoint is required";
   if (cfg.d_model % cfg.heads) return "--d-model must be a multiple of --heads";
   if (cfg.layers < 1 || cfg.layers > 64) return "--layers must be in 1..64";
+  if (!(cfg.dropout >= 0 && cfg.dropout < 1)) return "--dropout must be in [0, 1)";
+  if (!init.empty() && !std::filesystem::exists(init)) return "--init: no such checkpoint: " + init.string();
   return "";
 }
 
@@ -93,6 +95,32 @@ StepOut residual_step(ResidualTransformer& m, const TokenBatch& b, double cond_d
   return {loss, acc};
 }
 
+// The starting module under --init: the checkpoint's architecture with this run's dropout,
+// its parameters copied by name (dropout has none, so every name is found).
+template <class Module>
+Module with_dropout(const Module& loaded, TransformerConfig c, double dropout) {
+  c.dropout = dropout;
+  Module m(c);
+  torch::NoGradGuard ng;
+  auto src = loaded->named_parameters(true);
+  for (auto& p : m->named_parameters(true)) p.value().copy_(src[p.key()]);
+  auto src_b = loaded->named_buffers(true);
+  for (auto& b : m->named_buffers(true)) b.value().copy_(src_b[b.key()]);
+  return m;
+}
+
+void check_init_matches(const std::filesystem::path& init, const nlohmann::json& meta, const TransformerConfig& c,
+                        const Vocabulary& vocab, const TokenizerConfig& tok) {
+  if (meta.contains("vocabulary") && meta["vocabulary"].get<std::vector<std::string>>() != vocab.words())
+    throw Error({init.string(), 0, 0, "vocabulary"}, "--init's vocabulary differs from the dataset's; it needs the same built dataset");
+  if (c.vocab != int(vocab.size()))
+    throw Error({init.string(), 0, 0, "config.vocab"}, "--init has a vocabulary of " + std::to_string(c.vocab) + " words, the dataset " +
+                                                          std::to_string(vocab.size()));
+  if (c.codes != tok.codes || c.quantizers != tok.quantizers)
+    throw Error({init.string(), 0, 0, "config"}, "--init has " + std::to_string(c.codes) + " codes x " + std::to_string(c.quantizers) +
+                                                      " quantizers, the tokenizer " + std::to_string(tok.codes) + " x " + std::to_string(tok.quantizers));
+}
+
 }  // namespace
 
 TrainingResult TrainTransformerJob::Run() {
@@ -121,8 +149,20 @@ TrainingResult TrainTransformerJob::Run() {
   MaskTransformer masked{nullptr};
   ResidualTransformer residual{nullptr};
   torch::nn::Module* module;
-  if (kind == Kind::kMasked) masked = MaskTransformer(cfg), module = masked.get();
-  else residual = ResidualTransformer(cfg), module = residual.get();
+  if (init.empty()) {
+    if (kind == Kind::kMasked) masked = MaskTransformer(cfg);
+    else residual = ResidualTransformer(cfg);
+  } else if (kind == Kind::kMasked) {
+    LoadedMaskTransformer l = load_mask_transformer(init);
+    check_init_matches(init, l.meta, l.model->config(), vocab, tok.model->config());
+    masked = with_dropout(l.model, l.model->config(), cfg.dropout);
+  } else {
+    LoadedResidualTransformer l = load_residual_transformer(init);
+    check_init_matches(init, l.meta, l.model->config(), vocab, tok.model->config());
+    residual = with_dropout(l.model, l.model->config(), cfg.dropout);
+  }
+  if (kind == Kind::kMasked) cfg = masked->config(), module = masked.get();
+  else cfg = residual->config(), module = residual.get();
   torch::optim::AdamW adam(module->parameters(), torch::optim::AdamWOptions(opt.lr).betas({0.9, 0.99}).weight_decay(1e-5));
   auto run_step = [&](const TokenBatch& b) {
     return kind == Kind::kMasked ? masked_step(masked, b, drop, ce_all_weight) : residual_step(residual, b, drop);
@@ -152,7 +192,8 @@ TrainingResult TrainTransformerJob::Run() {
     return std::vector<double>{loss, acc};
   };
   loop.meta = [&] {
-    return nlohmann::json{{"vocabulary", vocab.words()}, {"cond_drop", drop}, {"tokenizer", tokenizer.filename().string()}};
+    return nlohmann::json{{"vocabulary", vocab.words()}, {"cond_drop", drop}, {"tokenizer", tokenizer.filename().string()},
+                          {"init", init.string()}};
   };
   return run_training_loop(opt, cfg.to_json(), *module, adam, loop, t0);
 }

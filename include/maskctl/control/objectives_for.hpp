@@ -50,6 +50,10 @@ struct ObjectiveRequest {
   std::vector<std::vector<std::array<double, 2>>> routes;
   double route_band = 0.1;  // m the pelvis may stray from its route before paying
   double route_weight = 5.0;  // at 1 the obstacle course still cut through boxes on 3 of 4 samples
+  // The route's weight where it is a loop in a region with no scene (goals/region_loop.hpp): a
+  // hint of where to turn, not a path to hold. Val HSI-3, 16 samples: weight 5 fails 69% (bodies
+  // bent by holding a tight loop), 1 37.5%, 0.3 12.5%, 0.1 6.25%; no route 31% (runs leave the box).
+  double loop_weight = 0.1;
   std::string Validate() const;
 };
 

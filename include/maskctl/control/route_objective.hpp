@@ -15,14 +15,16 @@ namespace maskctl::control {
 // A regulariser: it steers the motion, the goals decide pass/fail.
 JointObjective route_objective(const std::vector<std::vector<std::array<double, 2>>>& routes, double band = 0.1);
 
-// A spec needs a route when it has a scene and an obstacle or ceiling goal, and no pelvis
-// trajectory of its own (which is a route already).
+// A spec needs a route when it has a scene and an obstacle or ceiling goal, or no scene and a
+// region that holds the pelvis over every frame (and no pelvis waypoints); never when it has a
+// pelvis trajectory of its own (which is a route already).
 bool needs_route(const goals::GoalSpec& spec);
 
 // Plans from the pelvis of `plain` (the motion the generator makes for the prompt without goals)
 // at frame 0, through the spec's pelvis waypoints in frame order, to its last one, or to where
 // `plain` ends when there is none; box regions that hold the pelvis bound it (over every frame, or
-// over some frames when the start and every stop lie inside).
+// over some frames when the start and every stop lie inside). Without a scene: a loop inside the
+// whole-motion region at `plain`'s speed (goals/region_loop.hpp).
 goals::RoutePlan plan_for_goals(const goals::CompiledGoals& goals, const JointPositions& plain, const goals::RouteOptions& opt = {});
 
 // The plan for the JSON report: found or why not, length, clearance, and the pelvis xz per frame.

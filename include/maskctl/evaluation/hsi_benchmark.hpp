@@ -45,6 +45,7 @@ struct HsiOptions {
   control::ControlSchedule schedule = control::ControlSchedule::fast();
   control::BodyPriorOptions body;
   double route_weight = control::ObjectiveRequest{}.route_weight;
+  double loop_weight = control::ObjectiveRequest{}.loop_weight;
   int samples = 32;                       // per task (prompts cycle, each sample its own seed)
   uint64_t seed = 1;
   // Sample i draws seed + seed_offset + i. A scene task's prompt and length come from its spec,
@@ -103,6 +104,7 @@ struct HsiTaskResult {
     bool goal_failed = false, implausible = false;
     double error = 0, fit_residual_max = 0, fit_residual_max_unconstrained = 0, max_acceleration = 0;
     double foot_skate = 0, foot_skate_unconstrained = 0, seconds = 0, decoder_passes = 0;
+    std::string why;  // empty when it passed: the goals that failed, then the plausibility rule broken
   };
   std::vector<Sample> per_sample;
   nlohmann::json to_json() const;

@@ -49,6 +49,7 @@ struct RoutePlan {
   double min_clearance = 0;                     // m, SDF over the hard band less nothing, along the route
   int ducking_cells = 0;                        // cells of the route under a head-height obstacle
   double seconds = 0;                           // planning time
+  bool loop = false;                            // a loop in a region with no scene (goals/region_loop.hpp)
 };
 
 struct ClearanceMap {

@@ -18,6 +18,10 @@ struct TrainTransformerJob {
   std::filesystem::path tokenizer;  // tokenizer checkpoint
   double cond_drop = -1;            // default: 0.1 masked, 0.2 residual
   double ce_all_weight = 0.0;       // MaskControl's base: CE on unmasked positions too
+  // Start from this checkpoint of the same kind: its architecture wins over cfg, except
+  // cfg.dropout, which is applied (a run that overfits goes on with more dropout). Its
+  // vocabulary and code sizes must match the dataset's and the tokenizer's.
+  std::filesystem::path init;
   std::string Validate() const;
   TrainingResult Run();
   std::string name() const { return kind == Kind::kMasked ? "t2m" : "residual"; }
