@@ -1,6 +1,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "maskctl/control/train_regularizer.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/model/runtime.hpp"
 #include "maskctl/model/train_evaluator.hpp"
@@ -71,6 +72,24 @@ void add_train(CLI::App& app, Globals& g) {
       std::cout << r.summary() << "\n";
     });
   }
+  auto cj = std::make_shared<control::TrainRegularizerJob>();
+  auto* cc = t->add_subcommand("control", "train MaskControl's Logits Regularizer over a frozen tokenizer and masked transformer (METHOD.md 4)");
+  add_common(cc, cj->opt);
+  cc->add_option("--tokenizer", cj->tokenizer, "frozen tokenizer checkpoint")->required();
+  cc->add_option("--t2m", cj->t2m, "frozen masked transformer checkpoint (its layers are copied)")->required();
+  cc->add_option("--alpha", cj->alpha, "weight of the cross-entropy against the motion loss (a * CE + (1 - a) * L1)")->capture_default_str();
+  cc->add_option("--cond-drop", cj->cond_drop, "text dropout for CFG")->capture_default_str();
+  auto sampling = std::make_shared<std::string>("mixed");  // outlives this function: the callback reads it
+  cc->add_option("--control", *sampling, "pelvis (the pelvis only) or mixed (pelvis, one of six joints, or cross pairs)")
+      ->check(CLI::IsMember({"pelvis", "mixed"}))
+      ->capture_default_str();
+  cc->callback([cj, &g, sampling] {
+    std::cerr << model::configure_runtime(g.threads) << "\n";
+    cj->opt.progress = !g.quiet;
+    cj->sampling = *sampling == "pelvis" ? control::ControlSampling::kPelvis : control::ControlSampling::kMixed;
+    auto r = cj->Run();
+    std::cout << r.summary() << "\n";
+  });
   auto ej = std::make_shared<model::TrainEvaluatorJob>();
   auto* ec = t->add_subcommand("evaluator", "train the contrastive text-motion evaluator (train split only) for R-precision, FID, MM-Dist");
   add_common(ec, ej->opt);

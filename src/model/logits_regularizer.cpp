@@ -1,0 +1,83 @@
+#include "maskctl/model/logits_regularizer.hpp"
+
+#include "maskctl/core/error.hpp"
+
+namespace maskctl::model {
+namespace nn = torch::nn;
+
+nlohmann::json RegularizerConfig::to_json() const { return {{"base", base.to_json()}, {"signal_channels", signal_channels}}; }
+
+RegularizerConfig RegularizerConfig::from_json(const nlohmann::json& j) {
+  RegularizerConfig c;
+  c.base = TransformerConfig::from_json(j.at("base"));
+  c.signal_channels = j.at("signal_channels");
+  return c;
+}
+
+torch::Tensor control_signal(const torch::Tensor& targets, const torch::Tensor& mask, const torch::Tensor& current) {
+  torch::Tensor idx = torch::tensor(std::vector<int64_t>(kControlJoints.begin(), kControlJoints.end()));
+  torch::Tensor t = targets.index_select(2, idx), c = current.index_select(2, idx);
+  torch::Tensor m = mask.index_select(2, idx).unsqueeze(-1).to(targets.dtype());
+  const int64_t B = targets.size(0), F = targets.size(1);
+  return torch::cat({((t - c) * m).reshape({B, F, -1}), (t * m).reshape({B, F, -1})}, -1);
+}
+
+static nn::Linear zero_linear(int d) {
+  nn::Linear l(d, d);
+  torch::NoGradGuard ng;
+  l->weight.zero_();
+  l->bias.zero_();
+  return l;
+}
+
+LogitsRegularizerImpl::LogitsRegularizerImpl(const RegularizerConfig& c) : cfg_(c) {
+  const int d = c.base.d_model;
+  // The tokenizer encoder's design: a width conv, then two stride-2 convs (frames -> tokens).
+  signal_encoder = register_module("signal_encoder",
+                                   nn::Sequential(nn::Conv1d(nn::Conv1dOptions(c.signal_channels, d, 3).padding(1)), nn::ReLU(),
+                                                  nn::Conv1d(nn::Conv1dOptions(d, d, 4).stride(2).padding(1)), nn::ReLU(),
+                                                  nn::Conv1d(nn::Conv1dOptions(d, d, 4).stride(2).padding(1))));
+  zero_in = register_module("zero_in", zero_linear(d));
+  copy = register_module("copy", nn::ModuleList());
+  zero_out = register_module("zero_out", nn::ModuleList());
+  for (int i = 0; i < c.base.layers; ++i) {
+    copy->push_back(EncoderLayer(d, c.base.heads, c.base.ff, c.base.dropout));
+    zero_out->push_back(zero_linear(d));
+  }
+}
+
+void LogitsRegularizerImpl::init_from(MaskTransformerImpl& base) {
+  if (int(base.layers->size()) != cfg_.base.layers || base.config().d_model != cfg_.base.d_model)
+    throw Error("logits regularizer: the base has another shape than the one it was built for");
+  torch::NoGradGuard ng;
+  for (size_t i = 0; i < copy->size(); ++i) {
+    auto src = base.layers[i]->named_parameters();
+    for (auto& p : copy[i]->named_parameters()) p.value().copy_(src[p.key()]);
+  }
+}
+
+torch::Tensor LogitsRegularizerImpl::encode_signal(const torch::Tensor& signal, int64_t tokens) {
+  const int64_t F = 4 * tokens;
+  torch::Tensor s = signal;
+  if (s.size(1) > F) s = s.narrow(1, 0, F);
+  else if (s.size(1) < F) s = torch::cat({s, torch::zeros({s.size(0), F - s.size(1), s.size(2)}, s.options())}, 1);
+  return signal_encoder->forward(s.transpose(1, 2)).transpose(1, 2);  // [B, N, d]
+}
+
+torch::Tensor LogitsRegularizerImpl::forward_embedded(MaskTransformerImpl& base, const torch::Tensor& emb, const torch::Tensor& text,
+                                                      const torch::Tensor& pad, const torch::Tensor& signal) {
+  if (!signal.defined()) return base.forward_embedded(emb, text, pad);
+  const int64_t B = emb.size(0), N = emb.size(1);
+  torch::Tensor x = torch::cat({base.text_proj(text).unsqueeze(1), emb}, 1) + base.positions.narrow(0, 0, N + 1).unsqueeze(0);
+  torch::Tensor c = zero_in(encode_signal(signal, N));
+  x = x + torch::cat({torch::zeros({B, 1, x.size(2)}, x.options()), c}, 1);
+  torch::Tensor full_pad = torch::cat({torch::zeros({B, 1}, torch::kBool), pad}, 1);
+  torch::Tensor h = x, b = x;
+  for (size_t i = 0; i < copy->size(); ++i) {
+    h = copy[i]->as<EncoderLayer>()->forward(h, full_pad);
+    b = base.layers[i]->as<EncoderLayer>()->forward(b, full_pad) + zero_out[i]->as<nn::Linear>()->forward(h);
+  }
+  return base.head->forward(b.narrow(1, 1, N));
+}
+
+}  // namespace maskctl::model

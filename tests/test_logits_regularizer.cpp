@@ -1,0 +1,165 @@
+// MaskControl's Logits Regularizer (METHOD.md 4): the zero-initialised branch leaves the base's
+// logits bit-identical, DES gradients through the branch match central finite differences, the
+// control mask is drawn as the method says, and training on real clips lowers the motion loss.
+#include <gtest/gtest.h>
+
+#include "maskctl/control/des.hpp"
+#include "maskctl/control/train_regularizer.hpp"
+#include "maskctl/core/error.hpp"
+#include "maskctl/data/build_dataset.hpp"
+#include "maskctl/model/logits_regularizer.hpp"
+#include "maskctl/model/train_tokenizer.hpp"
+#include "maskctl/model/train_transformer.hpp"
+#include "test_util.hpp"
+#include "tiny_model.hpp"
+
+using namespace maskctl;
+using namespace maskctl::model;
+
+namespace {
+
+struct Inputs {
+  torch::Tensor emb, text, pad, signal;
+};
+
+Inputs inputs(Generator& g, int64_t N) {
+  torch::manual_seed(5);
+  torch::Tensor ids = torch::randint(g.masked.model->config().codes, {2, N}, torch::kLong);
+  torch::Tensor words = torch::tensor(std::vector<int64_t>{2, 3, 4, 5, 2, 3, 6, 0}).view({2, 4});
+  torch::Tensor pad = torch::zeros({2, N}, torch::kBool);
+  pad[1][N - 1] = true;
+  return {g.masked.model->embed(ids), g.masked.model->text_feature(words, torch::Tensor()), pad, torch::randn({2, 4 * N, 36}) * 3};
+}
+
+LogitsRegularizer regularizer_for(Generator& g) {
+  RegularizerConfig c;
+  c.base = g.masked.model->config();
+  LogitsRegularizer r(c);
+  r->init_from(*g.masked.model);
+  r->eval();
+  return r;
+}
+
+}  // namespace
+
+TEST(LogitsRegularizer, ZeroInitialisedBranchLeavesTheBaseLogitsBitIdentical) {
+  Generator g = test::tiny_generator();
+  LogitsRegularizer r = regularizer_for(g);
+  Inputs in = inputs(g, 6);
+  torch::NoGradGuard ng;
+  torch::Tensor base = g.masked.model->forward_embedded(in.emb, in.text, in.pad);
+  EXPECT_TRUE(torch::equal(r->forward_embedded(*g.masked.model, in.emb, in.text, in.pad, in.signal), base));
+  // The copy starts as the base's layers, and a non-zero branch does change the logits.
+  auto src = g.masked.model->layers[0]->named_parameters();
+  for (auto& p : r->copy[0]->named_parameters()) EXPECT_TRUE(torch::equal(p.value(), src[p.key()])) << p.key();
+  r->zero_out[0]->as<torch::nn::Linear>()->weight.normal_(0, 0.1);
+  EXPECT_FALSE(torch::allclose(r->forward_embedded(*g.masked.model, in.emb, in.text, in.pad, in.signal), base));
+}
+
+TEST(LogitsRegularizer, DesGradientThroughTheBranchMatchesFiniteDifferences) {
+  Generator g = test::tiny_generator();
+  LogitsRegularizer r = regularizer_for(g);
+  {
+    torch::NoGradGuard ng;  // off zero, so every parameter of the branch sees a gradient
+    for (auto& p : r->parameters()) p.add_(torch::randn_like(p) * 0.05);
+  }
+  Inputs in = inputs(g, 6);
+  in.emb = in.emb.detach(), in.text = in.text.detach();
+  const torch::Tensor C0 = g.tokenizer.model->quantizer->codebook(0);
+  torch::Tensor goal = torch::randn({2, 24, 22, 3}) * 0.3;
+  torch::Tensor mask = torch::rand({2, 24, 22, 1}) < 0.3;
+  auto loss = [&] {
+    torch::Tensor logits = r->forward_embedded(*g.masked.model, in.emb, in.text, in.pad, in.signal);
+    torch::Tensor j = control::decode_joints(g.tokenizer, control::expected_embedding(logits, C0, 1.0, torch::Tensor(), in.pad));
+    return ((j - goal).pow(2) * mask.to(torch::kFloat)).sum();
+  };
+  for (auto* p : {&r->zero_in->weight, &r->zero_out[0]->as<torch::nn::Linear>()->weight,
+                  &r->signal_encoder[0]->as<torch::nn::Conv1d>()->weight}) {
+    r->zero_grad();
+    loss().backward();
+    torch::Tensor grad = p->grad().clone().reshape({-1});
+    torch::Tensor flat = p->data().view({-1});
+    for (int64_t k : {grad.abs().argmax().item<int64_t>(), int64_t(3)}) {
+      const double h = 1e-2, before = flat[k].item<double>();
+      double up, down;
+      {
+        torch::NoGradGuard ng;
+        flat[k] = before + h;
+        up = loss().item<double>();
+        flat[k] = before - h;
+        down = loss().item<double>();
+        flat[k] = before;
+      }
+      const double fd = (up - down) / (2 * h), ad = grad[k].item<double>();
+      EXPECT_NEAR(ad, fd, 0.03 * std::abs(fd) + 1e-3) << "entry " << k;
+    }
+  }
+}
+
+TEST(LogitsRegularizer, ControlMasksAreDrawnAsTheMethodSays) {
+  std::mt19937_64 rng(3);
+  torch::Tensor pelvis = control::sample_control_mask({40, 12}, 40, control::ControlSampling::kPelvis, rng);
+  EXPECT_EQ(pelvis.sum().item<int64_t>(), pelvis.select(2, 0).sum().item<int64_t>());  // the pelvis only
+  EXPECT_FALSE(pelvis[1].narrow(0, 12, 28).any().item<bool>());                        // never past a clip's end
+  int64_t seen_other = 0;
+  for (int k = 0; k < 50; ++k) {
+    torch::Tensor m = control::sample_control_mask({40}, 40, control::ControlSampling::kMixed, rng);
+    const int64_t n = m.sum().item<int64_t>();
+    EXPECT_GE(n, 1);
+    EXPECT_LE(n, 40);
+    int64_t on_six = 0;
+    for (int j : kControlJoints) on_six += m.select(2, j).sum().item<int64_t>();
+    EXPECT_EQ(on_six, n);  // only the six joints
+    seen_other += n - m.select(2, 0).sum().item<int64_t>();
+  }
+  EXPECT_GT(seen_other, 0);
+}
+
+TEST(TrainControl, TrainingOnRealClipsLowersTheMotionLoss) {
+  if (!std::filesystem::exists(test::sample_dir())) GTEST_SKIP() << "no data";
+  auto dir = test::temp_dir("train_control");
+  data::BuildOptions o;
+  o.source = "bvh:" + test::sample_dir().string();
+  o.out = dir / "built";
+  o.phrases = std::filesystem::path(MASKCTL_SOURCE_DIR) / "data/captions/bandai_namco.yaml";
+  o.progress = false;
+  data::build_dataset(o);
+  TrainTokenizerJob tj;
+  tj.opt.data = o.out;
+  tj.opt.out = dir / "run";
+  tj.opt.iterations = 200;
+  tj.opt.batch = 4;
+  tj.opt.lr = 2e-3;
+  tj.opt.progress = false;
+  tj.cfg = test::tiny_tokenizer();
+  tj.window = 16;
+  tj.Run();
+  TrainTransformerJob mj;
+  mj.opt = tj.opt;
+  mj.opt.iterations = 20;
+  mj.tokenizer = dir / "run" / "tokenizer.ckpt";
+  mj.cfg = test::tiny_transformer(2);
+  mj.Run();
+  control::TrainRegularizerJob cj;
+  cj.opt = tj.opt;
+  cj.opt.iterations = 1;
+  cj.opt.lr = 3e-3;
+  cj.opt.warmup = 0;
+  cj.opt.out = dir / "c1";
+  cj.tokenizer = dir / "run" / "tokenizer.ckpt";
+  cj.t2m = dir / "run" / "t2m.ckpt";
+  cj.alpha = 0.1;
+  const double before = cj.Run().last("val_l1_cm");
+  cj.opt.iterations = 150;
+  cj.opt.out = dir / "c60";
+  const double after = cj.Run().last("val_l1_cm");
+  EXPECT_LT(after, before * 0.9) << before << " -> " << after;
+  std::cerr << "val L1 " << before << " -> " << after << " cm\n";
+  // The checkpoint loads back as what was trained, and another kind is an error.
+  control::LoadedRegularizer l = control::load_regularizer(dir / "c60" / "control.ckpt");
+  EXPECT_EQ(l.model->config().base.d_model, test::tiny_transformer(2).d_model);
+  EXPECT_THROW(control::load_regularizer(dir / "run" / "t2m.ckpt"), Error);
+  control::TrainRegularizerJob bad = cj;
+  bad.alpha = 2;
+  EXPECT_NE(bad.Validate().find("--alpha"), std::string::npos);
+}
