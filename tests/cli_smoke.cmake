@@ -93,6 +93,8 @@ endif()
 # The text-motion evaluator end to end on a dataset built from the sample clips: the metrics
 # JSON must hold ground truth and generated R-precision in [0, 1].
 run(0 ${MASKCTL} train evaluator --help)
+run(0 ${MASKCTL} train control --help)
+run(2 ${MASKCTL} train control --data ${OUT}/no_such_dataset --out ${OUT}/ctl_run --tokenizer ${OUT}/none.ckpt --t2m ${OUT}/none.ckpt)
 run(0 ${MASKCTL} eval text-motion --help)
 get_filename_component(SAMPLE_DIR ${SAMPLE} DIRECTORY)
 if(EXISTS ${SRC}/models/default/evaluator.ckpt AND EXISTS ${SAMPLE})
