@@ -3,10 +3,10 @@
 // control mask is drawn as the method says, and training on real clips lowers the motion loss.
 #include <gtest/gtest.h>
 
+#include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/des.hpp"
 #include "maskctl/control/train_regularizer.hpp"
 #include "maskctl/core/error.hpp"
-#include "maskctl/data/build_dataset.hpp"
 #include "maskctl/model/logits_regularizer.hpp"
 #include "maskctl/model/train_tokenizer.hpp"
 #include "maskctl/model/train_transformer.hpp"
@@ -118,21 +118,8 @@ TEST(LogitsRegularizer, ControlMasksAreDrawnAsTheMethodSays) {
 TEST(TrainControl, TrainingOnRealClipsLowersTheMotionLoss) {
   if (!std::filesystem::exists(test::sample_dir())) GTEST_SKIP() << "no data";
   auto dir = test::temp_dir("train_control");
-  data::BuildOptions o;
-  o.source = "bvh:" + test::sample_dir().string();
-  o.out = dir / "built";
-  o.phrases = std::filesystem::path(MASKCTL_SOURCE_DIR) / "data/captions/bandai_namco.yaml";
-  o.progress = false;
-  data::build_dataset(o);
-  TrainTokenizerJob tj;
-  tj.opt.data = o.out;
-  tj.opt.out = dir / "run";
-  tj.opt.iterations = 200;
-  tj.opt.batch = 4;
+  TrainTokenizerJob tj = test::tiny_tokenizer_job(test::build_sample_dataset(dir), dir / "run", 200);
   tj.opt.lr = 2e-3;
-  tj.opt.progress = false;
-  tj.cfg = test::tiny_tokenizer();
-  tj.window = 16;
   tj.Run();
   TrainTransformerJob mj;
   mj.opt = tj.opt;
@@ -156,10 +143,75 @@ TEST(TrainControl, TrainingOnRealClipsLowersTheMotionLoss) {
   EXPECT_LT(after, before * 0.9) << before << " -> " << after;
   std::cerr << "val L1 " << before << " -> " << after << " cm\n";
   // The checkpoint loads back as what was trained, and another kind is an error.
-  control::LoadedRegularizer l = control::load_regularizer(dir / "c60" / "control.ckpt");
+  LoadedRegularizer l = load_regularizer(dir / "c60" / "control.ckpt");
   EXPECT_EQ(l.model->config().base.d_model, test::tiny_transformer(2).d_model);
-  EXPECT_THROW(control::load_regularizer(dir / "run" / "t2m.ckpt"), Error);
+  EXPECT_THROW(load_regularizer(dir / "run" / "t2m.ckpt"), Error);
+  // It loads over the masked transformer it was trained over, and over no other.
+  LoadedMaskTransformer base = load_mask_transformer(dir / "run" / "t2m.ckpt");
+  EXPECT_NO_THROW(check_regularizer_base(l, *base.model, dir / "c60" / "control.ckpt"));
+  {
+    torch::NoGradGuard ng;
+    base.model->parameters().back().view(-1)[0].add_(1e-3);  // one weight of the base, moved
+  }
+  EXPECT_THROW(check_regularizer_base(l, *base.model, dir / "c60" / "control.ckpt"), Error);
   control::TrainRegularizerJob bad = cj;
   bad.alpha = 2;
   EXPECT_NE(bad.Validate().find("--alpha"), std::string::npos);
+}
+
+// Controlled generation takes the model folder's regularizer where the objectives give joint
+// targets: at its zero initialisation the motion is bit-identical to the base's; a branch that has
+// learnt something changes it; `--no-regularizer` and objectives without targets leave it out.
+TEST(RegularizedGeneration, ZeroInitialisedItChangesNothingAndOnlyJointTargetsEngageIt) {
+  Generator g = test::tiny_generator();
+  control::ControlledGenerator cg(g);
+  GenerateOptions opt;
+  opt.seed = 7;
+  const int F = 32;
+  std::vector<GenerateRequest> reqs{{"a person walks forward", F}, {"a person runs", F}};
+  control::JointTargets t{torch::zeros({2, F, 22, 3}), torch::zeros({2, F, 22}, torch::kBool)};
+  for (int f : {4, 12, 20, 28}) {
+    t.position[0][f][0] = torch::tensor({0.02f * float(f), 0.9f, 0.05f * float(f)});
+    t.mask[0][f][0] = true;
+    t.position[1][f][15] = torch::tensor({0.0f, 1.6f, 0.04f * float(f)});
+    t.mask[1][f][15] = true;
+  }
+  control::ControlSchedule s;
+  s.final_iterations = 10;
+  s.fit_rounds = 0;
+  s.refinement.iterations = 0;
+  const std::vector<control::JointObjective> targets{control::joint_control_objective(t, 0.01)};
+  auto xyz = [](const std::vector<control::ControlledMotion>& m) {
+    std::vector<std::vector<float>> v;
+    for (const auto& x : m) v.push_back(x.motion.joints.xyz);
+    return v;
+  };
+  auto plain = cg.generate(reqs, opt, s, targets);
+  EXPECT_FALSE(plain[0].report.regularized);
+  g.regularizer.model = regularizer_for(g);
+  auto zero = cg.generate(reqs, opt, s, targets);
+  EXPECT_TRUE(zero[0].report.regularized);
+  EXPECT_NE(zero[0].report.one_line().find("Logits Regularizer"), std::string::npos);
+  EXPECT_TRUE(zero[0].report.to_json()["regularizer"].get<bool>());
+  EXPECT_EQ(xyz(zero), xyz(plain));
+  {
+    torch::NoGradGuard ng;
+    torch::manual_seed(3);
+    g.regularizer.model->zero_in->weight.normal_(0, 0.5);
+    for (auto& l : *g.regularizer.model->zero_out) l->as<torch::nn::Linear>()->weight.normal_(0, 0.5);
+  }
+  auto steered = cg.generate(reqs, opt, s, targets);
+  EXPECT_NE(xyz(steered), xyz(plain));
+  s.regularizer = false;
+  auto off = cg.generate(reqs, opt, s, targets);
+  EXPECT_FALSE(off[0].report.regularized);
+  EXPECT_EQ(xyz(off), xyz(plain));
+  // A bound, not a place: no targets for the signal, so the base alone unmasks.
+  s.regularizer = true;
+  const std::vector<control::JointObjective> bound{control::loss_objective(
+      "head low", [](const torch::Tensor& j) { return torch::relu(j.select(2, 15).select(-1, 1) - 1.0).mean(1); })};
+  auto with = cg.generate(reqs, opt, s, bound);
+  EXPECT_FALSE(with[0].report.regularized);
+  g.regularizer.model = nullptr;
+  EXPECT_EQ(xyz(with), xyz(cg.generate(reqs, opt, s, bound)));
 }

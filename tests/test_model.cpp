@@ -7,7 +7,6 @@
 #include <fstream>
 
 #include "maskctl/core/error.hpp"
-#include "maskctl/data/build_dataset.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/features/recover.hpp"
 #include "maskctl/model/checkpoint.hpp"
@@ -88,21 +87,8 @@ TEST(Tokenizer, PlantedFootSpeedAveragesTheHorizontalSpeedOverPlantedRows) {
 TEST(Tokenizer, DecoderOnlyTrainingKeepsEveryCodeAndChangesTheDecoder) {
   if (!std::filesystem::exists(sample_dir())) GTEST_SKIP() << "no data";
   auto dir = temp_dir("decoder_only");
-  data::BuildOptions o;
-  o.source = "bvh:" + sample_dir().string();
-  o.out = dir / "built";
-  o.phrases = std::filesystem::path(MASKCTL_SOURCE_DIR) / "data/captions/bandai_namco.yaml";
-  o.progress = false;
-  data::build_dataset(o);
-  TrainTokenizerJob start;
-  start.opt.data = o.out;
-  start.opt.out = dir / "start";
-  start.opt.iterations = 3;
-  start.opt.batch = 4;
+  TrainTokenizerJob start = tiny_tokenizer_job(build_sample_dataset(dir), dir / "start", 3);
   start.opt.eval_every = 3;
-  start.opt.progress = false;
-  start.cfg = tiny_tokenizer();
-  start.window = 16;
   start.Run();
   TrainTokenizerJob fine = start;
   fine.opt.out = dir / "fine";
@@ -125,20 +111,7 @@ TEST(Tokenizer, DecoderOnlyTrainingKeepsEveryCodeAndChangesTheDecoder) {
 TEST(TrainTransformer, InitStartsFromTheCheckpointsWeightsWithTheNewDropout) {
   if (!std::filesystem::exists(sample_dir())) GTEST_SKIP() << "no data";
   auto dir = temp_dir("transformer_init");
-  data::BuildOptions o;
-  o.source = "bvh:" + sample_dir().string();
-  o.out = dir / "built";
-  o.phrases = std::filesystem::path(MASKCTL_SOURCE_DIR) / "data/captions/bandai_namco.yaml";
-  o.progress = false;
-  data::build_dataset(o);
-  TrainTokenizerJob tj;
-  tj.opt.data = o.out;
-  tj.opt.out = dir / "tok";
-  tj.opt.iterations = 2;
-  tj.opt.batch = 4;
-  tj.opt.progress = false;
-  tj.cfg = tiny_tokenizer();
-  tj.window = 16;
+  TrainTokenizerJob tj = tiny_tokenizer_job(build_sample_dataset(dir), dir / "tok", 2);
   tj.Run();
   TrainTransformerJob start;
   start.kind = TrainTransformerJob::Kind::kResidual;

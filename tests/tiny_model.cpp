@@ -1,5 +1,8 @@
 #include "tiny_model.hpp"
 
+#include "maskctl/data/build_dataset.hpp"
+#include "test_util.hpp"
+
 namespace maskctl::test {
 using namespace maskctl::model;
 
@@ -65,6 +68,28 @@ LoadedEvaluator tiny_evaluator() {
   ev.model->eval();
   ev.norm = Normaliser::from_vectors(std::vector<float>(263, 0.f), std::vector<float>(263, 1.f));
   return ev;
+}
+
+std::filesystem::path build_sample_dataset(const std::filesystem::path& dir) {
+  data::BuildOptions o;
+  o.source = "bvh:" + sample_dir().string();
+  o.out = dir / "built";
+  o.phrases = std::filesystem::path(MASKCTL_SOURCE_DIR) / "data/captions/bandai_namco.yaml";
+  o.progress = false;
+  data::build_dataset(o);
+  return o.out;
+}
+
+TrainTokenizerJob tiny_tokenizer_job(const std::filesystem::path& data, const std::filesystem::path& out, int iterations) {
+  TrainTokenizerJob j;
+  j.opt.data = data;
+  j.opt.out = out;
+  j.opt.iterations = iterations;
+  j.opt.batch = 4;
+  j.opt.progress = false;
+  j.cfg = tiny_tokenizer();
+  j.window = 16;
+  return j;
 }
 
 }  // namespace maskctl::test

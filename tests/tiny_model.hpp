@@ -3,6 +3,9 @@
 // (tokenizer, masked and residual transformer) in milliseconds.
 #include "maskctl/model/evaluator.hpp"
 #include "maskctl/model/generator.hpp"
+#include "maskctl/model/train_tokenizer.hpp"
+
+#include <filesystem>
 
 namespace maskctl::test {
 
@@ -14,5 +17,9 @@ torch::Tensor smooth_features(int64_t B, int64_t T);
 model::Generator tiny_generator();
 // A random text-motion evaluator over the same vocabulary (hidden 16, embeddings 8).
 model::LoadedEvaluator tiny_evaluator();
+// The data's sample clips built into dir/built (the caption tables of data/captions); returns it.
+std::filesystem::path build_sample_dataset(const std::filesystem::path& dir);
+// A tiny tokenizer's training job on `data` into `out`: batch 4, window 16, no progress bar.
+model::TrainTokenizerJob tiny_tokenizer_job(const std::filesystem::path& data, const std::filesystem::path& out, int iterations);
 
 }  // namespace maskctl::test

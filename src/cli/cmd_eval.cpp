@@ -128,7 +128,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
                  {"a person jogs forward", 120}};
     auto gen = model::Generator::load(folder);
     auto r = evaluation::run_hsi_benchmark(gen, in.prompts, in.head, o->job);
-    emit_report(o->report, r.to_json(), cmd, runtime, "this project's model and data, no Logits Regularizer; not HumanML3D numbers",
+    emit_report(o->report, r.to_json(), cmd, runtime, "this project's model and data; not HumanML3D numbers",
                 r.to_markdown(cmd, runtime));
   });
 }
@@ -199,7 +199,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   cc->add_flag("--physical", cj->options.physical, "also optimise the physical goals: feet that do not skate, no self-collision (docs/goals.md)");
   add_schedule_options(cc, *ctl_sched);
   add_report_options(cc, *ctl_report);
-  run_on_callback(cc, cj, ctl_report, g, cmd, "this project's model and data, no Logits Regularizer; not HumanML3D numbers", [cj, cc, ctl_sched] {
+  run_on_callback(cc, cj, ctl_report, g, cmd, "this project's model and data; not HumanML3D numbers", [cj, cc, ctl_sched] {
     if (cj->model.empty()) cj->model = shipped_path("models/default");
     cj->options.schedule = resolve_schedule(cc, *ctl_sched);
   });

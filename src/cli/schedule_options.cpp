@@ -20,6 +20,8 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
                 "joint refinement steps where goals still fail after the fit rounds (default 600; 0: none)");
   c->add_flag("--no-goal-foot-lock", s.no_goal_foot_lock,
               "under goals, never try the foot lock (by default each output keeps a locked fit where every goal and a plausible body hold)");
+  c->add_flag("--no-regularizer", s.no_regularizer,
+              "leave out MaskControl's Logits Regularizer (the model folder's control.ckpt) even where the goals give joint targets");
   c->add_flag("--no-rigid-goals", s.no_rigid_goals, "goals see the decoder's raw joints, not their re-boned rigid body (bones may then stretch to meet a goal)");
 }
 
@@ -37,6 +39,7 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (c->count("--refine-iterations")) sched.refinement.iterations = s.given.refinement.iterations;
   if (s.no_rigid_goals) sched.rigid_goals = false;
   if (s.no_goal_foot_lock) sched.lock_feet_where_goals_hold = false;
+  if (s.no_regularizer) sched.regularizer = false;
   return sched;
 }
 

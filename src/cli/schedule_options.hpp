@@ -13,6 +13,7 @@ struct ScheduleOptions {
   control::ControlSchedule given;  // the values of the override flags
   bool no_rigid_goals = false;
   bool no_goal_foot_lock = false;
+  bool no_regularizer = false;
 };
 
 void add_schedule_options(CLI::App* c, ScheduleOptions& s);

@@ -57,6 +57,7 @@ std::string ControlReport::one_line() const {
   }
   s << " " << logits_iterations << " logits + " << final_iterations << " embedding iterations, " << decoder_passes << " decoder passes, ";
   if (refinement_iterations) s << refinement_iterations << " joint refinement iterations, ";
+  if (regularized) s << "Logits Regularizer, ";
   s << seconds_unmasking << " s unmasking + " << seconds_final << " s final";
   return s.str();
 }
@@ -70,13 +71,16 @@ nlohmann::json ControlReport::to_json() const {
           {"final_iterations", final_iterations},
           {"decoder_passes", decoder_passes},
           {"refinement_iterations", refinement_iterations},
+          {"regularizer", regularized},
           {"seconds_unmasking", seconds_unmasking},
           {"seconds_final", seconds_final}};
 }
 
 ControlledGenerator::ControlledGenerator(model::Generator& generator) : g_(generator) {
-  for (auto* m : std::initializer_list<torch::nn::Module*>{g_.tokenizer.model.get(), g_.masked.model.get(), g_.residual.model.get()})
-    for (auto& p : m->parameters()) p.set_requires_grad(false);
+  for (auto* m : std::initializer_list<torch::nn::Module*>{g_.tokenizer.model.get(), g_.masked.model.get(), g_.residual.model.get(),
+                                                          g_.regularizer.model ? g_.regularizer.model.get() : nullptr})
+    if (m)
+      for (auto& p : m->parameters()) p.set_requires_grad(false);
 }
 
 namespace {
@@ -114,6 +118,23 @@ int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int i
   }
   x = x.detach();
   return done;
+}
+
+// Every objective's joint targets merged into one set for B samples of F frames; undefined where
+// none has any. A later objective's target wins where two place the same entry.
+JointTargets control_targets(const std::vector<JointObjective>& objectives, int64_t B, int64_t F) {
+  JointTargets t;
+  for (const auto& o : objectives) {
+    if (!o.targets.mask.defined() || !o.targets.mask.any().item<bool>()) continue;
+    if (o.targets.position.size(1) != F || o.targets.mask.size(1) != F)
+      throw Error("objective '" + o.name + "': its joint targets have " + std::to_string(o.targets.mask.size(1)) + " frames, the motion " +
+                  std::to_string(F));
+    const torch::Tensor p = o.targets.position.to(torch::kFloat).expand({B, F, 22, 3}), m = o.targets.mask.expand({B, F, 22});
+    if (!t.mask.defined()) t = {torch::zeros({B, F, 22, 3}), torch::zeros({B, F, 22}, torch::kBool)};
+    t.position = torch::where(m.unsqueeze(-1), p, t.position);
+    t.mask = t.mask | m;
+  }
+  return t;
 }
 
 // How good a fitted sample is, lower first: goals failed, body implausible, residual.
@@ -182,11 +203,27 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   bool begun = false;  // the objectives' begin hooks ran
   torch::Tensor soft;  // the last step's optimised distribution over the codes, Gumbel-perturbed
   model::UnmaskingHooks hooks;
+  // The Logits Regularizer's control signal (METHOD.md 4.1), rebuilt at every step from the motion
+  // the step's partially masked tokens decode to.
+  const JointTargets control = control_targets(objectives, B, F);
+  auto& reg = g_.regularizer.model;
+  const bool regularized = schedule.regularizer && reg && control.mask.defined();
+  torch::Tensor signal;
   // Kept positions enter softly, as the last optimised distribution over the codes (5.1).
   hooks.embed = [&](const torch::Tensor& ids, const torch::Tensor& is_mask) {
     torch::Tensor emb = M->embed(ids);
+    if (regularized) {
+      const torch::Tensor current = crop(decode_joints(tok, model::partial_code_embedding(ids, ~is_mask & ~pad, C0, pad)));
+      signal = model::control_signal(control.position, control.mask, current);
+    }
     return soft.defined() ? torch::where(is_mask.unsqueeze(-1), emb, torch::matmul(soft, code_rows)) : emb;
   };
+  // CFG runs both passes under the same signal; only the text is dropped (METHOD.md 4.2).
+  if (regularized)
+    hooks.forward = [&](const torch::Tensor& emb, const torch::Tensor& text, const torch::Tensor& p) {
+      const torch::Tensor s = emb.size(0) == B ? signal : signal.repeat({emb.size(0) / B, 1, 1});
+      return reg->forward_embedded(*M, emb, text, p, s);
+    };
   if (schedule.iterations_per_step > 0)
     hooks.logits = [&](torch::Tensor& logits) {
       auto decode_soft = [&](const torch::Tensor& l) {
@@ -341,6 +378,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   shared.final_iterations = final_iterations;
   shared.decoder_passes = logits_iterations + final_iterations;
   shared.refinement_iterations = refinement_iterations;
+  shared.regularized = regularized;
   shared.seconds_unmasking = std::chrono::duration<double>(t1 - t0).count();
   shared.seconds_final = std::chrono::duration<double>(t2 - t1).count();
   std::vector<ObjectiveValue> values;

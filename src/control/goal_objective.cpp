@@ -23,6 +23,19 @@ std::vector<JointObjective> goal_objectives(std::shared_ptr<const goals::Compile
         for (int jt : goal.joints)
           if (f >= 0 && f < compiled->spec().length) o.pins[0][f][jt] = 1.f;
     }
+    // Waypoints and trajectories that give all three coordinates are control targets too.
+    const bool placing = goal.type == goals::GoalType::kWaypoint || goal.type == goals::GoalType::kTrajectory;
+    if (placing && goal.axes == std::array<bool, 3>{true, true, true} && compiled->spec().length > 0 &&
+        goal.targets.size() == goal.frames.size()) {
+      const int T = compiled->spec().length;
+      o.targets = {torch::zeros({1, T, 22, 3}), torch::zeros({1, T, 22}, torch::kBool)};
+      for (size_t i = 0; i < goal.frames.size(); ++i)
+        for (int jt : goal.joints)
+          if (goal.frames[i] >= 0 && goal.frames[i] < T) {
+            o.targets.position[0][goal.frames[i]][jt] = torch::tensor({goal.targets[i][0], goal.targets[i][1], goal.targets[i][2]});
+            o.targets.mask[0][goal.frames[i]][jt] = true;
+          }
+    }
     out.push_back(std::move(o));
   }
   return out;

@@ -24,6 +24,7 @@ JointObjective joint_control_objective(JointTargets targets, double tolerance_m)
   JointObjective o;
   o.name = "joint targets";
   o.pins = targets.mask.to(torch::kFloat);
+  o.targets = targets;
   o.evaluate = [targets = std::move(targets), tolerance_m](const torch::Tensor& j) {
     ObjectiveValue v;
     v.loss = joint_control_loss(j, targets);

@@ -82,6 +82,7 @@ model::TrainingResult TrainRegularizerJob::Run() {
   if (val.empty()) val = train;
   model::RegularizerConfig cfg;
   cfg.base = base.model->config();
+  const double base_fingerprint = model::parameter_fingerprint(*base.model);
   torch::manual_seed(opt.seed);
   model::LogitsRegularizer reg(cfg);
   reg->init_from(*base.model);
@@ -99,10 +100,7 @@ model::TrainingResult TrainRegularizerJob::Run() {
       torch::Tensor all = b.codes.masked_fill(b.pad.unsqueeze(-1), -1);
       goal = decode_joints(tok, tok.model->quantizer->embed(all).transpose(1, 2));
       // Current: the partially masked tokens, masked positions as the mean of codebook 0.
-      torch::Tensor known = (input < c.codes) & ~b.pad;
-      torch::Tensor e0 = C0.index_select(0, input.clamp_max(c.codes - 1).reshape({-1})).view({B, N, -1});
-      e0 = torch::where(known.unsqueeze(-1), e0, C0.mean(0).expand_as(e0)).masked_fill(b.pad.unsqueeze(-1), 0.0);
-      current = decode_joints(tok, e0);
+      current = decode_joints(tok, model::partial_code_embedding(input, (input < c.codes) & ~b.pad, C0, b.pad));
       std::vector<int64_t> frames;
       for (int64_t i = 0; i < B; ++i) frames.push_back(4 * b.lengths[i].item<int64_t>());
       mask = sample_control_mask(frames, F, sampling, rng);
@@ -146,24 +144,11 @@ model::TrainingResult TrainRegularizerJob::Run() {
   };
   loop.meta = [&] {
     return nlohmann::json{{"alpha", alpha}, {"sampling", sampling == ControlSampling::kPelvis ? "pelvis" : "mixed"},
-                          {"tokenizer", tokenizer.filename().string()}, {"t2m", t2m.filename().string()}};
+                          {"tokenizer", tokenizer.filename().string()}, {"t2m", t2m.filename().string()},
+                          {"base_fingerprint", base_fingerprint}};
   };
   std::cerr << "control: " << train.size() << " train / " << val.size() << " val clips encoded\n";
   return model::run_training_loop(opt, cfg.to_json(), *reg, adam, loop, t0);
-}
-
-LoadedRegularizer load_regularizer(const std::filesystem::path& p) {
-  nlohmann::json meta = model::read_checkpoint_meta(p);
-  if (!meta.contains("config")) throw Error({p.string(), 0, 0, "config"}, "the checkpoint holds no configuration");
-  LoadedRegularizer r;
-  try {
-    r.model = model::LogitsRegularizer(model::RegularizerConfig::from_json(meta["config"]));
-  } catch (const nlohmann::json::exception& e) {
-    throw Error({p.string(), 0, 0, "config"}, std::string("malformed regularizer configuration: ") + e.what());
-  }
-  r.meta = model::load_checkpoint(p, "control", meta["config"], *r.model).meta;
-  r.model->eval();
-  return r;
 }
 
 }  // namespace maskctl::control

@@ -118,7 +118,7 @@ nlohmann::json JointControl::to_json() const {
   };
   nlohmann::json rs = nlohmann::json::array();
   for (const auto& r : rows) rs.push_back(row(r));
-  return {{"densities", rs}, {"mean", row(mean)}, {"physical_goals", options.physical}};
+  return {{"densities", rs}, {"mean", row(mean)}, {"physical_goals", options.physical}, {"regularizer", regularized}};
 }
 
 JointControl evaluate_joint_control(model::Generator& gen, const model::MotionData& d, const JointControlOptions& options) {
@@ -204,6 +204,7 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
   bar.finish();
   JointControl res;
   res.options = options;
+  res.regularized = options.schedule.regularizer && gen.regularizer.model;
   const double n = double(samples.size());
   for (size_t r = 0; r < D; ++r) {
     Row row;
@@ -258,7 +259,8 @@ std::string JointControl::to_markdown(const std::string& command, const std::str
     << " logits iterations per step at lr " << s.lr << ", " << s.final_iterations << " embedding iterations at lr " << s.final_lr;
   if (s.lr_end_ratio < 1) o << " (each cosine-decayed to " << s.lr_end_ratio << "x)";
   else o << " (constant)";
-  o << ", early stop at " << options.tolerance << " m (batch: every motion of it).\nNo Logits Regularizer (not trained yet). Uncontrolled: the same prompt and "
+  o << ", early stop at " << options.tolerance << " m (batch: every motion of it).\n"
+    << (regularized ? "With the Logits Regularizer (the model folder's control.ckpt)." : "Without the Logits Regularizer.") << " Uncontrolled: the same prompt and "
     << "seed without control, scored against the same targets. The densities of one clip run as one batch; seconds per\n"
     << "motion = the batch's time / its size.\n\n"
     << (options.physical ? "Physical goals on: feet that do not skate (foot_skating) and no self-collision (self_collision), docs/goals.md.\n" : "")

@@ -127,4 +127,15 @@ LoadedCheckpoint load_checkpoint(const std::filesystem::path& path, const std::s
   return parse_checkpoint(read_text_file(path), path.string(), kind, &cfg, &module, optimizer);
 }
 
+double parameter_fingerprint(const torch::nn::Module& module) {
+  torch::NoGradGuard ng;
+  double f = 0;
+  int64_t i = 0;
+  for (const auto& p : module.parameters()) {
+    torch::Tensor d = p.detach().to(torch::kDouble);
+    f += double(++i) * d.sum().item<double>() + d.pow(2).sum().item<double>();
+  }
+  return f;
+}
+
 }  // namespace maskctl::model

@@ -22,6 +22,13 @@ torch::Tensor control_signal(const torch::Tensor& targets, const torch::Tensor& 
   return torch::cat({((t - c) * m).reshape({B, F, -1}), (t * m).reshape({B, F, -1})}, -1);
 }
 
+torch::Tensor partial_code_embedding(const torch::Tensor& ids, const torch::Tensor& known, const torch::Tensor& codebook0,
+                                     const torch::Tensor& pad) {
+  const int64_t B = ids.size(0), N = ids.size(1), K = codebook0.size(0);
+  torch::Tensor e0 = codebook0.index_select(0, ids.clamp(0, K - 1).reshape({-1})).view({B, N, -1});
+  return torch::where(known.unsqueeze(-1), e0, codebook0.mean(0).expand_as(e0)).masked_fill(pad.unsqueeze(-1), 0.0);
+}
+
 static nn::Linear zero_linear(int d) {
   nn::Linear l(d, d);
   torch::NoGradGuard ng;

@@ -46,7 +46,8 @@ UnmaskedTokens unmask_tokens(MaskTransformer& m, const EncodedPrompts& prompts, 
     torch::Tensor is_mask = (rank < n_mask.unsqueeze(1)) & ~u.pad;
     u.ids = torch::where(is_mask, torch::full_like(u.ids, c.mask_id()), u.ids);
     torch::Tensor emb = hooks.embed ? hooks.embed(u.ids, is_mask) : m->embed(u.ids);
-    u.logits = guided_logits_embedded(m, emb, prompts.text_c, prompts.text_u, u.pad, opt.cfg);
+    u.logits = hooks.forward ? guided_logits_with(hooks.forward, emb, prompts.text_c, prompts.text_u, u.pad, opt.cfg)
+                             : guided_logits_embedded(m, emb, prompts.text_c, prompts.text_u, u.pad, opt.cfg);
     if (hooks.logits) hooks.logits(u.logits);
     torch::Tensor pred = sample_tokens(top_k_filter(u.logits, k), opt.temperature, gen);
     u.ids = torch::where(is_mask, pred, u.ids);
@@ -69,10 +70,16 @@ torch::Tensor guided_logits(MaskTransformer& m, const torch::Tensor& ids, const 
 
 torch::Tensor guided_logits_embedded(MaskTransformer& m, const torch::Tensor& emb, const torch::Tensor& text_c,
                                      const torch::Tensor& text_u, const torch::Tensor& pad, double scale) {
+  return guided_logits_with([&](const torch::Tensor& e, const torch::Tensor& t, const torch::Tensor& p) { return m->forward_embedded(e, t, p); },
+                            emb, text_c, text_u, pad, scale);
+}
+
+torch::Tensor guided_logits_with(const EmbeddedForward& forward, const torch::Tensor& emb, const torch::Tensor& text_c,
+                                 const torch::Tensor& text_u, const torch::Tensor& pad, double scale) {
   // Scale 1 is the conditional pass alone: skip the unconditional half of the work.
-  if (scale == 1.0) return m->forward_embedded(emb, text_c, pad);
+  if (scale == 1.0) return forward(emb, text_c, pad);
   const int64_t B = emb.size(0);
-  torch::Tensor both = m->forward_embedded(torch::cat({emb, emb}), torch::cat({text_c, text_u}), torch::cat({pad, pad}));
+  torch::Tensor both = forward(torch::cat({emb, emb}), torch::cat({text_c, text_u}), torch::cat({pad, pad}));
   torch::Tensor cond = both.narrow(0, 0, B), unc = both.narrow(0, B, B);
   return unc + scale * (cond - unc);
 }

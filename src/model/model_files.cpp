@@ -1,5 +1,7 @@
 #include "maskctl/model/model_files.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "maskctl/core/atomic_file.hpp"
@@ -70,6 +72,21 @@ LoadedEvaluator load_evaluator(const std::filesystem::path& p) {
     t.vocab = vocabulary_of(p, t.meta, t.model->config().vocab);
     t.norm = normaliser_of(t.meta);
   });
+}
+
+LoadedRegularizer load_regularizer(const std::filesystem::path& p) {
+  return load_module<LoadedRegularizer, RegularizerConfig>(p, "control", [](LoadedRegularizer&) {});
+}
+
+void check_regularizer_base(const LoadedRegularizer& reg, MaskTransformerImpl& base, const std::filesystem::path& p) {
+  nlohmann::json want = reg.model->config().base.to_json(), have = base.config().to_json();
+  want.erase("dropout"), have.erase("dropout");  // dropout is no shape
+  if (want != have) throw Error({p.string(), 0, 0, "config.base"}, "the regularizer was built for a masked transformer of another shape than t2m.ckpt's");
+  if (!reg.meta.contains("base_fingerprint") || !reg.meta["base_fingerprint"].is_number())
+    throw Error({p.string(), 0, 0, "base_fingerprint"}, "the checkpoint does not say which masked transformer it was trained over");
+  const double f = reg.meta["base_fingerprint"].get<double>(), g = parameter_fingerprint(base);
+  if (std::abs(f - g) > 1e-9 * std::max(1.0, std::abs(g)))
+    throw Error({p.string(), 0, 0, "base_fingerprint"}, "the regularizer was trained over another masked transformer than t2m.ckpt (retrain it with train control --t2m)");
 }
 
 Vocabulary read_vocabulary(const std::filesystem::path& p) {

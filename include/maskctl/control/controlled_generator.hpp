@@ -51,6 +51,10 @@ struct ControlSchedule {
   // Planted feet then stop sliding wherever the goals let them; a lock that would push a foot
   // into an obstacle or bend a leg is not taken.
   bool lock_feet_where_goals_hold = true;
+  // MaskControl's Logits Regularizer (METHOD.md 4) steers every unmasking step's logits toward the
+  // objectives' joint targets (JointObjective::targets) where the generator has one
+  // (model folder's control.ckpt); false: the base transformer alone (`--no-regularizer`).
+  bool regularizer = true;
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
   // maskctl's default: embeddings only, at most 150 decoder passes, at a higher, decaying learning
@@ -75,6 +79,7 @@ struct ControlReport {
   int logits_iterations = 0, final_iterations = 0;  // run for the whole batch
   int decoder_passes = 0;                           // forward+backward decoder passes
   int refinement_iterations = 0;                    // joint refinement steps (no decoder pass)
+  bool regularized = false;                         // the Logits Regularizer steered the unmasking
   double seconds_unmasking = 0, seconds_final = 0;
   std::string one_line() const;                     // what `maskctl generate` prints
   nlohmann::json to_json() const;                   // the same, for the JSON summary

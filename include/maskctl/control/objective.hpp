@@ -41,6 +41,11 @@ struct JointObjective {
   // a head height at given frames). The output's skeleton fit holds them closer than the rest,
   // so fixing the bones does not undo them.
   torch::Tensor pins;
+  // Optional: the positions it asks of those joints, position [B or 1, T, 22, 3] and mask
+  // [B or 1, T, 22] (all three coordinates given), which the Logits Regularizer takes as its
+  // control signal (METHOD.md 4.1). Goals that bound rather than place (obstacles, regions,
+  // a height) leave it empty.
+  JointTargets targets;
   // A body prior (control/body_prior.hpp): in the fit rounds it sees the network's raw joints and
   // may weigh more (ControlSchedule::fit_round_body_scale).
   bool body = false;

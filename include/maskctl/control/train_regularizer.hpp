@@ -35,10 +35,5 @@ struct TrainRegularizerJob {
   model::TrainingResult Run();
 };
 
-struct LoadedRegularizer {
-  model::LogitsRegularizer model{nullptr};
-  nlohmann::json meta;
-};
-LoadedRegularizer load_regularizer(const std::filesystem::path& ckpt);
 
 }  // namespace maskctl::control

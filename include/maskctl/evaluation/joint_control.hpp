@@ -52,6 +52,7 @@ struct JointControl {
   JointControlOptions options;
   std::vector<Row> rows;  // one per density
   Row mean;               // the mean over densities (what the tables report)
+  bool regularized = false;  // the Logits Regularizer steered the unmasking
   nlohmann::json to_json() const;
   std::string to_markdown(const std::string& command, const std::string& machine) const;
 };

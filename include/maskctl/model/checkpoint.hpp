@@ -32,6 +32,11 @@ LoadedCheckpoint load_checkpoint(const std::filesystem::path& path, const std::s
                                  const nlohmann::json& expected_config, torch::nn::Module& module,
                                  torch::optim::Optimizer* optimizer = nullptr, const CheckpointLimits& lim = {});
 
+// A number that tells one set of trained weights from another (moments of every parameter, in
+// order, in double precision): a checkpoint trained over a frozen model records it, so that
+// loading it over other weights is an error rather than a silently worse model.
+double parameter_fingerprint(const torch::nn::Module& module);
+
 // Parses checkpoint bytes from memory (for the fuzzer and tests).
 LoadedCheckpoint parse_checkpoint(const std::string& bytes, const std::string& name, const std::string& kind,
                                   const nlohmann::json* expected_config, torch::nn::Module* module,

@@ -15,7 +15,8 @@ namespace maskctl::model {
 
 class Generator {
  public:
-  // Reads DIR/tokenizer.ckpt, DIR/t2m.ckpt, DIR/residual.ckpt.
+  // Reads DIR/tokenizer.ckpt, DIR/t2m.ckpt, DIR/residual.ckpt, and DIR/control.ckpt (the Logits
+  // Regularizer, METHOD.md 4) where the folder has it.
   static Generator load(const std::filesystem::path& dir);
   std::vector<GeneratedMotion> generate(const std::vector<GenerateRequest>& reqs, const GenerateOptions& opt);
   // The longest motion this model makes, in frames (its token limit x kFramesPerToken).
@@ -26,6 +27,7 @@ class Generator {
   LoadedTokenizer tokenizer;
   LoadedMaskTransformer masked;
   LoadedResidualTransformer residual;
+  LoadedRegularizer regularizer;  // model null where the folder has none
 };
 
 }  // namespace maskctl::model

@@ -30,6 +30,12 @@ struct RegularizerConfig {
 // [B, F, 22, 3], mask [B, F, 22] bool -> [B, F, 36].
 torch::Tensor control_signal(const torch::Tensor& targets, const torch::Tensor& mask, const torch::Tensor& current);
 
+// The latent the control signal's "current" motion is decoded from (METHOD.md 4.1): codebook-0
+// rows of the known layer-0 ids [B, N], the codebook's mean where `known` [B, N] is false, zero
+// at pad [B, N] -> [B, N, D]. Training and inference build it the same way.
+torch::Tensor partial_code_embedding(const torch::Tensor& ids, const torch::Tensor& known, const torch::Tensor& codebook0,
+                                     const torch::Tensor& pad);
+
 class LogitsRegularizerImpl : public torch::nn::Module {
  public:
   explicit LogitsRegularizerImpl(const RegularizerConfig& c);

@@ -29,6 +29,10 @@ struct UnmaskingHooks {
   // The step's input embeddings [B, N, d] from its ids [B, N] and the positions masked at this
   // step [B, N]; unset: the token embeddings of the ids.
   std::function<torch::Tensor(const torch::Tensor& ids, const torch::Tensor& is_mask)> embed;
+  // The transformer's pass on embeddings [B', N, d], text [B', d] and pad [B', N] (B' = 2B with
+  // CFG: conditional rows, then unconditional); unset: MaskTransformerImpl::forward_embedded.
+  // MaskControl's Logits Regularizer steers the logits here.
+  std::function<torch::Tensor(const torch::Tensor& emb, const torch::Tensor& text, const torch::Tensor& pad)> forward;
   // Changes the step's guided logits [B, N, K] before tokens are drawn from them.
   std::function<void(torch::Tensor& logits)> logits;
   // After the step's tokens are drawn, with the logits they were drawn from.
@@ -54,6 +58,10 @@ torch::Tensor guided_logits(MaskTransformer& m, const torch::Tensor& ids, const 
 // The same from token embeddings [B, N, d] (MaskControl feeds soft embeddings).
 torch::Tensor guided_logits_embedded(MaskTransformer& m, const torch::Tensor& emb, const torch::Tensor& text_c,
                                      const torch::Tensor& text_u, const torch::Tensor& pad, double scale);
+// The same through `forward` (emb, text, pad) -> logits in place of the transformer's own pass.
+using EmbeddedForward = std::function<torch::Tensor(const torch::Tensor&, const torch::Tensor&, const torch::Tensor&)>;
+torch::Tensor guided_logits_with(const EmbeddedForward& forward, const torch::Tensor& emb, const torch::Tensor& text_c,
+                                 const torch::Tensor& text_u, const torch::Tensor& pad, double scale);
 // Fills layers 1..Q-1 of `codes` [B, N, Q] (layer 0 given), one CFG pass of the residual
 // transformer each; `pick` turns a layer's guided logits [B, N, K] into ids [B, N]. Pad
 // positions (pad [B, N] true) get code 0. `layers` >= 0 fills only layers 1..layers and sets the

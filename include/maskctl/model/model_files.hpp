@@ -3,6 +3,7 @@
 // metadata, the module is built from it, then the parameters are loaded (and checked).
 #include <filesystem>
 
+#include "maskctl/model/logits_regularizer.hpp"
 #include "maskctl/model/motion_data.hpp"
 #include "maskctl/model/tokenizer.hpp"
 #include "maskctl/model/transformer.hpp"
@@ -29,6 +30,17 @@ struct LoadedResidualTransformer {
   nlohmann::json meta;
 };
 LoadedResidualTransformer load_residual_transformer(const std::filesystem::path& ckpt);
+
+// MaskControl's Logits Regularizer (`maskctl train control`): meta["base_fingerprint"] names the
+// masked transformer it was trained over (parameter_fingerprint); loading it for another one is
+// an error, since its zero-initialised branches learnt that base's features.
+struct LoadedRegularizer {
+  LogitsRegularizer model{nullptr};
+  nlohmann::json meta;
+};
+LoadedRegularizer load_regularizer(const std::filesystem::path& ckpt);
+// `reg` was trained over `base` (same shape and fingerprint), else an error naming `ckpt`.
+void check_regularizer_base(const LoadedRegularizer& reg, MaskTransformerImpl& base, const std::filesystem::path& ckpt);
 
 Vocabulary read_vocabulary(const std::filesystem::path& vocab_txt);
 
