@@ -107,7 +107,7 @@ if(MASKCTL_WITH_TORCH)
     src/control/body_prior.cpp src/control/rigid_bones.cpp src/control/joint_refinement.cpp src/control/objectives_for.cpp src/model/joint_error_sums.cpp
     src/goals/physical.cpp
     src/evaluation/clip_sampler.cpp src/evaluation/tokenizer_reconstruction.cpp src/evaluation/generation_quality.cpp
-    src/evaluation/text_motion.cpp src/evaluation/joint_control.cpp)
+    src/evaluation/text_motion.cpp src/evaluation/joint_control.cpp src/evaluation/learnt_quality.cpp)
   target_include_directories(maskctl_torch PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})

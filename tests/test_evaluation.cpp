@@ -8,7 +8,9 @@
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/evaluation/clip_sampler.hpp"
 #include "maskctl/evaluation/generation_quality.hpp"
+#include "maskctl/eval/text_motion_metrics.hpp"
 #include "maskctl/evaluation/joint_control.hpp"
+#include "maskctl/evaluation/learnt_quality.hpp"
 #include "maskctl/evaluation/text_motion.hpp"
 #include "maskctl/evaluation/tokenizer_reconstruction.hpp"
 #include "maskctl/features/humanml3d.hpp"
@@ -205,6 +207,67 @@ TEST(JointControl, ControlBringsThePelvisCloserThanTheUncontrolledMotion) {
   }
   EXPECT_NEAR(r.mean.controlled.avg, (r.rows[0].controlled.avg + r.rows[1].controlled.avg) / 2, 1e-12);
   EXPECT_NE(r.to_markdown("c", "m").find("| 100% | 2 |"), std::string::npos);
+}
+
+// The paper's ablation: each arm runs what its name says, on the same clips and targets.
+TEST(ControlAblation, EachArmRunsWhatItsNameSaysOnTheSameClips) {
+  model::MotionData d = tiny_dataset(3);
+  model::Generator g = test::tiny_generator();
+  model::LoadedEvaluator ev = test::tiny_evaluator();
+  JointControlOptions o;
+  o.clips.count = 2;
+  o.densities = {"2", "25%"};
+  o.schedule.final_iterations = 30;
+  o.schedule.fit_rounds = 0;
+  o.schedule.refinement.iterations = 0;
+  o.progress = false;
+  o.quality.evaluator = &ev;
+  o.quality.ground_truth = ground_truth_embeddings(ev, d, "test");
+  EXPECT_THROW(evaluate_control_ablation(g, d, o), Error);  // no regularizer in the model
+  g.regularizer.model = test::tiny_regularizer(g);
+  ControlAblation a = evaluate_control_ablation(g, d, o);
+  ASSERT_EQ(a.arms.size(), 3u);
+  const JointControl &no_reg = a.arms[0].result, &no_opt = a.arms[1].result, &full = a.arms[2].result;
+  EXPECT_EQ(a.arms[0].name, "without the regularizer");
+  EXPECT_FALSE(no_reg.regularized);
+  EXPECT_TRUE(no_opt.regularized);
+  EXPECT_TRUE(full.regularized);
+  EXPECT_EQ(no_opt.mean.decoder_passes, 0);
+  EXPECT_GT(full.mean.decoder_passes, 0);
+  // A zero-initialised regularizer adds nothing: full is the optimisation alone, to the bit.
+  EXPECT_EQ(full.mean.controlled.avg, no_reg.mean.controlled.avg);
+  // The optimisation is what brings the targets close.
+  EXPECT_LT(full.mean.controlled.avg, no_opt.mean.controlled.avg);
+  // The same clips and targets: the uncontrolled errors agree across arms.
+  EXPECT_EQ(no_opt.mean.uncontrolled.avg, full.mean.uncontrolled.avg);
+  for (const auto* r : {&no_reg, &no_opt, &full}) {
+    EXPECT_EQ(r->quality.motions, 4);  // 2 clips x 2 densities
+    EXPECT_GE(r->quality.fid, 0);
+    EXPECT_GE(r->quality.r_precision_top3, 0);
+    EXPECT_LE(r->quality.r_precision_top3, 1);
+    EXPECT_GT(r->quality.mm_dist, 0);
+  }
+  const std::string md = a.to_markdown("c", "m");
+  for (const char* row : {"| no control |", "| without the regularizer |", "| without the optimisation |", "| full |"})
+    EXPECT_NE(md.find(row), std::string::npos) << row;
+  EXPECT_EQ(a.to_json()["arms"].size(), 3u);
+}
+
+// Motions that are the ground truth itself score FID 0 against it.
+TEST(LearntQuality, TheGroundTruthScoresZeroFidAgainstItself) {
+  model::MotionData d = tiny_dataset(4);
+  model::LoadedEvaluator ev = test::tiny_evaluator();
+  std::vector<JointPositions> truth;
+  std::vector<std::string> prompts;
+  for (const auto& c : d.clips)
+    if (c.split == data::Split::kTest && c.joints.size(0) >= 24 && c.name.find('#') == std::string::npos)
+      truth.push_back(features::joints_from_tensor(c.joints)), prompts.push_back(c.captions[0]);
+  LearntQuality q{&ev, ev.embed_motions(truth)};
+  LearntScores s = score_motions(q, truth, prompts);
+  EXPECT_EQ(s.motions, int(truth.size()));
+  EXPECT_NEAR(s.fid, 0.0, 1e-6);
+  EXPECT_NEAR(s.mm_dist, eval::matching_distance(ev.embed_captions(prompts), q.ground_truth), 1e-12);
+  EXPECT_EQ(score_motions(LearntQuality{}, truth, prompts).fid, -1);  // no evaluator: not measured
 }
 
 }  // namespace

@@ -31,20 +31,11 @@ Inputs inputs(Generator& g, int64_t N) {
   return {g.masked.model->embed(ids), g.masked.model->text_feature(words, torch::Tensor()), pad, torch::randn({2, 4 * N, 36}) * 3};
 }
 
-LogitsRegularizer regularizer_for(Generator& g) {
-  RegularizerConfig c;
-  c.base = g.masked.model->config();
-  LogitsRegularizer r(c);
-  r->init_from(*g.masked.model);
-  r->eval();
-  return r;
-}
-
 }  // namespace
 
 TEST(LogitsRegularizer, ZeroInitialisedBranchLeavesTheBaseLogitsBitIdentical) {
   Generator g = test::tiny_generator();
-  LogitsRegularizer r = regularizer_for(g);
+  LogitsRegularizer r = test::tiny_regularizer(g);
   Inputs in = inputs(g, 6);
   torch::NoGradGuard ng;
   torch::Tensor base = g.masked.model->forward_embedded(in.emb, in.text, in.pad);
@@ -58,7 +49,7 @@ TEST(LogitsRegularizer, ZeroInitialisedBranchLeavesTheBaseLogitsBitIdentical) {
 
 TEST(LogitsRegularizer, DesGradientThroughTheBranchMatchesFiniteDifferences) {
   Generator g = test::tiny_generator();
-  LogitsRegularizer r = regularizer_for(g);
+  LogitsRegularizer r = test::tiny_regularizer(g);
   {
     torch::NoGradGuard ng;  // off zero, so every parameter of the branch sees a gradient
     for (auto& p : r->parameters()) p.add_(torch::randn_like(p) * 0.05);
@@ -188,7 +179,7 @@ TEST(RegularizedGeneration, ZeroInitialisedItChangesNothingAndOnlyJointTargetsEn
   };
   auto plain = cg.generate(reqs, opt, s, targets);
   EXPECT_FALSE(plain[0].report.regularized);
-  g.regularizer.model = regularizer_for(g);
+  g.regularizer.model = test::tiny_regularizer(g);
   auto zero = cg.generate(reqs, opt, s, targets);
   EXPECT_TRUE(zero[0].report.regularized);
   EXPECT_NE(zero[0].report.one_line().find("Logits Regularizer"), std::string::npos);

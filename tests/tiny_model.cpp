@@ -70,6 +70,15 @@ LoadedEvaluator tiny_evaluator() {
   return ev;
 }
 
+LogitsRegularizer tiny_regularizer(Generator& g) {
+  RegularizerConfig c;
+  c.base = g.masked.model->config();
+  LogitsRegularizer r(c);
+  r->init_from(*g.masked.model);
+  r->eval();
+  return r;
+}
+
 std::filesystem::path build_sample_dataset(const std::filesystem::path& dir) {
   data::BuildOptions o;
   o.source = "bvh:" + sample_dir().string();

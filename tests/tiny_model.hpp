@@ -17,6 +17,8 @@ torch::Tensor smooth_features(int64_t B, int64_t T);
 model::Generator tiny_generator();
 // A random text-motion evaluator over the same vocabulary (hidden 16, embeddings 8).
 model::LoadedEvaluator tiny_evaluator();
+// A zero-initialised Logits Regularizer over g's masked transformer (its copy: the base's layers).
+model::LogitsRegularizer tiny_regularizer(model::Generator& g);
 // The data's sample clips built into dir/built (the caption tables of data/captions); returns it.
 std::filesystem::path build_sample_dataset(const std::filesystem::path& dir);
 // A tiny tokenizer's training job on `data` into `out`: batch 4, window 16, no progress bar.

@@ -197,11 +197,27 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   cc->add_option("--seed", cj->options.seed, "random seed")->capture_default_str();
   cc->add_option("--cfg", cj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   cc->add_flag("--physical", cj->options.physical, "also optimise the physical goals: feet that do not skate, no self-collision (docs/goals.md)");
+  cc->add_option("--evaluator", cj->evaluator, "text-motion evaluator for FID, R-precision and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
+  cc->add_flag("--no-quality", cj->no_quality, "skip the evaluator's FID, R-precision and MM-Dist");
+  auto ablation = std::make_shared<bool>(false);
+  cc->add_flag("--ablation", *ablation,
+               "MaskControl's ablation in one run (METHOD.md 5.4): no control, without the Logits Regularizer, without the optimisation, full");
   add_schedule_options(cc, *ctl_sched);
   add_report_options(cc, *ctl_report);
-  run_on_callback(cc, cj, ctl_report, g, cmd, "this project's model and data; not HumanML3D numbers", [cj, cc, ctl_sched] {
+  cc->callback([=, &g] {
+    std::string runtime = model::configure_runtime(g.threads);
+    std::cerr << runtime << "\n";
+    cj->options.progress = !g.quiet;
     if (cj->model.empty()) cj->model = shipped_path("models/default");
     cj->options.schedule = resolve_schedule(cc, *ctl_sched);
+    const char* note = "this project's model and data; not HumanML3D numbers";
+    if (*ablation) {
+      auto r = cj->RunAblation();
+      emit_report(*ctl_report, r.to_json(), cmd, runtime, note, r.to_markdown(cmd, runtime));
+    } else {
+      auto r = cj->Run();
+      emit_report(*ctl_report, r.to_json(), cmd, runtime, note, r.to_markdown(cmd, runtime));
+    }
   });
 #ifdef MASKCTL_HAVE_GEOMETRY
   add_eval_hsi(e, g, cmd);

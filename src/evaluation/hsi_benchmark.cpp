@@ -491,15 +491,4 @@ HsiInputs hsi_inputs_from_data(const model::MotionData& data, const std::string&
   return in;
 }
 
-std::vector<std::vector<double>> ground_truth_embeddings(model::LoadedEvaluator& evaluator, const model::MotionData& data,
-                                                         const std::string& split) {
-  ClipSampler sampler{.split = split, .whole_tokens = false};
-  if (auto why = sampler.Validate(); !why.empty()) throw Error("eval hsi: " + why);
-  std::mt19937_64 rng(1);
-  std::vector<JointPositions> truth;
-  for (const auto& s : sampler.draw(data, rng))
-    truth.push_back(features::joints_from_tensor(data.clips[size_t(s.clip)].joints.narrow(0, 0, s.frames)));
-  return evaluator.embed_motions(truth);
-}
-
 }  // namespace maskctl::evaluation

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <iomanip>
 #include <numeric>
+#include <optional>
 #include <random>
 #include <sstream>
 
@@ -118,7 +119,12 @@ nlohmann::json JointControl::to_json() const {
   };
   nlohmann::json rs = nlohmann::json::array();
   for (const auto& r : rows) rs.push_back(row(r));
-  return {{"densities", rs}, {"mean", row(mean)}, {"physical_goals", options.physical}, {"regularizer", regularized}};
+  return {{"densities", rs},
+          {"mean", row(mean)},
+          {"physical_goals", options.physical},
+          {"regularizer", regularized},
+          {"quality", quality.to_json()},
+          {"quality_uncontrolled", quality_uncontrolled.to_json()}};
 }
 
 JointControl evaluate_joint_control(model::Generator& gen, const model::MotionData& d, const JointControlOptions& options) {
@@ -141,6 +147,8 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
   std::vector<double> met(D, 0), skate(D, 0), pen(D, 0), pen_max(D, 0);
   // Per clip, not per density: the densities run as one batch, the baseline and the clip once.
   double seconds = 0, passes = 0, skate_free = 0, skate_gt = 0, pen_free = 0, pen_gt = 0;
+  std::vector<JointPositions> made, plain;  // for the learnt quality
+  std::vector<std::string> made_prompts, plain_prompts;
   Progress bar("eval control", int64_t(samples.size()), options.progress);
   for (size_t k = 0; k < samples.size(); ++k) {
     const auto& clip = d.clips[size_t(samples[k].clip)];
@@ -198,13 +206,17 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
       const double p = skeleton::max_self_penetration(out[r].motion.joints);
       pen[r] += p;
       pen_max[r] = std::max(pen_max[r], p);
+      if (options.quality.evaluator) made.push_back(out[r].motion.joints), made_prompts.push_back(prompt);
     }
+    if (options.quality.evaluator) plain.push_back(uncontrolled[0].motion.joints), plain_prompts.push_back(prompt);
     bar.advance(1, prompt.substr(0, 40));
   }
   bar.finish();
   JointControl res;
   res.options = options;
   res.regularized = options.schedule.regularizer && gen.regularizer.model;
+  res.quality = score_motions(options.quality, made, made_prompts);
+  res.quality_uncontrolled = score_motions(options.quality, plain, plain_prompts);
   const double n = double(samples.size());
   for (size_t r = 0; r < D; ++r) {
     Row row;
@@ -280,14 +292,92 @@ std::string JointControl::to_markdown(const std::string& command, const std::str
   };
   for (const auto& w : rows) row(w);
   row(mean);
+  if (quality.mm_dist >= 0)
+    o << "\nLearnt evaluator (every density pooled, " << quality.motions << " motions; uncontrolled " << quality_uncontrolled.motions
+      << "): FID " << std::setprecision(3) << quality.fid << " (uncontrolled " << quality_uncontrolled.fid << "), R-precision top-3 "
+      << quality.r_precision_top3 << " (" << quality_uncontrolled.r_precision_top3 << "), MM-Dist " << quality.mm_dist << " ("
+      << quality_uncontrolled.mm_dist << ").\n";
   return o.str();
 }
 
+ControlAblation evaluate_control_ablation(model::Generator& gen, const model::MotionData& d, const JointControlOptions& options) {
+  if (!gen.regularizer.model)
+    throw Error("eval control --ablation: the model folder has no control.ckpt (train one with `maskctl train control`)");
+  ControlAblation a;
+  JointControlOptions no_reg = options, no_opt = options, full = options;
+  no_reg.schedule.regularizer = false;
+  no_opt.schedule.iterations_per_step = 0;
+  no_opt.schedule.final_iterations = 0;
+  full.schedule.regularizer = true;
+  for (auto [name, o] : {std::pair{"without the regularizer", &no_reg}, {"without the optimisation", &no_opt}, {"full", &full}})
+    a.arms.push_back({name, evaluate_joint_control(gen, d, *o)});
+  return a;
+}
+
+nlohmann::json ControlAblation::to_json() const {
+  nlohmann::json arms_json = nlohmann::json::array();
+  for (const auto& arm : arms) arms_json.push_back({{"name", arm.name}, {"result", arm.result.to_json()}});
+  return {{"arms", arms_json}};
+}
+
+std::string ControlAblation::to_markdown(const std::string& command, const std::string& machine) const {
+  std::ostringstream o;
+  if (arms.empty()) return "";
+  const JointControl& first = arms.front().result;
+  o << "# Control ablation (" << first.options.joints << ", " << first.options.clips.split << " split)\n\nCommand: `" << command
+    << "`\n\nMachine: " << machine << "\n\n"
+    << "MaskControl's ablation (METHOD.md 5.4) on this project's model and data, not HumanML3D numbers: the same " << first.mean.motions
+    << " clips, prompts, targets and seeds in every row, densities " << first.rows.size() << " (";
+  for (size_t i = 0; i < first.rows.size(); ++i) o << (i ? ", " : "") << first.rows[i].density;
+  o << "), errors the mean over densities. No control: the uncontrolled motions scored against the same targets. Without\n"
+    << "the optimisation: no logits or embedding iterations, the Logits Regularizer alone. FID against the split's ground truth,\n"
+    << "R-precision top-3 (batches of " << kRPrecisionBatch << ") and MM-Dist from the project's evaluator.\n\n"
+    << "| | FID | R-precision top-3 | MM-Dist | Avg. err (cm) | Loc. err | Traj. err (0.5 m) | Traj. err (0.2 m) | within tolerance | foot skate | decoder passes | s/motion |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n"
+    << std::fixed;
+  auto line = [&](const std::string& name, const LearntScores& q, const eval::ControlErrors& e, double met, double skate, double passes, double secs) {
+    o << "| " << name << " | " << std::setprecision(3) << q.fid << " | " << q.r_precision_top3 << " | " << q.mm_dist << " | " << std::setprecision(2)
+      << 100 * e.avg << " | " << std::setprecision(4) << e.loc << " | " << e.traj << " | " << e.traj_20cm << " | " << std::setprecision(3);
+    if (met >= 0) o << met;
+    else o << "-";
+    o << " | " << std::setprecision(4) << skate << " | " << std::setprecision(0) << passes << " | " << std::setprecision(2) << secs << " |\n";
+  };
+  line("no control", first.quality_uncontrolled, first.mean.uncontrolled, -1, first.mean.foot_skate_uncontrolled, 0, -1);
+  for (const auto& arm : arms) {
+    const auto& m = arm.result.mean;
+    line(arm.name, arm.result.quality, m.controlled, m.met_fraction, m.foot_skate, m.decoder_passes, m.seconds_per_motion);
+  }
+  o << "\nGround truth foot skate " << std::setprecision(4) << first.mean.foot_skate_ground_truth << ". Seconds of the uncontrolled motions are not measured (-1).\n";
+  return o.str();
+}
+
+namespace {
+
+// Loads the generator, the data and the evaluator (where asked and found), then runs `f`.
+template <class F>
+auto with_loaded(const EvalControlJob& job, F f) {
+  if (auto e = job.Validate(); !e.empty()) throw Error("eval control: " + e);
+  model::Generator gen = model::Generator::load(job.model);
+  model::MotionData d = model::MotionData::load(job.data);
+  JointControlOptions o = job.options;
+  std::optional<model::LoadedEvaluator> ev;
+  const std::filesystem::path ev_path = job.evaluator.empty() ? job.model / "evaluator.ckpt" : job.evaluator;
+  if (!job.no_quality && (!job.evaluator.empty() || std::filesystem::exists(ev_path))) {
+    ev = model::load_evaluator(ev_path);
+    o.quality.evaluator = &*ev;
+    o.quality.ground_truth = ground_truth_embeddings(*ev, d, o.clips.split);
+  }
+  return naming_dataset(job.data, [&] { return f(gen, d, o); });
+}
+
+}  // namespace
+
 JointControl EvalControlJob::Run() const {
-  if (auto e = Validate(); !e.empty()) throw Error("eval control: " + e);
-  model::Generator gen = model::Generator::load(model);
-  model::MotionData d = model::MotionData::load(data);
-  return naming_dataset(data, [&] { return evaluate_joint_control(gen, d, options); });
+  return with_loaded(*this, [](model::Generator& g, const model::MotionData& d, const JointControlOptions& o) { return evaluate_joint_control(g, d, o); });
+}
+
+ControlAblation EvalControlJob::RunAblation() const {
+  return with_loaded(*this, [](model::Generator& g, const model::MotionData& d, const JointControlOptions& o) { return evaluate_control_ablation(g, d, o); });
 }
 
 }  // namespace maskctl::evaluation

@@ -16,6 +16,7 @@
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/objectives_for.hpp"
 #include "maskctl/evaluation/clip_sampler.hpp"
+#include "maskctl/evaluation/learnt_quality.hpp"
 #include "maskctl/model/evaluator.hpp"
 #include "maskctl/model/generator.hpp"
 
@@ -30,15 +31,6 @@ struct HsiPrompt {
 struct HeadTargets {
   HsiPrompt prompt;
   std::array<double, 3> heights{};
-};
-
-// Motion quality beside the goals (issue 15: controlled FID against the unconstrained model's):
-// the learnt evaluator (model/evaluator.hpp) embeds every controlled and unconstrained motion and
-// its prompt. Per task MM-Dist (mean distance of a motion's embedding to its prompt's), and, given
-// the split's ground-truth embeddings, FID of each side against them.
-struct HsiQuality {
-  model::LoadedEvaluator* evaluator = nullptr;       // none: not measured
-  std::vector<std::vector<double>> ground_truth;     // embeddings of the split's clips (may be empty)
 };
 
 struct HsiOptions {
@@ -71,7 +63,9 @@ struct HsiOptions {
   // When set, the first sample of each task is drawn there (render/motion_picture.hpp) as
   // PREFIX_<task>.png: its goals, scene, planned route and violations.
   std::string picture_prefix;
-  HsiQuality quality;
+  // Motion quality beside the goals (issue 15: controlled FID against the unconstrained model's):
+  // every controlled and unconstrained motion and its prompt through the learnt evaluator.
+  LearntQuality quality;
   bool progress = true;
   std::string Validate() const;
 };
@@ -92,7 +86,7 @@ struct HsiTaskResult {
   double self_penetration_cm = 0, self_penetration_unconstrained_cm = 0;  // deepest over samples (skeleton/self_collision.hpp)
   double seconds_per_sample = 0, decoder_passes = 0;
   double routes_planned = 0;        // fraction of samples with a route
-  // HsiQuality; -1 where not measured. FID of this task's samples alone: few samples, read it as
+  // LearntQuality; -1 where not measured. FID of this task's samples alone: few samples, read it as
   // a rough figure (HsiResult's pooled one is steadier).
   double mm_dist = -1, mm_dist_unconstrained = -1, fid = -1, fid_unconstrained = -1;
   std::string picture;              // the first sample's picture, when one was asked for
@@ -112,7 +106,7 @@ struct HsiTaskResult {
 
 struct HsiResult {
   std::vector<HsiTaskResult> tasks;
-  // Every task's samples together against the ground truth (HsiQuality); -1 where not measured.
+  // Every task's samples together against the ground truth (LearntQuality); -1 where not measured.
   int pooled_samples = 0;
   double fid = -1, fid_unconstrained = -1, mm_dist = -1, mm_dist_unconstrained = -1;
   nlohmann::json to_json() const;
@@ -135,10 +129,5 @@ struct HsiInputs {
 uint64_t split_seed_offset(const std::string& split);
 
 HsiInputs hsi_inputs_from_data(const model::MotionData& data, const std::string& split, uint64_t seed);
-
-// HsiQuality's ground truth: the evaluator's embeddings of every original clip of the split (at
-// most model::kMaxFrames frames each).
-std::vector<std::vector<double>> ground_truth_embeddings(model::LoadedEvaluator& evaluator, const model::MotionData& data,
-                                                         const std::string& split);
 
 }  // namespace maskctl::evaluation

@@ -15,6 +15,7 @@
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/eval/control_metrics.hpp"
 #include "maskctl/evaluation/clip_sampler.hpp"
+#include "maskctl/evaluation/learnt_quality.hpp"
 #include "maskctl/model/generator.hpp"
 
 namespace maskctl::evaluation {
@@ -33,6 +34,9 @@ struct JointControlOptions {
   // Also optimise the physical goals (goals/goal_spec.hpp QuickGoals::physical: feet that do not
   // skate, no self-collision); needs the geometry build.
   bool physical = false;
+  // FID, R-precision and MM-Dist of the controlled motions (every density pooled) and of the
+  // uncontrolled ones; no evaluator: not measured.
+  LearntQuality quality;
   bool progress = true;
   std::string Validate() const;
 };
@@ -53,18 +57,41 @@ struct JointControl {
   std::vector<Row> rows;  // one per density
   Row mean;               // the mean over densities (what the tables report)
   bool regularized = false;  // the Logits Regularizer steered the unmasking
+  LearntScores quality, quality_uncontrolled;  // JointControlOptions::quality
   nlohmann::json to_json() const;
   std::string to_markdown(const std::string& command, const std::string& machine) const;
 };
 
 JointControl evaluate_joint_control(model::Generator& generator, const model::MotionData& data, const JointControlOptions& options);
 
+// MaskControl's ablation (METHOD.md 5.4) on this project's model and data, in one run over the
+// same clips, prompts, targets and seeds: no control (the uncontrolled motions), without the
+// Logits Regularizer (logits optimisation alone), without the optimisation (the regularizer
+// alone: no logits or embedding iterations), and both (the given schedule). The paper's direction:
+// the regularizer keeps quality, the optimisation gives precision.
+struct ControlAblation {
+  struct Arm {
+    std::string name;
+    JointControl result;
+  };
+  std::vector<Arm> arms;  // without the regularizer, without the optimisation, full
+  nlohmann::json to_json() const;
+  std::string to_markdown(const std::string& command, const std::string& machine) const;
+};
+// Needs a generator with a regularizer (the model folder's control.ckpt).
+ControlAblation evaluate_control_ablation(model::Generator& generator, const model::MotionData& data, const JointControlOptions& options);
+
 struct EvalControlJob {
-  std::filesystem::path model;  // folder with tokenizer.ckpt, t2m.ckpt, residual.ckpt
+  std::filesystem::path model;  // folder with tokenizer.ckpt, t2m.ckpt, residual.ckpt (control.ckpt)
   std::filesystem::path data;   // built dataset folder
+  // The text-motion evaluator for FID, R-precision and MM-Dist; empty: the model folder's
+  // evaluator.ckpt where it has one. `no_quality` skips them.
+  std::filesystem::path evaluator;
+  bool no_quality = false;
   JointControlOptions options;
   std::string Validate() const { return options.Validate(); }
   JointControl Run() const;
+  ControlAblation RunAblation() const;
 };
 
 }  // namespace maskctl::evaluation
