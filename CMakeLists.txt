@@ -104,13 +104,13 @@ if(MASKCTL_WITH_TORCH)
     src/model/maskgit.cpp src/model/generator.cpp
     src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp
     src/control/joint_targets.cpp src/control/des.cpp src/control/train_regularizer.cpp src/control/objective.cpp src/control/controlled_generator.cpp
-    src/control/body_prior.cpp src/control/rigid_bones.cpp src/control/joint_refinement.cpp src/control/objectives_for.cpp src/model/joint_error_sums.cpp
+    src/control/ceres/lbfgs.cpp src/control/body_prior.cpp src/control/rigid_bones.cpp src/control/joint_refinement.cpp src/control/objectives_for.cpp src/model/joint_error_sums.cpp
     src/goals/physical.cpp
     src/evaluation/clip_sampler.cpp src/evaluation/tokenizer_reconstruction.cpp src/evaluation/generation_quality.cpp
     src/evaluation/text_motion.cpp src/evaluation/joint_control.cpp src/evaluation/learnt_quality.cpp)
   target_include_directories(maskctl_torch PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
-  target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES})
+  target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES} PRIVATE Ceres::ceres)
   if(MASKCTL_WITH_GEOMETRY)
     target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/objectives.cpp src/control/goal_objective.cpp
                                          src/control/route_objective.cpp src/control/goal_generation.cpp

@@ -11,6 +11,7 @@
 
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/des.hpp"
+#include "maskctl/control/lbfgs.hpp"
 #include "maskctl/evaluation/joint_control.hpp"
 #include "maskctl/control/joint_targets.hpp"
 #include "maskctl/core/error.hpp"
@@ -152,6 +153,62 @@ TEST(ControlledGenerator, FinalStageDrivesOneWaypointWithinToleranceAndStopsEarl
   double d = std::sqrt(std::pow(q[0] - w.xyz[0], 2) + std::pow(q[1] - w.xyz[1], 2) + std::pow(q[2] - w.xyz[2], 2));
   EXPECT_LE(d, 0.01);
   EXPECT_NE(r.one_line().find("joint targets: pass"), std::string::npos) << r.one_line();
+}
+
+// Ceres' LBFGS against the analytic minimum of a quadratic, through libtorch gradients.
+TEST(Lbfgs, FindsTheMinimumOfAQuadraticAndStopsWhereConverged) {
+  torch::manual_seed(2);
+  torch::Tensor m = torch::randn({6, 6}, torch::kDouble);
+  const torch::Tensor a = m.matmul(m.t()) + 6 * torch::eye(6, torch::kDouble), b = torch::randn({6, 1}, torch::kDouble);
+  const torch::Tensor best = torch::linalg_solve(a, b);  // the analytic minimum of x'Ax/2 - b'x
+  auto f = [&](const torch::Tensor& x) {
+    torch::Tensor v = x.view({6, 1});
+    return LbfgsValue{(0.5 * v.t().matmul(a).matmul(v) - b.t().matmul(v)).sum(), false};
+  };
+  torch::Tensor x = torch::zeros({2, 3}, torch::kDouble);
+  LbfgsResult r = minimise_lbfgs(x, f, {});
+  EXPECT_LT((x.view({6, 1}) - best).abs().max().item<double>(), 1e-6) << r.termination;
+  EXPECT_GT(r.evaluations, 1);
+  EXPECT_FALSE(r.converged);
+  // Stops at the first accepted point that says it converged, well before the minimum.
+  torch::Tensor y = torch::zeros({2, 3}, torch::kDouble);
+  const double start = f(y).loss.item<double>(), optimum = f(best.view({2, 3})).loss.item<double>();
+  auto near = [&](const torch::Tensor& x) {
+    LbfgsValue v = f(x);
+    v.converged = v.loss.item<double>() < start + 0.5 * (optimum - start);
+    return v;
+  };
+  LbfgsResult s = minimise_lbfgs(y, near, {});
+  EXPECT_TRUE(s.converged);
+  EXPECT_LT(s.evaluations, r.evaluations);
+  EXPECT_LT(f(y).loss.item<double>(), start + 0.5 * (optimum - start));
+  // The budget holds (checked after each accepted step) and the point is never worse than the start.
+  torch::Tensor z = torch::zeros({2, 3}, torch::kDouble);
+  LbfgsOptions two;
+  two.max_evaluations = 2;
+  LbfgsResult t = minimise_lbfgs(z, f, two);
+  EXPECT_LE(f(z).loss.item<double>(), start);
+  EXPECT_LE(t.iterations, 3);
+  two.max_evaluations = 0;
+  EXPECT_THROW(minimise_lbfgs(z, f, two), Error);
+}
+
+TEST(ControlledGenerator, LbfgsFinalStageMeetsAWaypointLikeAdamW) {
+  TinyControl tc(3);
+  std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};
+  auto free = tc.unconstrained(reqs);
+  const float* p = free.joints.at(12, 0);
+  Waypoint w{0, 12, {p[0] + 0.12f, p[1] + 0.1f, p[2] - 0.12f}};
+  ControlSchedule s;
+  s.final_iterations = 400;
+  s.final_solver = FinalSolver::kLbfgs;
+  auto out = tc.cg.generate(reqs, tc.opt, s, {joint_control_objective(targets_from_waypoints({w}, 30), 0.01)});
+  const auto& r = out[0].report;
+  EXPECT_TRUE(r.all_met) << r.one_line();
+  EXPECT_GT(r.final_iterations, 0);
+  EXPECT_LT(r.final_iterations, 400) << "should stop once met";
+  const float* q = out[0].motion.joints.at(12, 0);
+  EXPECT_LE(std::sqrt(std::pow(q[0] - w.xyz[0], 2) + std::pow(q[1] - w.xyz[1], 2) + std::pow(q[2] - w.xyz[2], 2)), 0.01);
 }
 
 TEST(ControlledGenerator, LogitsStageCountsItsPassesAndIsDeterministic) {

@@ -20,6 +20,8 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
                 "joint refinement steps where goals still fail after the fit rounds (default 600; 0: none)");
   c->add_flag("--no-goal-foot-lock", s.no_goal_foot_lock,
               "under goals, never try the foot lock (by default each output keeps a locked fit where every goal and a plausible body hold)");
+  c->add_option("--final-solver", s.final_solver, "what optimises the code embeddings in the final stage: adamw (default) or lbfgs (Ceres)")
+      ->check(CLI::IsMember({"adamw", "lbfgs"}));
   c->add_flag("--no-regularizer", s.no_regularizer,
               "leave out MaskControl's Logits Regularizer (the model folder's control.ckpt) even where the goals give joint targets");
   c->add_flag("--no-rigid-goals", s.no_rigid_goals, "goals see the decoder's raw joints, not their re-boned rigid body (bones may then stretch to meet a goal)");
@@ -40,6 +42,8 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (s.no_rigid_goals) sched.rigid_goals = false;
   if (s.no_goal_foot_lock) sched.lock_feet_where_goals_hold = false;
   if (s.no_regularizer) sched.regularizer = false;
+  if (s.final_solver == "lbfgs") sched.final_solver = control::FinalSolver::kLbfgs;
+  if (s.final_solver == "adamw") sched.final_solver = control::FinalSolver::kAdamW;
   return sched;
 }
 

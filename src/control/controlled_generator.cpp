@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "maskctl/control/des.hpp"
+#include "maskctl/control/lbfgs.hpp"
 #include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/features/joint_tensor.hpp"
@@ -88,21 +89,26 @@ namespace {
 // AdamW on `x` (betas 0.5, 0.9 as the reference) against the objectives of the joints that
 // `joints_of(x)` decodes (one decoder pass forward and backward per iteration); stops early once
 // every objective of every row is met. Returns the iterations run.
+// Runs the objectives' begin hooks once per generation, on the joints the optimiser starts from.
+template <class Decode>
+void begin_once(const torch::Tensor& x, const std::vector<JointObjective>& objectives, Decode joints_of, bool& begun) {
+  if (begun) return;
+  begun = true;
+  // Decoding draws Gumbel noise in the logits stage: only when a hook needs the joints.
+  if (std::any_of(objectives.begin(), objectives.end(), [](const JointObjective& o) { return bool(o.begin); })) {
+    torch::NoGradGuard ng;
+    const torch::Tensor start = joints_of(x);
+    for (const auto& o : objectives)
+      if (o.begin) o.begin(start);
+  }
+}
+
 template <class Decode, class Evaluate>
 int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int iterations, const std::vector<JointObjective>& objectives,
              Decode joints_of, bool& begun, Evaluate evaluate) {
   int done = 0;
   if (iterations == 0 || objectives.empty()) return done;
-  if (!begun) {
-    begun = true;
-    // Decoding draws Gumbel noise in the logits stage: only when a hook needs the joints.
-    if (std::any_of(objectives.begin(), objectives.end(), [](const JointObjective& o) { return bool(o.begin); })) {
-      torch::NoGradGuard ng;
-      const torch::Tensor start = joints_of(x);
-      for (const auto& o : objectives)
-        if (o.begin) o.begin(start);
-    }
-  }
+  begin_once(x, objectives, joints_of, begun);
   torch::AutoGradMode grad(true);
   x = x.detach().clone().requires_grad_(true);
   torch::optim::AdamW adam({x}, torch::optim::AdamWOptions(lr).betas({0.5, 0.9}).weight_decay(1e-6));
@@ -252,8 +258,18 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     residual_codes.index_put_({Slice(), Slice(), 0}, -1);  // -1 contributes nothing
     torch::Tensor rest = tok.model->quantizer->embed(residual_codes).transpose(1, 2);
     latent = expected_embedding(logits, C0, 1.0, torch::Tensor(), pad) + rest;
-    final_iterations = optimise(latent, schedule.final_lr, schedule, schedule.final_iterations, objectives, decode, begun,
-                                [&](const torch::Tensor& e) { return evaluate_raw(decode(e)); });
+    if (schedule.final_solver == FinalSolver::kLbfgs) {
+      begin_once(latent, objectives, decode, begun);
+      LbfgsOptions lo;
+      lo.max_evaluations = schedule.final_iterations;
+      final_iterations = minimise_lbfgs(latent, [&](const torch::Tensor& e) {
+                           CombinedValue v = evaluate_raw(decode(e));
+                           return LbfgsValue{v.loss.sum(), schedule.early_stop && v.converged.all().item<bool>()};
+                         }, lo).evaluations;
+    } else {
+      final_iterations = optimise(latent, schedule.final_lr, schedule, schedule.final_iterations, objectives, decode, begun,
+                                  [&](const torch::Tensor& e) { return evaluate_raw(decode(e)); });
+    }
   } else {
     latent = tok.model->quantizer->embed(codes).transpose(1, 2);
   }

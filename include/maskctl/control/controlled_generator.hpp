@@ -14,11 +14,18 @@
 
 namespace maskctl::control {
 
+// What optimises the code embeddings in the final stage (METHOD.md 5.2).
+enum class FinalSolver {
+  kAdamW,  // the paper's: AdamW, betas (0.5, 0.9), final_lr with the cosine decay
+  kLbfgs,  // Ceres' LBFGS with a Wolfe line search (control/lbfgs.hpp), final_iterations evaluations
+};
+
 struct ControlSchedule {
   int iterations_per_step = 0;  // logits iterations at each unmasking step (reference 100)
   int final_iterations = 150;   // embedding iterations (reference 600)
   double lr = 6e-2;             // AdamW on the logits, betas (0.5, 0.9), weight decay 1e-6
   double final_lr = 0.2;        // AdamW on the embeddings (reference 6e-2)
+  FinalSolver final_solver = FinalSolver::kAdamW;
   double tau = 1.0;             // Gumbel-softmax temperature
   // Each stage's learning rate follows a cosine from lr down to lr * lr_end_ratio over the
   // stage's iterations; 1 keeps it constant (the reference). 0.05 lowered the fast schedule's
