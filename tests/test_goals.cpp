@@ -252,6 +252,23 @@ TEST(RouteForGoals, AWholeMotionRegionWithNoSceneTakesALoopInsideIt) {
   EXPECT_FALSE(control::needs_route(compile_goals(dir / "g.yaml").spec()));
 }
 
+// The route as the Logits Regularizer's targets: the pelvis on every frame, x and z the route's,
+// y the unconstrained motion's pelvis height at that frame; no other joint.
+TEST(RouteForGoals, RouteTargetsPlaceThePelvisAtTheRouteAndThePlainHeight) {
+  JointPositions plain = JointPositions::zeros(3, 22);
+  for (int t = 0; t < 3; ++t) plain.at(t, 0)[1] = 0.9f + 0.01f * float(t), plain.at(t, 15)[1] = 1.6f;
+  const std::vector<std::vector<std::array<double, 2>>> routes{{{0.0, 0.0}, {0.1, 0.2}, {0.3, 0.5}}};
+  control::JointTargets t = control::route_targets(routes, {plain});
+  ASSERT_EQ(t.Validate(), "");
+  EXPECT_EQ(t.mask.sum().item<int64_t>(), 3);
+  EXPECT_TRUE(t.mask.select(2, 0).all().item<bool>());
+  EXPECT_NEAR(t.position[0][2][0][0].item<double>(), 0.3, 1e-6);
+  EXPECT_NEAR(t.position[0][2][0][1].item<double>(), 0.92, 1e-6);
+  EXPECT_NEAR(t.position[0][2][0][2].item<double>(), 0.5, 1e-6);
+  EXPECT_NEAR(t.position[0][1][0][1].item<double>(), 0.91, 1e-6);
+  EXPECT_THROW(control::route_targets(routes, {plain, plain}), Error);
+}
+
 TEST(Goals, QuickGoalsAreTheYamlGoalsTheyStandFor) {
   auto dir = test::temp_dir("quick_goals");
   write_text_atomically(dir / "s.yaml", "objects:\n  - name: crate\n    box: {size: [0.8, 1.0, 0.8]}\n    translate: [0, 0.5, 2]\n");

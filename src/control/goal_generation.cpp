@@ -32,7 +32,13 @@ GoalGeneration generate_under_goals(model::Generator& generator, const std::vect
     // One route per sample or none: the objective is batched.
     if (std::all_of(out.plans.begin(), out.plans.end(), [](const goals::RoutePlan& p) { return p.found; })) {
       for (const auto& p : out.plans) request.routes.push_back(p.pelvis);
-      if (std::all_of(out.plans.begin(), out.plans.end(), [](const goals::RoutePlan& p) { return p.loop; })) request.route_weight = request.loop_weight;
+      if (std::all_of(out.plans.begin(), out.plans.end(), [](const goals::RoutePlan& p) { return p.loop; })) {
+        request.route_weight = request.loop_weight;
+      } else {
+        std::vector<JointPositions> from;
+        for (const auto& m : out.plain) from.push_back(m.joints);
+        request.route_targets = route_targets(request.routes, from);
+      }
     }
   }
   out.controlled = generate_under_request(generator, reqs, opt, schedule, std::move(request));

@@ -40,6 +40,7 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
     if (int(q.routes.size()) != q.batch) throw Error("objectives: one route per sample expected");
     out.push_back(route_objective(q.routes, q.route_band));
     out.back().weight = q.route_weight;
+    out.back().targets = q.route_targets;
   }
 #endif
   if (q.body.enabled && !out.empty()) {

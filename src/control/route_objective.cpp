@@ -38,6 +38,25 @@ JointObjective route_objective(const std::vector<std::vector<std::array<double, 
   return o;
 }
 
+JointTargets route_targets(const std::vector<std::vector<std::array<double, 2>>>& routes, const std::vector<JointPositions>& plain) {
+  if (routes.empty() || routes.size() != plain.size()) throw Error("route targets: one unconstrained motion per route expected");
+  const int64_t B = int64_t(routes.size()), F = int64_t(routes[0].size());
+  JointTargets t{torch::zeros({B, F, 22, 3}), torch::zeros({B, F, 22}, torch::kBool)};
+  auto pos = t.position.accessor<float, 4>();
+  auto mask = t.mask.accessor<bool, 3>();
+  for (int64_t b = 0; b < B; ++b) {
+    if (int64_t(routes[size_t(b)].size()) != F || plain[size_t(b)].frames < 1) throw Error("route targets: every route needs the same frames");
+    for (int64_t f = 0; f < F; ++f) {
+      const int src = int(std::min<int64_t>(f, plain[size_t(b)].frames - 1));
+      pos[b][f][smpl22::kPelvis][0] = float(routes[size_t(b)][size_t(f)][0]);
+      pos[b][f][smpl22::kPelvis][1] = plain[size_t(b)].at(src, smpl22::kPelvis)[1];
+      pos[b][f][smpl22::kPelvis][2] = float(routes[size_t(b)][size_t(f)][1]);
+      mask[b][f][smpl22::kPelvis] = true;
+    }
+  }
+  return t;
+}
+
 namespace {
 
 bool holds_pelvis(const goals::Goal& g) { return std::find(g.joints.begin(), g.joints.end(), smpl22::kPelvis) != g.joints.end(); }

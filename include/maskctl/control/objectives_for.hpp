@@ -49,6 +49,9 @@ struct ObjectiveRequest {
   // Planned pelvis xz per sample and frame (control/route_objective.hpp); empty: no route.
   std::vector<std::vector<std::array<double, 2>>> routes;
   double route_band = 0.1;  // m the pelvis may stray from its route before paying
+  // Optional: the routes as pelvis targets (route_targets), the Logits Regularizer's signal where
+  // the model has one. Planned loops (a hint, not a path) leave it empty.
+  JointTargets route_targets;
   double route_weight = 5.0;  // at 1 the obstacle course still cut through boxes on 3 of 4 samples
   // The route's weight where it is a loop in a region with no scene (goals/region_loop.hpp): a
   // hint of where to turn, not a path to hold. Val HSI-3, 16 samples: weight 5 fails 69% (bodies

@@ -15,6 +15,11 @@ namespace maskctl::control {
 // A regulariser: it steers the motion, the goals decide pass/fail.
 JointObjective route_objective(const std::vector<std::vector<std::array<double, 2>>>& routes, double band = 0.1);
 
+// The routes as pelvis targets on every frame, for the Logits Regularizer's signal
+// (JointObjective::targets): x and z from the route, y the pelvis height of `plain[b]` (the motion
+// the route was planned from) at that frame.
+JointTargets route_targets(const std::vector<std::vector<std::array<double, 2>>>& routes, const std::vector<JointPositions>& plain);
+
 // A spec needs a route when it has a scene and an obstacle or ceiling goal, or no scene and a
 // region that holds the pelvis over every frame (and no pelvis waypoints); never when it has a
 // pelvis trajectory of its own (which is a route already).
