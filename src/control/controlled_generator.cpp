@@ -86,9 +86,6 @@ ControlledGenerator::ControlledGenerator(model::Generator& generator) : g_(gener
 
 namespace {
 
-// AdamW on `x` (betas 0.5, 0.9 as the reference) against the objectives of the joints that
-// `joints_of(x)` decodes (one decoder pass forward and backward per iteration); stops early once
-// every objective of every row is met. Returns the iterations run.
 // Runs the objectives' begin hooks once per generation, on the joints the optimiser starts from.
 template <class Decode>
 void begin_once(const torch::Tensor& x, const std::vector<JointObjective>& objectives, Decode joints_of, bool& begun) {
@@ -103,6 +100,9 @@ void begin_once(const torch::Tensor& x, const std::vector<JointObjective>& objec
   }
 }
 
+// AdamW on `x` (betas 0.5, 0.9 as the reference) against the objectives of the joints that
+// `joints_of(x)` decodes (one decoder pass forward and backward per iteration); stops early once
+// every objective of every row is met. Returns the iterations run.
 template <class Decode, class Evaluate>
 int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int iterations, const std::vector<JointObjective>& objectives,
              Decode joints_of, bool& begun, Evaluate evaluate) {
