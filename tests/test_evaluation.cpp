@@ -241,7 +241,8 @@ TEST(ControlAblation, EachArmRunsWhatItsNameSaysOnTheSameClips) {
   // The same clips and targets: the uncontrolled errors agree across arms.
   EXPECT_EQ(no_opt.mean.uncontrolled.avg, full.mean.uncontrolled.avg);
   for (const auto* r : {&no_reg, &no_opt, &full}) {
-    EXPECT_EQ(r->quality.motions, 4);  // 2 clips x 2 densities
+    EXPECT_EQ(r->quality.motions, 2);  // per density: as many as the uncontrolled motions
+    EXPECT_EQ(r->quality_uncontrolled.motions, 2);
     EXPECT_GE(r->quality.fid, 0);
     EXPECT_GE(r->quality.r_precision_top3, 0);
     EXPECT_LE(r->quality.r_precision_top3, 1);

@@ -147,8 +147,11 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
   std::vector<double> met(D, 0), skate(D, 0), pen(D, 0), pen_max(D, 0);
   // Per clip, not per density: the densities run as one batch, the baseline and the clip once.
   double seconds = 0, passes = 0, skate_free = 0, skate_gt = 0, pen_free = 0, pen_gt = 0;
-  std::vector<JointPositions> made, plain;  // for the learnt quality
-  std::vector<std::string> made_prompts, plain_prompts;
+  // For the learnt quality: per density, as many motions as uncontrolled ones, so FID and the
+  // R-precision batch see sets of one size in every row.
+  std::vector<std::vector<JointPositions>> made(D);
+  std::vector<JointPositions> plain;
+  std::vector<std::string> prompts;
   Progress bar("eval control", int64_t(samples.size()), options.progress);
   for (size_t k = 0; k < samples.size(); ++k) {
     const auto& clip = d.clips[size_t(samples[k].clip)];
@@ -206,17 +209,24 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
       const double p = skeleton::max_self_penetration(out[r].motion.joints);
       pen[r] += p;
       pen_max[r] = std::max(pen_max[r], p);
-      if (options.quality.evaluator) made.push_back(out[r].motion.joints), made_prompts.push_back(prompt);
+      if (options.quality.evaluator) made[r].push_back(out[r].motion.joints);
     }
-    if (options.quality.evaluator) plain.push_back(uncontrolled[0].motion.joints), plain_prompts.push_back(prompt);
+    if (options.quality.evaluator) plain.push_back(uncontrolled[0].motion.joints), prompts.push_back(prompt);
     bar.advance(1, prompt.substr(0, 40));
   }
   bar.finish();
   JointControl res;
   res.options = options;
   res.regularized = options.schedule.regularizer && gen.regularizer.model;
-  res.quality = score_motions(options.quality, made, made_prompts);
-  res.quality_uncontrolled = score_motions(options.quality, plain, plain_prompts);
+  // The controlled side: the mean over densities of each density's scores.
+  for (size_t r = 0; r < D && options.quality.evaluator; ++r) {
+    const LearntScores s = score_motions(options.quality, made[r], prompts);
+    res.quality.motions = s.motions;
+    res.quality.fid = (r ? res.quality.fid : 0) + s.fid / double(D);
+    res.quality.r_precision_top3 = (r ? res.quality.r_precision_top3 : 0) + s.r_precision_top3 / double(D);
+    res.quality.mm_dist = (r ? res.quality.mm_dist : 0) + s.mm_dist / double(D);
+  }
+  res.quality_uncontrolled = score_motions(options.quality, plain, prompts);
   const double n = double(samples.size());
   for (size_t r = 0; r < D; ++r) {
     Row row;
@@ -293,7 +303,7 @@ std::string JointControl::to_markdown(const std::string& command, const std::str
   for (const auto& w : rows) row(w);
   row(mean);
   if (quality.mm_dist >= 0)
-    o << "\nLearnt evaluator (every density pooled, " << quality.motions << " motions; uncontrolled " << quality_uncontrolled.motions
+    o << "\nLearnt evaluator (" << quality.motions << " motions per density, the mean over densities; uncontrolled " << quality_uncontrolled.motions
       << "): FID " << std::setprecision(3) << quality.fid << " (uncontrolled " << quality_uncontrolled.fid << "), R-precision top-3 "
       << quality.r_precision_top3 << " (" << quality_uncontrolled.r_precision_top3 << "), MM-Dist " << quality.mm_dist << " ("
       << quality_uncontrolled.mm_dist << ").\n";
@@ -331,7 +341,9 @@ std::string ControlAblation::to_markdown(const std::string& command, const std::
   for (size_t i = 0; i < first.rows.size(); ++i) o << (i ? ", " : "") << first.rows[i].density;
   o << "), errors the mean over densities. No control: the uncontrolled motions scored against the same targets. Without\n"
     << "the optimisation: no logits or embedding iterations, the Logits Regularizer alone. FID against the split's ground truth,\n"
-    << "R-precision top-3 (batches of " << kRPrecisionBatch << ") and MM-Dist from the project's evaluator.\n\n"
+    << "R-precision top-3 (batches of " << std::min(kRPrecisionBatch, first.quality.motions) << ") and MM-Dist from the project's evaluator, each\n"
+    << "density's " << first.quality.motions << " motions scored alone and the scores averaged, so every row scores sets of one size (FID of so few\n"
+    << "motions is biased upward: compare rows, not other reports).\n\n"
     << "| | FID | R-precision top-3 | MM-Dist | Avg. err (cm) | Loc. err | Traj. err (0.5 m) | Traj. err (0.2 m) | within tolerance | foot skate | decoder passes | s/motion |\n"
     << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n"
     << std::fixed;

@@ -34,8 +34,8 @@ struct JointControlOptions {
   // Also optimise the physical goals (goals/goal_spec.hpp QuickGoals::physical: feet that do not
   // skate, no self-collision); needs the geometry build.
   bool physical = false;
-  // FID, R-precision and MM-Dist of the controlled motions (every density pooled) and of the
-  // uncontrolled ones; no evaluator: not measured.
+  // FID, R-precision and MM-Dist of the controlled motions (each density's alone, then the mean
+  // over densities) and of the uncontrolled ones; no evaluator: not measured.
   LearntQuality quality;
   bool progress = true;
   std::string Validate() const;
