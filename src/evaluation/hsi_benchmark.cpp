@@ -172,11 +172,8 @@ Embedded embed_all(model::LoadedEvaluator& ev, const std::vector<JointPositions>
 void measure_quality(const Embedded& e, const std::vector<std::vector<double>>& truth, double& mm, double& mm_plain, double& fid,
                      double& fid_plain) {
   if (e.made.empty()) return;
-  mm = eval::matching_distance(e.text, e.made);
-  mm_plain = eval::matching_distance(e.text, e.plain);
-  if (truth.size() < 2 || e.made.size() < 2) return;
-  fid = eval::frechet_distance(truth, e.made, eval::FeatureScaling::kNone);
-  fid_plain = eval::frechet_distance(truth, e.plain, eval::FeatureScaling::kNone);
+  const LearntScores made = score_embeddings(e.made, e.text, truth), plain = score_embeddings(e.plain, e.text, truth);
+  mm = made.mm_dist, mm_plain = plain.mm_dist, fid = made.fid, fid_plain = plain.fid;
 }
 
 }  // namespace

@@ -16,20 +16,25 @@ nlohmann::json LearntScores::to_json() const {
 }
 
 LearntScores score_motions(const LearntQuality& q, const std::vector<JointPositions>& motions, const std::vector<std::string>& prompts) {
-  LearntScores s;
-  s.motions = int(motions.size());
-  if (!q.evaluator || motions.empty()) return s;
+  if (!q.evaluator || motions.empty()) return LearntScores{int(motions.size())};
   if (motions.size() != prompts.size()) throw Error("learnt quality: one prompt per motion expected");
-  const eval::Rows m = q.evaluator->embed_motions(motions), t = q.evaluator->embed_captions(prompts);
+  return score_embeddings(q.evaluator->embed_motions(motions), q.evaluator->embed_captions(prompts), q.ground_truth);
+}
+
+LearntScores score_embeddings(const eval::Rows& m, const eval::Rows& t, const eval::Rows& ground_truth) {
+  LearntScores s;
+  s.motions = int(m.size());
+  if (m.empty()) return s;
+  if (m.size() != t.size()) throw Error("learnt quality: one text embedding per motion expected");
   s.mm_dist = eval::matching_distance(t, m);
-  const size_t batch = std::min(motions.size(), size_t(kRPrecisionBatch)), batches = motions.size() / batch;
+  const size_t batch = std::min(m.size(), size_t(kRPrecisionBatch)), batches = m.size() / batch;
   s.r_precision_top3 = 0;
   for (size_t b = 0; b < batches; ++b) {
     const auto from = long(b * batch), to = long((b + 1) * batch);
     s.r_precision_top3 += eval::r_precision(eval::Rows(t.begin() + from, t.begin() + to), eval::Rows(m.begin() + from, m.begin() + to), 3)[2] /
                           double(batches);
   }
-  if (q.ground_truth.size() >= 2 && m.size() >= 2) s.fid = eval::frechet_distance(q.ground_truth, m, eval::FeatureScaling::kNone);
+  if (ground_truth.size() >= 2 && m.size() >= 2) s.fid = eval::frechet_distance(ground_truth, m, eval::FeatureScaling::kNone);
   return s;
 }
 

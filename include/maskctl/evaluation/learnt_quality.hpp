@@ -30,6 +30,10 @@ inline constexpr int kRPrecisionBatch = 32;
 
 // Scores motions[i] made from prompts[i]. FID needs at least 2 motions and 2 ground-truth rows.
 LearntScores score_motions(const LearntQuality& quality, const std::vector<JointPositions>& motions, const std::vector<std::string>& prompts);
+// The same from embeddings already made (motion[i] matched with text[i]), for callers that pool
+// them across runs; an empty `ground_truth` gives no FID.
+LearntScores score_embeddings(const std::vector<std::vector<double>>& motion, const std::vector<std::vector<double>>& text,
+                              const std::vector<std::vector<double>>& ground_truth);
 
 // The ground truth: the evaluator's embeddings of every original clip of the split (at its
 // length, up to model::kMaxFrames).
