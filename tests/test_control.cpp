@@ -12,6 +12,7 @@
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/des.hpp"
 #include "maskctl/control/lbfgs.hpp"
+#include "maskctl/control/objectives_for.hpp"
 #include "maskctl/evaluation/joint_control.hpp"
 #include "maskctl/control/joint_targets.hpp"
 #include "maskctl/core/error.hpp"
@@ -239,6 +240,47 @@ TEST(ControlledGenerator, LogitsStageCountsItsPassesAndIsDeterministic) {
 }
 
 // The docs/control.md example: a user's own hinge loss, no `met` (met when the loss is 0).
+// A sample whose goals fail is generated again with logits steps and keeps the closer run; one
+// that passes is left as it was. The reference: the two schedules run on their own.
+TEST(ControlledGenerator, FailingSamplesAreRetriedWithLogitsStepsAndKeepTheCloserRun) {
+  TinyControl tc(8);
+  tc.opt.steps = 3;
+  std::vector<model::GenerateRequest> reqs{{"a person runs", 24}};
+  ObjectiveRequest q;
+  q.body.enabled = false;
+  q.waypoints = {Waypoint{0, 10, {0.f, 0.f, 0.f}}, Waypoint{0, 20, {0.f, 0.f, 0.f}}};  // the pelvis on the floor: out of reach
+  q.waypoint_tolerance = 1e-4;
+  ControlSchedule fast;
+  fast.final_iterations = 6;
+  fast.fit_rounds = 0;
+  fast.refinement.iterations = 0;
+  ControlSchedule logits = fast;
+  logits.iterations_per_step = 2;
+  ControlSchedule retrying = fast;
+  retrying.retry_iterations_per_step = 2;
+  const auto first = generate_under_request(tc.g, reqs, tc.opt, fast, q)[0];
+  const auto second = generate_under_request(tc.g, reqs, tc.opt, logits, q)[0];
+  const auto out = generate_under_request(tc.g, reqs, tc.opt, retrying, q)[0];
+  ASSERT_FALSE(first.report.all_met);
+  EXPECT_TRUE(out.report.retried);
+  EXPECT_FALSE(first.report.retried);
+  const bool second_closer = second.report.objectives[0].error < first.report.objectives[0].error;
+  EXPECT_EQ(out.motion.joints.xyz, (second_closer ? second : first).motion.joints.xyz);
+  EXPECT_DOUBLE_EQ(out.report.objectives[0].error, std::min(first.report.objectives[0].error, second.report.objectives[0].error));
+  EXPECT_EQ(out.report.logits_iterations, 3 * 2);
+  EXPECT_EQ(out.report.decoder_passes, first.report.decoder_passes + second.report.decoder_passes);
+  EXPECT_NE(out.report.one_line().find("retried"), std::string::npos);
+  // Within reach and within a generous tolerance: met by the first run, not retried.
+  q.waypoint_tolerance = 10;
+  const auto met = generate_under_request(tc.g, reqs, tc.opt, retrying, q)[0];
+  EXPECT_TRUE(met.report.all_met);
+  EXPECT_FALSE(met.report.retried);
+  EXPECT_EQ(met.motion.joints.xyz, generate_under_request(tc.g, reqs, tc.opt, fast, q)[0].motion.joints.xyz);
+  ControlSchedule bad;
+  bad.retry_iterations_per_step = -1;
+  EXPECT_NE(bad.Validate(), "");
+}
+
 TEST(ControlledGenerator, UserHingeLossPlugsInAndIsMetAtZero) {
   TinyControl tc(5);
   // The optimiser itself, on the network's joints: a random model's bones change length so much

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "body_options.hpp"
 #include "schedule_options.hpp"
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/evaluation/generation_quality.hpp"
@@ -85,12 +86,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_flag("--quick", o->quick, "4 samples per task (a quick look; CI runs 2 with --samples 2)");
   c->add_option("--seed", o->job.seed, "first seed (sample i uses seed + i)")->capture_default_str();
   c->add_option("--tasks", o->job.tasks, "hsi1, hsi2, hsi2_literal, hsi3, scenes (comma-separated; default all)")->delimiter(',');
-  c->add_option("--body-weight", o->job.body.weight, "weight of the body priors against the goals")->capture_default_str();
-  c->add_option("--bone-tolerance", o->job.body.bone_tolerance, "relative change a bone may have from the unconstrained motion's length")
-      ->capture_default_str();
-  c->add_flag("--no-self-collision-prior{false}", o->job.body.self_collision, "let controlled limbs sink deeper into each other than the unconstrained motion's");
-  c->add_flag("--no-skating-prior{false}", o->job.body.skating, "let controlled feet skate more than the unconstrained motion's");
-  c->add_option("--skating-weight", o->job.body.skating_weight, "weight of the skating prior, x --body-weight")->capture_default_str();
+  add_body_options(c, o->job.body);
   c->add_flag("--foot-lock", o->job.foot_lock, "lock planted feet in every fit of both sides from the start (by default only the controlled output tries it, last, keeping it where the goals and a plausible body hold)");
   c->add_option("--route-weight", o->job.route_weight, "weight of following the planned route")->capture_default_str();
   c->add_option("--loop-weight", o->job.loop_weight, "the route's weight where it is a loop in a region with no scene (HSI-3)")->capture_default_str();

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "body_options.hpp"
 #include "schedule_options.hpp"
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/objectives_for.hpp"
@@ -66,8 +67,7 @@ void add_generate(CLI::App& app, Globals& g) {
     double tolerance = 0.01;
     bool no_body_prior = false, no_plan = false, raw_joints = false;
     std::string foot_lock = "auto";
-    double body_weight = control::BodyPriorOptions{}.weight;
-    double bone_tolerance = control::BodyPriorOptions{}.bone_tolerance;
+    control::BodyPriorOptions body;
     double route_weight = control::ObjectiveRequest{}.route_weight, loop_weight = control::ObjectiveRequest{}.loop_weight, route_band = control::ObjectiveRequest{}.route_band;
     ScheduleOptions schedule;
     bool scene_goals() const {
@@ -116,9 +116,7 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--route-weight", o->route_weight, "weight of following the planned route")->capture_default_str();
   c->add_option("--loop-weight", o->loop_weight, "the route's weight where it is a loop in a region with no scene")->capture_default_str();
   c->add_option("--route-band", o->route_band, "metres the pelvis may stray from the route for free")->capture_default_str();
-  c->add_option("--body-weight", o->body_weight, "weight of the body priors against the goals")->capture_default_str();
-  c->add_option("--bone-tolerance", o->bone_tolerance, "relative change a bone may have from the unconstrained motion's length")
-      ->capture_default_str();
+  add_body_options(c, o->body);
   add_schedule_options(c, o->schedule);
   c->callback([o, &g, c] {
 #ifdef MASKCTL_HAVE_GEOMETRY
@@ -170,9 +168,8 @@ void add_generate(CLI::App& app, Globals& g) {
       control::ObjectiveRequest oq;
       for (const auto& w : o->waypoints) oq.waypoints.push_back(control::parse_waypoint(w));
       oq.waypoint_tolerance = o->tolerance;
+      oq.body = o->body;
       oq.body.enabled = !o->no_body_prior;
-      oq.body.weight = o->body_weight;
-      oq.body.bone_tolerance = o->bone_tolerance;
       oq.route_weight = o->route_weight;
       oq.loop_weight = o->loop_weight;
       oq.route_band = o->route_band;

@@ -8,6 +8,9 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
       ->capture_default_str();
   c->add_option("--iterations-per-step", s.given.iterations_per_step, "logits iterations per unmasking step (overrides --schedule)");
   c->add_option("--final-iterations", s.given.final_iterations, "embedding iterations (overrides --schedule)");
+  c->add_option("--retry-iterations-per-step", s.given.retry_iterations_per_step,
+                "samples whose goals fail are generated again with this many logits iterations per unmasking step, keeping the closer "
+                "run (0: no retry; overrides --schedule)");
   c->add_option("--lr", s.given.lr, "AdamW learning rate on the logits (overrides --schedule)");
   c->add_option("--final-lr", s.given.final_lr, "AdamW learning rate on the embeddings (overrides --schedule)");
   c->add_option("--tau", s.given.tau, "Gumbel-softmax temperature (overrides --schedule)");
@@ -31,6 +34,7 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   control::ControlSchedule sched = s.name == "reference" ? control::ControlSchedule::reference() : control::ControlSchedule::fast();
   if (c->count("--iterations-per-step")) sched.iterations_per_step = s.given.iterations_per_step;
   if (c->count("--final-iterations")) sched.final_iterations = s.given.final_iterations;
+  if (c->count("--retry-iterations-per-step")) sched.retry_iterations_per_step = s.given.retry_iterations_per_step;
   if (c->count("--lr")) sched.lr = s.given.lr;
   if (c->count("--final-lr")) sched.final_lr = s.given.final_lr;
   if (c->count("--tau")) sched.tau = s.given.tau;

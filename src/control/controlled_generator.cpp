@@ -31,6 +31,7 @@ ControlSchedule ControlSchedule::reference() {
 
 std::string ControlSchedule::Validate() const {
   if (iterations_per_step < 0 || iterations_per_step > 100000) return "iterations per step must be in 0..100000";
+  if (retry_iterations_per_step < 0 || retry_iterations_per_step > 100000) return "retry iterations per step must be in 0..100000";
   if (final_iterations < 0 || final_iterations > 100000) return "final iterations must be in 0..100000";
   if (!(lr > 0 && std::isfinite(lr)) || !(final_lr > 0 && std::isfinite(final_lr))) return "learning rates must be positive";
   if (!(tau > 0 && std::isfinite(tau))) return "tau must be positive";
@@ -59,6 +60,7 @@ std::string ControlReport::one_line() const {
   s << " " << logits_iterations << " logits + " << final_iterations << " embedding iterations, " << decoder_passes << " decoder passes, ";
   if (refinement_iterations) s << refinement_iterations << " joint refinement iterations, ";
   if (regularized) s << "Logits Regularizer, ";
+  if (retried) s << "retried with logits steps, ";
   s << seconds_unmasking << " s unmasking + " << seconds_final << " s final";
   return s.str();
 }
@@ -73,6 +75,7 @@ nlohmann::json ControlReport::to_json() const {
           {"decoder_passes", decoder_passes},
           {"refinement_iterations", refinement_iterations},
           {"regularizer", regularized},
+          {"retried", retried},
           {"seconds_unmasking", seconds_unmasking},
           {"seconds_final", seconds_final}};
 }
@@ -116,6 +119,7 @@ int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int i
   for (int it = 0; it < iterations; ++it) {
     group_lr.lr(schedule.lr_at(lr, it, iterations));
     CombinedValue v = evaluate(x);
+
     if (schedule.early_stop && v.converged.all().item<bool>()) break;
     adam.zero_grad();
     v.loss.sum().backward();

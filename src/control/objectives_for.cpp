@@ -73,13 +73,73 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
   return out;
 }
 
+namespace {
+
+// The request for the samples `rows` of `q` alone: per-sample entries (the priors' reference,
+// fit-residual limits, routes and their targets) cut to those rows.
+ObjectiveRequest rows_of(const ObjectiveRequest& q, const std::vector<int64_t>& rows) {
+  ObjectiveRequest s = q;
+  const torch::Tensor idx = torch::tensor(rows);
+  auto pick = [&](const auto& per_sample) {
+    std::decay_t<decltype(per_sample)> out;
+    for (int64_t r : rows) out.push_back(per_sample[size_t(r)]);
+    return out;
+  };
+  if (s.body.reference.defined() && s.body.reference.size(0) == q.batch) s.body.reference = s.body.reference.index_select(0, idx);
+  if (!s.body.fit_residual_limit.empty()) s.body.fit_residual_limit = pick(q.body.fit_residual_limit);
+  if (!s.routes.empty()) s.routes = pick(q.routes);
+  if (s.route_targets.mask.defined() && s.route_targets.mask.size(0) == q.batch) {
+    s.route_targets.position = s.route_targets.position.index_select(0, idx);
+    s.route_targets.mask = s.route_targets.mask.index_select(0, idx);
+  }
+  s.batch = int(rows.size());
+  return s;
+}
+
+// How far a motion is from its goals, lower first: goals failed, then the sum of their errors.
+std::pair<int, double> shortfall(const ControlReport& r) {
+  int failed = 0;
+  double error = 0;
+  for (const auto& o : r.objectives)
+    if (!o.regulariser && !o.met) ++failed, error += o.error;
+  return {failed, error};
+}
+
+}  // namespace
+
 std::vector<ControlledMotion> generate_under_request(model::Generator& generator, const std::vector<model::GenerateRequest>& reqs,
                                                      const model::GenerateOptions& opt, const ControlSchedule& schedule,
                                                      ObjectiveRequest request) {
   if (reqs.empty()) return {};
   request.frames = reqs[0].frames;
   request.batch = int(reqs.size());
-  return ControlledGenerator(generator).generate(reqs, opt, schedule, objectives_for(request));
+  std::vector<ControlledMotion> out = ControlledGenerator(generator).generate(reqs, opt, schedule, objectives_for(request));
+  if (schedule.retry_iterations_per_step <= schedule.iterations_per_step) return out;
+  std::vector<int64_t> rows;
+  for (size_t b = 0; b < out.size(); ++b)
+    if (!out[b].report.all_met) rows.push_back(int64_t(b));
+  if (rows.empty()) return out;
+  ControlSchedule retry = schedule;
+  retry.iterations_per_step = schedule.retry_iterations_per_step;
+  retry.retry_iterations_per_step = 0;
+  std::vector<model::GenerateRequest> again_reqs;
+  for (int64_t r : rows) again_reqs.push_back(reqs[size_t(r)]);
+  std::vector<ControlledMotion> again = ControlledGenerator(generator).generate(again_reqs, opt, retry, objectives_for(rows_of(request, rows)));
+  for (size_t i = 0; i < rows.size(); ++i) {
+    ControlledMotion& kept = out[size_t(rows[i])];
+    const ControlReport first = kept.report, second = again[i].report;
+    if (shortfall(second) < shortfall(first)) kept = std::move(again[i]);
+    // The sample cost both runs, whichever it keeps.
+    ControlReport& r = kept.report;
+    r.retried = true;
+    r.logits_iterations = first.logits_iterations + second.logits_iterations;
+    r.final_iterations = first.final_iterations + second.final_iterations;
+    r.decoder_passes = first.decoder_passes + second.decoder_passes;
+    r.refinement_iterations = first.refinement_iterations + second.refinement_iterations;
+    r.seconds_unmasking = first.seconds_unmasking + second.seconds_unmasking;
+    r.seconds_final = first.seconds_final + second.seconds_final;
+  }
+  return out;
 }
 
 }  // namespace maskctl::control

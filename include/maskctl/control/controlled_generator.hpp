@@ -62,6 +62,12 @@ struct ControlSchedule {
   // objectives' joint targets (JointObjective::targets) where the generator has one
   // (model folder's control.ckpt); false: the base transformer alone (`--no-regularizer`).
   bool regularizer = true;
+  // Samples whose goals still fail are generated again with this many logits iterations per
+  // unmasking step (the rest of the schedule as it is) and keep whichever run is closer to its
+  // goals (control::generate_under_request); 0: no retry. Embedding steps move the motion only
+  // near the one the tokens give, so a goal far from it (the main job's 4.5 m path, where the
+  // prompt alone walks 8 m straight) needs the tokens themselves chosen under the goals.
+  int retry_iterations_per_step = 0;
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
   // maskctl's default: embeddings only, at most 150 decoder passes, at a higher, decaying learning
@@ -87,6 +93,7 @@ struct ControlReport {
   int decoder_passes = 0;                           // forward+backward decoder passes
   int refinement_iterations = 0;                    // joint refinement steps (no decoder pass)
   bool regularized = false;                         // the Logits Regularizer steered the unmasking
+  bool retried = false;                             // generated again with logits steps (retry_iterations_per_step)
   double seconds_unmasking = 0, seconds_final = 0;
   std::string one_line() const;                     // what `maskctl generate` prints
   nlohmann::json to_json() const;                   // the same, for the JSON summary
