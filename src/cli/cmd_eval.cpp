@@ -92,7 +92,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--loop-weight", o->job.loop_weight, "the route's weight where it is a loop in a region with no scene (HSI-3)")->capture_default_str();
   c->add_option("--evaluator", o->evaluator, "text-motion evaluator for FID and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
   c->add_flag("--no-quality", o->no_quality, "skip the evaluator's FID and MM-Dist");
-  c->add_option("--specs", o->specs, "goal specs with a scene, one task each (default: the shipped obstacle_course, room, narrow_gap, low_ceiling)")->delimiter(',');
+  c->add_option("--specs", o->specs, "goal specs, one task each (default: the shipped obstacle_course, room, narrow_gap, low_ceiling and the main job's waypoint_path)")->delimiter(',');
   add_schedule_options(c, o->schedule);
   add_report_options(c, o->report);
   c->callback([o, c, &g, cmd] {
@@ -101,7 +101,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
     if (o->quick) o->job.samples = 4;
     o->job.seed_offset = evaluation::split_seed_offset(o->split);
     if (o->specs.empty())
-      for (const char* s : {"obstacle_course", "room", "narrow_gap", "low_ceiling"}) o->specs.push_back(shipped_path(std::string("objectives/") + s + ".yaml"));
+      for (const char* s : {"obstacle_course", "room", "narrow_gap", "low_ceiling", "waypoint_path"}) o->specs.push_back(shipped_path(std::string("objectives/") + s + ".yaml"));
     for (const auto& s : o->specs) o->job.scene_specs.push_back(s);
     o->job.schedule = resolve_schedule(c, o->schedule);
     o->job.progress = !g.quiet;

@@ -246,7 +246,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
   if (wanted("scenes"))
     for (const auto& spec : opt.scene_specs) {
       auto compiled = std::make_shared<const goals::CompiledGoals>(goals::compile_goals(spec));
-      tasks.push_back({"scene " + spec.stem().string(), "every goal of " + spec.filename().string() + " (its prompt and length); error: mean of the goals' errors",
+      tasks.push_back({(compiled->scene() ? "scene " : "goals ") + spec.stem().string(), "every goal of " + spec.filename().string() + " (its prompt and length); error: mean of the goals' errors",
                        [compiled](int, const auto&) {
                          SampleTask t{compiled, {}, {}};
                          t.error = [compiled](const JointPositions& j) {

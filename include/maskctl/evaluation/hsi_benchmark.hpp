@@ -58,7 +58,7 @@ struct HsiOptions {
   double acceleration_limit = control::kDataAcceleration999;
   double fit_slack = control::kFitResidualSlack;
   double bone_slack = 0.01;
-  std::vector<std::filesystem::path> scene_specs;  // one mesh task each (objectives/*.yaml with a scene)
+  std::vector<std::filesystem::path> scene_specs;  // one task each (objectives/*.yaml): "scene NAME" with a scene, "goals NAME" without
   std::vector<std::string> tasks;                   // subset of hsi1, hsi2, hsi2_literal, hsi3, scenes; empty = all
   // When set, the first sample of each task is drawn there (render/motion_picture.hpp) as
   // PREFIX_<task>.png: its goals, scene, planned route and violations.
