@@ -54,7 +54,8 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   endif()
   # Controlled generation: the summary carries the control report; a bad waypoint is exit 2.
   run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks forward" --length 40 --seed 3
-      --waypoint pelvis:39:0.3,0.9,1.5 --final-iterations 20 --fit-rounds 2 --fit-round-iterations 5 --out ${OUT}/ctl)
+      --waypoint pelvis:39:0.3,0.9,1.5 --final-iterations 20 --fit-rounds 2 --fit-round-iterations 5 --retry-iterations-per-step 0
+      --out ${OUT}/ctl)
   file(READ ${OUT}/ctl.json cj)
   string(JSON passes GET "${cj}" control decoder_passes)
   string(JSON goal GET "${cj}" control objectives 0 name)
@@ -67,7 +68,7 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   endif()
   # A scene spec end to end: a planned route in the JSON, then its picture.
   run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --goals ${SRC}/objectives/low_ceiling.yaml --seed 1
-      --final-iterations 10 --out ${OUT}/scene)
+      --final-iterations 10 --retry-iterations-per-step 0 --out ${OUT}/scene)
   file(READ ${OUT}/scene.json sj)
   string(JSON found GET "${sj}" control route found)
   if(NOT found)

@@ -254,6 +254,8 @@ TEST(ControlledGenerator, FailingSamplesAreRetriedWithLogitsStepsAndKeepTheClose
   fast.final_iterations = 6;
   fast.fit_rounds = 0;
   fast.refinement.iterations = 0;
+  fast.retry_iterations_per_step = 0;
+  EXPECT_EQ(ControlSchedule::fast().retry_iterations_per_step, 100);  // the default, chosen on val
   ControlSchedule logits = fast;
   logits.iterations_per_step = 2;
   ControlSchedule retrying = fast;

@@ -20,6 +20,7 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
   o.samples = 2;
   o.schedule.final_iterations = 5;
   o.schedule.fit_round_iterations = 5;  // after the skeleton fit, up to fit_rounds more rounds
+  o.schedule.retry_iterations_per_step = 0;  // the passes are capped below; the retry is tested in test_control
   o.progress = false;
   o.tasks = {"hsi1", "hsi2", "hsi3"};
   std::vector<evaluation::HsiPrompt> prompts{{"a person walks forward", 40}};

@@ -10,7 +10,7 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
   c->add_option("--final-iterations", s.given.final_iterations, "embedding iterations (overrides --schedule)");
   c->add_option("--retry-iterations-per-step", s.given.retry_iterations_per_step,
                 "samples whose goals fail are generated again with this many logits iterations per unmasking step, keeping the closer "
-                "run (0: no retry; overrides --schedule)");
+                "run (default 100 with --schedule fast; 0: no retry)");
   c->add_option("--lr", s.given.lr, "AdamW learning rate on the logits (overrides --schedule)");
   c->add_option("--final-lr", s.given.final_lr, "AdamW learning rate on the embeddings (overrides --schedule)");
   c->add_option("--tau", s.given.tau, "Gumbel-softmax temperature (overrides --schedule)");

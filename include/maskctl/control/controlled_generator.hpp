@@ -66,12 +66,17 @@ struct ControlSchedule {
   // unmasking step (the rest of the schedule as it is) and keep whichever run is closer to its
   // goals (control::generate_under_request); 0: no retry. Embedding steps move the motion only
   // near the one the tokens give, so a goal far from it (the main job's 4.5 m path, where the
-  // prompt alone walks 8 m straight) needs the tokens themselves chosen under the goals.
-  int retry_iterations_per_step = 0;
+  // prompt alone walks 8 m straight) needs the tokens themselves chosen under the goals. Chosen on
+  // the val split (eval hsi, 8 samples a task): the main job's path fails 87.5% of samples without
+  // a retry, 37.5% with 30 logits iterations a step, 0% with 100 (the paper's count); every other
+  // task scores the same, as its samples pass the first run or fail it for reasons logits steps
+  // do not reach (HSI-2's crouch, which the data has none of). bench/results/hsi_retry.md.
+  int retry_iterations_per_step = 100;
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
   // maskctl's default: embeddings only, at most 150 decoder passes, at a higher, decaying learning
-  // rate (chosen with `maskctl eval control`, bench/results/control_schedules.md).
+  // rate (chosen with `maskctl eval control`, bench/results/control_schedules.md); a sample whose
+  // goals fail is generated again with 100 logits iterations a step.
   static ControlSchedule fast() { return {}; }
   std::string Validate() const;
   // A stage's learning rate at iteration `it` of `iterations`, from `base` (the cosine above).
