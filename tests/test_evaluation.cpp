@@ -271,5 +271,18 @@ TEST(LearntQuality, TheGroundTruthScoresZeroFidAgainstItself) {
   EXPECT_EQ(score_motions(LearntQuality{}, truth, prompts).fid, -1);  // no evaluator: not measured
 }
 
+// Which evaluator a benchmark scores with: a named one must load; the model folder's is optional.
+TEST(LearntQuality, FindEvaluatorTakesTheNamedOneOrTheFoldersOrNone) {
+  const auto dir = test::temp_dir("find_evaluator");
+  EXPECT_FALSE(find_evaluator(dir, "", false).has_value());  // the folder has none: not measured
+  EXPECT_FALSE(find_evaluator(dir, dir / "missing.ckpt", true).has_value());  // --no-quality wins
+  try {
+    find_evaluator(dir, dir / "missing.ckpt", false);
+    ADD_FAILURE() << "a named evaluator that does not exist must be an error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.ckpt"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace maskctl::evaluation

@@ -108,12 +108,8 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
     if (!o->report.out.empty()) o->job.picture_prefix = o->report.out;  // OUT_<task>.png beside OUT.md
     evaluation::HsiInputs in;
     const std::filesystem::path folder = o->model.empty() ? shipped_path("models/default") : o->model;
-    std::optional<model::LoadedEvaluator> evaluator;
-    if (!o->no_quality) {
-      const std::filesystem::path ev = o->evaluator.empty() ? folder / "evaluator.ckpt" : std::filesystem::path(o->evaluator);
-      if (!o->evaluator.empty() || std::filesystem::exists(ev)) evaluator = model::load_evaluator(ev);
-      if (evaluator) o->job.quality.evaluator = &*evaluator;
-    }
+    std::optional<model::LoadedEvaluator> evaluator = evaluation::find_evaluator(folder, o->evaluator, o->no_quality);
+    if (evaluator) o->job.quality.evaluator = &*evaluator;
     if (!o->data.empty()) {
       model::MotionData data = model::MotionData::load(o->data);
       in = evaluation::hsi_inputs_from_data(data, o->split, o->job.seed);

@@ -372,10 +372,8 @@ auto with_loaded(const EvalControlJob& job, F f) {
   model::Generator gen = model::Generator::load(job.model);
   model::MotionData d = model::MotionData::load(job.data);
   JointControlOptions o = job.options;
-  std::optional<model::LoadedEvaluator> ev;
-  const std::filesystem::path ev_path = job.evaluator.empty() ? job.model / "evaluator.ckpt" : job.evaluator;
-  if (!job.no_quality && (!job.evaluator.empty() || std::filesystem::exists(ev_path))) {
-    ev = model::load_evaluator(ev_path);
+  std::optional<model::LoadedEvaluator> ev = find_evaluator(job.model, job.evaluator, job.no_quality);
+  if (ev) {
     o.quality.evaluator = &*ev;
     o.quality.ground_truth = ground_truth_embeddings(*ev, d, o.clips.split);
   }

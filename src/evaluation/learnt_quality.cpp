@@ -38,6 +38,13 @@ LearntScores score_embeddings(const eval::Rows& m, const eval::Rows& t, const ev
   return s;
 }
 
+std::optional<model::LoadedEvaluator> find_evaluator(const std::filesystem::path& model_folder, const std::filesystem::path& given, bool skip) {
+  if (skip) return std::nullopt;
+  const std::filesystem::path path = given.empty() ? model_folder / "evaluator.ckpt" : given;
+  if (given.empty() && !std::filesystem::exists(path)) return std::nullopt;
+  return model::load_evaluator(path);
+}
+
 std::vector<std::vector<double>> ground_truth_embeddings(model::LoadedEvaluator& evaluator, const model::MotionData& data,
                                                          const std::string& split) {
   ClipSampler sampler{.split = split, .whole_tokens = false};

@@ -3,6 +3,7 @@
 // for benchmarks that judge controlled motion beside the unconstrained model's: FID against the
 // split's ground truth, R-precision top-3 and MM-Dist against each motion's own prompt.
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,10 @@ LearntScores score_motions(const LearntQuality& quality, const std::vector<Joint
 // them across runs; an empty `ground_truth` gives no FID.
 LearntScores score_embeddings(const std::vector<std::vector<double>>& motion, const std::vector<std::vector<double>>& text,
                               const std::vector<std::vector<double>>& ground_truth);
+
+// The evaluator a benchmark scores with: `given` where one is named (it must load), else the model
+// folder's evaluator.ckpt where the folder has one; none where `skip` (--no-quality) or none is found.
+std::optional<model::LoadedEvaluator> find_evaluator(const std::filesystem::path& model_folder, const std::filesystem::path& given, bool skip);
 
 // The ground truth: the evaluator's embeddings of every original clip of the split (at its
 // length, up to model::kMaxFrames).
