@@ -239,7 +239,6 @@ TEST(ControlledGenerator, LogitsStageCountsItsPassesAndIsDeterministic) {
   EXPECT_THROW(cg.generate({{"a person runs", 24}, {"a person walks", 30}}, opt, s, {}), Error);
 }
 
-// The docs/control.md example: a user's own hinge loss, no `met` (met when the loss is 0).
 // A sample whose goals fail is generated again with logits steps and keeps the closer run; one
 // that passes is left as it was. The reference: the two schedules run on their own.
 TEST(ControlledGenerator, FailingSamplesAreRetriedWithLogitsStepsAndKeepTheCloserRun) {
@@ -283,6 +282,7 @@ TEST(ControlledGenerator, FailingSamplesAreRetriedWithLogitsStepsAndKeepTheClose
   EXPECT_NE(bad.Validate(), "");
 }
 
+// The docs/control.md example: a user's own hinge loss, no `met` (met when the loss is 0).
 TEST(ControlledGenerator, UserHingeLossPlugsInAndIsMetAtZero) {
   TinyControl tc(5);
   // The optimiser itself, on the network's joints: a random model's bones change length so much

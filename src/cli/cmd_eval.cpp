@@ -83,7 +83,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--data", o->data, "built dataset folder: HSI-1's head heights and the walking/running prompts of its split (without: HSI-1 is skipped, built-in prompts)");
   c->add_option("--split", o->split, "train, val or test")->capture_default_str();
   c->add_option("--samples", o->job.samples, "samples per task")->capture_default_str();
-  c->add_flag("--quick", o->quick, "4 samples per task (a quick look; CI runs 2 with --samples 2)");
+  c->add_flag("--quick", o->quick, "4 samples per task (a quick look; CI runs 1 with --samples 1)");
   c->add_option("--seed", o->job.seed, "first seed (sample i uses seed + i)")->capture_default_str();
   c->add_option("--tasks", o->job.tasks, "hsi1, hsi2, hsi2_literal, hsi3, scenes (comma-separated; default all)")->delimiter(',');
   add_body_options(c, o->job.body);

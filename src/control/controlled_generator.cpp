@@ -119,7 +119,6 @@ int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int i
   for (int it = 0; it < iterations; ++it) {
     group_lr.lr(schedule.lr_at(lr, it, iterations));
     CombinedValue v = evaluate(x);
-
     if (schedule.early_stop && v.converged.all().item<bool>()) break;
     adam.zero_grad();
     v.loss.sum().backward();
