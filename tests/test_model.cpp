@@ -202,6 +202,22 @@ TEST(MaskingSchedule, TrainingMaskNeverTouchesPaddingAndAveragesTwoOverPi) {
   EXPECT_NEAR(mask_share, 0.9 * 0.88, 0.02);
 }
 
+TEST(TrainTransformer, LabelSmoothingMixesTheTargetsLossWithTheMeanOverCodes) {
+  // Logits (0, ln 2, ln 5) over 3 codes: p = (1, 2, 5) / 8, by hand. Target code 1:
+  // -log p1 = ln 4; mean over codes of -log p = (ln 8 + ln 4 + ln 1.6) / 3.
+  torch::Tensor logits = torch::tensor({0.0, std::log(2.0), std::log(5.0)}, torch::kDouble).view({1, 3});
+  torch::Tensor target = torch::tensor({1}, torch::kLong);
+  const double nll = std::log(4.0), uniform = (std::log(8.0) + std::log(4.0) + std::log(1.6)) / 3;
+  EXPECT_NEAR(token_cross_entropy(logits, target, 0.0).item<double>(), nll, 1e-12);
+  EXPECT_NEAR(token_cross_entropy(logits, target, 0.1).item<double>(), 0.9 * nll + 0.1 * uniform, 1e-12);
+  TrainTransformerJob j;
+  j.tokenizer = "t.ckpt";
+  j.opt.data = "d";
+  j.opt.out = "o";
+  j.label_smoothing = 1.0;
+  EXPECT_NE(j.Validate().find("--label-smoothing"), std::string::npos);
+}
+
 TEST(ClassifierFreeGuidance, ScaleOneEqualsTheConditionalPassAndScaleMixesLinearly) {
   Generator g = tiny_generator();
   auto& m = g.masked.model;

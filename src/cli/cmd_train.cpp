@@ -65,6 +65,8 @@ void add_train(CLI::App& app, Globals& g) {
     c->add_option("--cond-drop", tj->cond_drop, "condition dropout for CFG (default 0.1 masked, 0.2 residual)");
     c->add_option("--init", tj->init, "start from this checkpoint of the same stage (its architecture wins; --dropout applies)");
     if (masked) c->add_option("--ce-all", tj->ce_all_weight, "weight of cross-entropy on unmasked positions too (MaskControl base)");
+    c->add_option("--label-smoothing", tj->label_smoothing, "label smoothing of the training cross-entropy (MoMask: 0.1); val scores plain CE")
+        ->capture_default_str();
     c->callback([tj, &g] {
       std::cerr << model::configure_runtime(g.threads) << "\n";
       tj->opt.progress = !g.quiet;

@@ -22,7 +22,13 @@ std::string TrainTransformerJob::Validate() const {
   if (cfg.layers < 1 || cfg.layers > 64) return "--layers must be in 1..64";
   if (!(cfg.dropout >= 0 && cfg.dropout < 1)) return "--dropout must be in [0, 1)";
   if (!init.empty() && !std::filesystem::exists(init)) return "--init: no such checkpoint: " + init.string();
+  if (!(label_smoothing >= 0 && label_smoothing < 1)) return "--label-smoothing must be in [0, 1)";
   return "";
+}
+
+torch::Tensor token_cross_entropy(const torch::Tensor& logits, const torch::Tensor& targets, double label_smoothing) {
+  return torch::nn::functional::cross_entropy(
+      logits, targets, torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kNone).label_smoothing(label_smoothing));
 }
 
 std::pair<torch::Tensor, torch::Tensor> mask_tokens(const torch::Tensor& ids, const torch::Tensor& pad,
@@ -52,7 +58,7 @@ struct StepOut {
   double accuracy;
 };
 
-StepOut masked_step(MaskTransformer& m, const TokenBatch& b, double cond_drop, double ce_all) {
+StepOut masked_step(MaskTransformer& m, const TokenBatch& b, double cond_drop, double ce_all, double smoothing) {
   const auto& c = m->config();
   torch::Tensor ids = b.codes.index({Slice(), Slice(), 0}).masked_fill(b.pad, c.pad_id());
   auto [input, target] = mask_tokens(ids, b.pad, b.lengths, c.codes, c.mask_id());
@@ -61,7 +67,7 @@ StepOut masked_step(MaskTransformer& m, const TokenBatch& b, double cond_drop, d
   torch::Tensor logits = m->forward(input, text, b.pad);
   torch::Tensor flat = logits.reshape({-1, c.codes});
   torch::Tensor tgt = ids.reshape({-1}).clamp_max(c.codes - 1);
-  torch::Tensor ce = torch::nn::functional::cross_entropy(flat, tgt, torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kNone));
+  torch::Tensor ce = token_cross_entropy(flat, tgt, smoothing);
   torch::Tensor tm = target.reshape({-1}).to(torch::kFloat);
   torch::Tensor loss = (ce * tm).sum() / tm.sum().clamp_min(1);
   if (ce_all > 0) {
@@ -75,7 +81,7 @@ StepOut masked_step(MaskTransformer& m, const TokenBatch& b, double cond_drop, d
   return {loss, acc};
 }
 
-StepOut residual_step(ResidualTransformer& m, const TokenBatch& b, double cond_drop) {
+StepOut residual_step(ResidualTransformer& m, const TokenBatch& b, double cond_drop, double smoothing) {
   const auto& c = m->config();
   const int64_t B = b.codes.size(0);
   // q in 1..Q-1 with probability proportional to Q - q (small layers matter most).
@@ -87,8 +93,7 @@ StepOut residual_step(ResidualTransformer& m, const TokenBatch& b, double cond_d
   torch::Tensor text = m->text_feature(b.words, drop);
   torch::Tensor logits = m->forward(b.codes, q, text, b.pad);
   torch::Tensor tgt = b.codes.gather(2, q.view({B, 1, 1}).expand({B, b.codes.size(1), 1})).squeeze(2);
-  torch::Tensor ce = torch::nn::functional::cross_entropy(logits.reshape({-1, c.codes}), tgt.reshape({-1}).clamp(0, c.codes - 1),
-                                                          torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kNone));
+  torch::Tensor ce = token_cross_entropy(logits.reshape({-1, c.codes}), tgt.reshape({-1}).clamp(0, c.codes - 1), smoothing);
   torch::Tensor real = (~b.pad).reshape({-1}).to(torch::kFloat);
   torch::Tensor loss = (ce * real).sum() / real.sum();
   double acc = ((logits.reshape({-1, c.codes}).argmax(1) == tgt.reshape({-1})).to(torch::kFloat) * real).sum().item<double>() / real.sum().item<double>();
@@ -164,15 +169,16 @@ TrainingResult TrainTransformerJob::Run() {
   if (kind == Kind::kMasked) cfg = masked->config(), module = masked.get();
   else cfg = residual->config(), module = residual.get();
   torch::optim::AdamW adam(module->parameters(), torch::optim::AdamWOptions(opt.lr).betas({0.9, 0.99}).weight_decay(1e-5));
-  auto run_step = [&](const TokenBatch& b) {
-    return kind == Kind::kMasked ? masked_step(masked, b, drop, ce_all_weight) : residual_step(residual, b, drop);
+  // Validation scores plain cross-entropy (smoothing 0), so runs with and without smoothing compare.
+  auto run_step = [&](const TokenBatch& b, double smoothing) {
+    return kind == Kind::kMasked ? masked_step(masked, b, drop, ce_all_weight, smoothing) : residual_step(residual, b, drop, smoothing);
   };
   TrainingLoop loop;
   loop.name = name();
   loop.log_columns = {"accuracy"};
   loop.val_columns = {"val_loss", "val_accuracy"};
   loop.step = [&](std::mt19937_64& rng) {
-    auto o = run_step(sample_token_batch(clips, train, opt.batch, cfg.max_tokens, rng));
+    auto o = run_step(sample_token_batch(clips, train, opt.batch, cfg.max_tokens, rng), label_smoothing);
     std::ostringstream note;
     note.precision(4);
     note << "acc " << o.accuracy;
@@ -185,7 +191,7 @@ TrainingResult TrainTransformerJob::Run() {
     double loss = 0, acc = 0;
     const int reps = 8;
     for (int k = 0; k < reps; ++k) {
-      auto o = run_step(sample_token_batch(clips, val, opt.batch, cfg.max_tokens, rng));
+      auto o = run_step(sample_token_batch(clips, val, opt.batch, cfg.max_tokens, rng), 0.0);
       loss += o.loss.item<double>() / reps;
       acc += o.accuracy / reps;
     }
@@ -193,7 +199,7 @@ TrainingResult TrainTransformerJob::Run() {
   };
   loop.meta = [&] {
     return nlohmann::json{{"vocabulary", vocab.words()}, {"cond_drop", drop}, {"tokenizer", tokenizer.filename().string()},
-                          {"init", init.string()}};
+                          {"init", init.string()}, {"label_smoothing", label_smoothing}};
   };
   return run_training_loop(opt, cfg.to_json(), *module, adam, loop, t0);
 }

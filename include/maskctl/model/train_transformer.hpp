@@ -18,6 +18,8 @@ struct TrainTransformerJob {
   std::filesystem::path tokenizer;  // tokenizer checkpoint
   double cond_drop = -1;            // default: 0.1 masked, 0.2 residual
   double ce_all_weight = 0.0;       // MaskControl's base: CE on unmasked positions too
+  // MoMask trains its transformers with label smoothing 0.1; validation always scores plain CE.
+  double label_smoothing = 0.0;
   // Start from this checkpoint of the same kind: its architecture wins over cfg, except
   // cfg.dropout, which is applied (a run that overfits goes on with more dropout). Its
   // vocabulary and code sizes must match the dataset's and the tokenizer's.
@@ -26,6 +28,10 @@ struct TrainTransformerJob {
   TrainingResult Run();
   std::string name() const { return kind == Kind::kMasked ? "t2m" : "residual"; }
 };
+
+// Per-position cross-entropy of logits [N, K] against targets [N] with label smoothing eps:
+// (1 - eps) * -log p[target] + eps * mean_k(-log p[k]).
+torch::Tensor token_cross_entropy(const torch::Tensor& logits, const torch::Tensor& targets, double label_smoothing);
 
 // METHOD.md 3.1 masking of a batch: returns (input ids, target mask) for ids [B, M] with pad.
 std::pair<torch::Tensor, torch::Tensor> mask_tokens(const torch::Tensor& ids, const torch::Tensor& pad,
