@@ -192,7 +192,16 @@ TEST(RegularizedGeneration, ZeroInitialisedItChangesNothingAndOnlyJointTargetsEn
     for (auto& l : *g.regularizer.model->zero_out) l->as<torch::nn::Linear>()->weight.normal_(0, 0.5);
   }
   auto steered = cg.generate(reqs, opt, s, targets);
-  EXPECT_NE(xyz(steered), xyz(plain));
+  EXPECT_NE(steered[0].motion.joints.xyz, plain[0].motion.joints.xyz);
+  EXPECT_NE(steered[1].motion.joints.xyz, plain[1].motion.joints.xyz);
+  // Trained on pelvis control alone, it is shown the pelvis only: the sample whose only target is
+  // the head unmasks as the base does, beside one it steers in the same batch.
+  g.regularizer.meta = {{"sampling", "pelvis"}};
+  auto pelvis = cg.generate(reqs, opt, s, targets);
+  EXPECT_TRUE(pelvis[0].report.regularized);
+  EXPECT_EQ(pelvis[0].motion.joints.xyz, steered[0].motion.joints.xyz);
+  EXPECT_EQ(pelvis[1].motion.joints.xyz, plain[1].motion.joints.xyz);
+  g.regularizer.meta = nlohmann::json::object();
   s.regularizer = false;
   auto off = cg.generate(reqs, opt, s, targets);
   EXPECT_FALSE(off[0].report.regularized);

@@ -214,9 +214,13 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   model::UnmaskingHooks hooks;
   // The Logits Regularizer's control signal (METHOD.md 4.1), rebuilt at every step from the motion
   // the step's partially masked tokens decode to.
-  const JointTargets control = control_targets(objectives, B, F);
+  JointTargets control = control_targets(objectives, B, F);
   auto& reg = g_.regularizer.model;
-  const bool regularized = schedule.regularizer && reg && control.mask.defined();
+  if (control.mask.defined() && reg && g_.regularizer.pelvis_only())
+    control.mask = control.mask & (torch::arange(22) == 0).view({1, 1, 22});
+  // Samples without a controlled entry keep the base's logits (forward_embedded's `steered`).
+  const torch::Tensor steered = control.mask.defined() ? control.mask.flatten(1).any(1) : torch::Tensor();
+  const bool regularized = schedule.regularizer && reg && steered.defined() && steered.any().item<bool>();
   torch::Tensor signal;
   // Kept positions enter softly, as the last optimised distribution over the codes (5.1).
   hooks.embed = [&](const torch::Tensor& ids, const torch::Tensor& is_mask) {
@@ -230,8 +234,9 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   // CFG runs both passes under the same signal; only the text is dropped (METHOD.md 4.2).
   if (regularized)
     hooks.forward = [&](const torch::Tensor& emb, const torch::Tensor& text, const torch::Tensor& p) {
-      const torch::Tensor s = emb.size(0) == B ? signal : signal.repeat({emb.size(0) / B, 1, 1});
-      return reg->forward_embedded(*M, emb, text, p, s);
+      const int64_t copies = emb.size(0) / B;
+      const torch::Tensor s = copies == 1 ? signal : signal.repeat({copies, 1, 1});
+      return reg->forward_embedded(*M, emb, text, p, s, copies == 1 ? steered : steered.repeat({copies}));
     };
   if (schedule.iterations_per_step > 0)
     hooks.logits = [&](torch::Tensor& logits) {

@@ -44,9 +44,11 @@ class LogitsRegularizerImpl : public torch::nn::Module {
   // Signal [B, F, C] at frame rate -> [B, N, d] at token rate (F is padded or cut to 4N).
   torch::Tensor encode_signal(const torch::Tensor& signal, int64_t tokens);
   // The base's logits [B, N, K] with the control added; emb, text, pad as in
-  // MaskTransformerImpl::forward_embedded. An undefined signal gives the base's logits.
+  // MaskTransformerImpl::forward_embedded. An undefined signal gives the base's logits, and so
+  // does every sample whose `steered` [B] bool (optional) is false: training never showed the
+  // branch a signal without a controlled entry, so it has nothing to say about one.
   torch::Tensor forward_embedded(MaskTransformerImpl& base, const torch::Tensor& emb, const torch::Tensor& text, const torch::Tensor& pad,
-                                 const torch::Tensor& signal);
+                                 const torch::Tensor& signal, const torch::Tensor& steered = {});
   const RegularizerConfig& config() const { return cfg_; }
 
   torch::nn::Sequential signal_encoder{nullptr};

@@ -37,6 +37,9 @@ LoadedResidualTransformer load_residual_transformer(const std::filesystem::path&
 struct LoadedRegularizer {
   LogitsRegularizer model{nullptr};
   nlohmann::json meta;
+  // Trained on pelvis control alone (`train control --control pelvis`, meta "sampling"): it never
+  // saw a signal on another joint, so it is given the pelvis's targets only.
+  bool pelvis_only() const { return meta.is_object() && meta.value("sampling", std::string("mixed")) == "pelvis"; }
 };
 LoadedRegularizer load_regularizer(const std::filesystem::path& ckpt);
 // `reg` was trained over `base` (same shape and fingerprint), else an error naming `ckpt`.
