@@ -202,6 +202,15 @@ TEST(RegularizedGeneration, ZeroInitialisedItChangesNothingAndOnlyJointTargetsEn
   EXPECT_EQ(pelvis[0].motion.joints.xyz, steered[0].motion.joints.xyz);
   EXPECT_EQ(pelvis[1].motion.joints.xyz, plain[1].motion.joints.xyz);
   g.regularizer.meta = nlohmann::json::object();
+  // The same targets as a planned route steer it only when asked to.
+  std::vector<control::JointObjective> planned = targets;
+  planned[0].planned_targets = true;
+  auto unplanned = cg.generate(reqs, opt, s, planned);
+  EXPECT_FALSE(unplanned[0].report.regularized);
+  EXPECT_EQ(xyz(unplanned), xyz(plain));
+  s.regularizer_on_routes = true;
+  EXPECT_EQ(xyz(cg.generate(reqs, opt, s, planned)), xyz(steered));
+  s.regularizer_on_routes = false;
   s.regularizer = false;
   auto off = cg.generate(reqs, opt, s, targets);
   EXPECT_FALSE(off[0].report.regularized);

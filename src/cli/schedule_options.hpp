@@ -14,6 +14,7 @@ struct ScheduleOptions {
   bool no_rigid_goals = false;
   bool no_goal_foot_lock = false;
   bool no_regularizer = false;
+  bool regularizer_on_routes = false;
   std::string final_solver;  // empty: the schedule's
 };
 

@@ -130,10 +130,12 @@ int optimise(torch::Tensor& x, double lr, const ControlSchedule& schedule, int i
 }
 
 // Every objective's joint targets merged into one set for B samples of F frames; undefined where
-// none has any. A later objective's target wins where two place the same entry.
-JointTargets control_targets(const std::vector<JointObjective>& objectives, int64_t B, int64_t F) {
+// none has any. A later objective's target wins where two place the same entry. Planned targets
+// (routes) count only with `with_plans`.
+JointTargets control_targets(const std::vector<JointObjective>& objectives, int64_t B, int64_t F, bool with_plans) {
   JointTargets t;
   for (const auto& o : objectives) {
+    if (o.planned_targets && !with_plans) continue;
     if (!o.targets.mask.defined() || !o.targets.mask.any().item<bool>()) continue;
     if (o.targets.position.size(1) != F || o.targets.mask.size(1) != F)
       throw Error("objective '" + o.name + "': its joint targets have " + std::to_string(o.targets.mask.size(1)) + " frames, the motion " +
@@ -214,7 +216,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   model::UnmaskingHooks hooks;
   // The Logits Regularizer's control signal (METHOD.md 4.1), rebuilt at every step from the motion
   // the step's partially masked tokens decode to.
-  JointTargets control = control_targets(objectives, B, F);
+  JointTargets control = control_targets(objectives, B, F, schedule.regularizer_on_routes);
   auto& reg = g_.regularizer.model;
   if (control.mask.defined() && reg && g_.regularizer.pelvis_only())
     control.mask = control.mask & (torch::arange(22) == 0).view({1, 1, 22});

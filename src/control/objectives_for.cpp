@@ -41,6 +41,7 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
     out.push_back(route_objective(q.routes, q.route_band));
     out.back().weight = q.route_weight;
     out.back().targets = q.route_targets;
+    out.back().planned_targets = true;
   }
 #endif
   if (q.body.enabled && !out.empty()) {

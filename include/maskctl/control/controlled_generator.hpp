@@ -62,6 +62,10 @@ struct ControlSchedule {
   // objectives' joint targets (JointObjective::targets) where the generator has one
   // (model folder's control.ckpt); false: the base transformer alone (`--no-regularizer`).
   bool regularizer = true;
+  // Whether planned routes (JointObjective::planned_targets) steer it too. Off: the pelvis-only
+  // regularizer bent bodies under routes on the val split (bench/results/hsi_regularizer_val.md:
+  // the route tasks' failures 25 -> 62.5 points summed); its gain is on placed targets.
+  bool regularizer_on_routes = false;
   // Samples whose goals still fail are generated again with this many logits iterations per
   // unmasking step (the rest of the schedule as it is) and keep whichever run is closer to its
   // goals (control::generate_under_request); 0: no retry. Embedding steps move the motion only

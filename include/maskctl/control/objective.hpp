@@ -46,6 +46,9 @@ struct JointObjective {
   // control signal (METHOD.md 4.1). Goals that bound rather than place (obstacles, regions,
   // a height) leave it empty.
   JointTargets targets;
+  // The targets are a plan the goal compiler made (a route around a scene), not places the user
+  // asked for: the regularizer takes them only under ControlSchedule::regularizer_on_routes.
+  bool planned_targets = false;
   // A body prior (control/body_prior.hpp): in the fit rounds it sees the network's raw joints and
   // may weigh more (ControlSchedule::fit_round_body_scale).
   bool body = false;
