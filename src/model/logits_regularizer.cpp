@@ -75,16 +75,18 @@ torch::Tensor LogitsRegularizerImpl::forward_embedded(MaskTransformerImpl& base,
                                                       const torch::Tensor& pad, const torch::Tensor& signal, const torch::Tensor& steered) {
   if (!signal.defined()) return base.forward_embedded(emb, text, pad);
   const int64_t B = emb.size(0), N = emb.size(1);
-  // 0 or 1 per sample: adding an exact zero leaves an unsteered sample's sums bit-identical to the base's.
-  const torch::Tensor gate = steered.defined() ? steered.to(emb.dtype()).view({B, 1, 1}) : torch::ones({B, 1, 1}, emb.options());
+  // 0 or 1 per sample: adding an exact zero leaves an unsteered sample's sums bit-identical to the
+  // base's. Without `steered` every sample is steered and nothing is multiplied.
+  const torch::Tensor gate = steered.defined() ? steered.to(emb.dtype()).view({B, 1, 1}) : torch::Tensor();
+  auto gated = [&gate](const torch::Tensor& t) { return gate.defined() ? t * gate : t; };
   torch::Tensor x = torch::cat({base.text_proj(text).unsqueeze(1), emb}, 1) + base.positions.narrow(0, 0, N + 1).unsqueeze(0);
-  torch::Tensor c = zero_in(encode_signal(signal, N)) * gate;
+  torch::Tensor c = gated(zero_in(encode_signal(signal, N)));
   x = x + torch::cat({torch::zeros({B, 1, x.size(2)}, x.options()), c}, 1);
   torch::Tensor full_pad = torch::cat({torch::zeros({B, 1}, torch::kBool), pad}, 1);
   torch::Tensor h = x, b = x;
   for (size_t i = 0; i < copy->size(); ++i) {
     h = copy[i]->as<EncoderLayer>()->forward(h, full_pad);
-    b = base.layers[i]->as<EncoderLayer>()->forward(b, full_pad) + zero_out[i]->as<nn::Linear>()->forward(h) * gate;
+    b = base.layers[i]->as<EncoderLayer>()->forward(b, full_pad) + gated(zero_out[i]->as<nn::Linear>()->forward(h));
   }
   return base.head->forward(b.narrow(1, 1, N));
 }
