@@ -91,6 +91,40 @@ TEST(RoutePlanner, RegionsBoundTheRoute) {
   for (const auto& q : p.polyline) EXPECT_GE(q[0], 0.5 - 1e-6);
 }
 
+TEST(RoutePlanner, OwnPaceArrivesWhenThePromptsWalkGetsThereAndHolds) {
+  // No walls: the route is the straight 4 m from (0, 0) to (0, 4). The prompt walks 0.08 m a frame
+  // (1.6 m/s at 20 fps): it covers 4 m by frame 50, half of the 99 frames even timing spreads it over.
+  auto s = wall_scene(false);
+  RouteOptions own;
+  own.timing = RouteTiming::kOwnPace;
+  const std::vector<double> pace(120, 0.08);
+  RoutePlan p = plan_route(*s, {0, 0}, {{99, {0, 4}}}, 120, {}, own, pace);
+  ASSERT_TRUE(p.found) << p.why;
+  EXPECT_NEAR(p.length, 4.0, 0.02);
+  for (int f : {10, 25, 40}) EXPECT_NEAR(p.pelvis[size_t(f)][1], 0.08 * f, 0.02) << f;
+  for (int f : {50, 70, 99, 119}) EXPECT_NEAR(p.pelvis[size_t(f)][1], 4.0, 1e-6) << f;
+  // Even timing, the default, takes every frame up to the stop: 4 m x 25 / 99 at frame 25.
+  RoutePlan e = plan_route(*s, {0, 0}, {{99, {0, 4}}}, 120, {});
+  EXPECT_NEAR(e.pelvis[25][1], 4.0 * 25 / 99, 0.02);
+  // A pace too slow for the stop is scaled to reach it on its frame: 0.01 m a frame, then 0.02,
+  // covers only 1.79 m by frame 99, so every step grows by 4 / 1.79 and the slow start stays slower.
+  std::vector<double> slow(120, 0.02);
+  for (int f = 0; f < 20; ++f) slow[size_t(f)] = 0.01;
+  RoutePlan w = plan_route(*s, {0, 0}, {{99, {0, 4}}}, 120, {}, own, slow);
+  const double walked = 19 * 0.01 + 80 * 0.02, scale = 4.0 / walked;
+  EXPECT_NEAR(w.pelvis[19][1], 19 * 0.01 * scale, 0.02);
+  EXPECT_NEAR(w.pelvis[60][1], (19 * 0.01 + 41 * 0.02) * scale, 0.02);
+  EXPECT_NEAR(w.pelvis[99][1], 4.0, 1e-6);
+  // A stop before the last one is reached on its own frame even when the pace would be early:
+  // (0, 2) at frame 60, then (0, 4) at frame 99 (the last leg arrives at frame 60 + 2 / 0.08 = 85).
+  RoutePlan m = plan_route(*s, {0, 0}, {{60, {0, 2}}, {99, {0, 4}}}, 120, {}, own, pace);
+  EXPECT_NEAR(m.pelvis[30][1], 1.0, 0.02);
+  EXPECT_NEAR(m.pelvis[60][1], 2.0, 1e-6);
+  EXPECT_NEAR(m.pelvis[70][1], 2.8, 0.02);
+  EXPECT_NEAR(m.pelvis[85][1], 4.0, 0.02);
+  EXPECT_NEAR(m.pelvis[90][1], 4.0, 1e-6);
+}
+
 namespace {
 
 // A pelvis at `speed` m/frame from the origin along +z, turning by `turn` rad per frame.

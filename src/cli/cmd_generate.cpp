@@ -68,6 +68,7 @@ void add_generate(CLI::App& app, Globals& g) {
     bool no_body_prior = false, no_plan = false, raw_joints = false;
     std::string foot_lock = "auto";
     control::BodyPriorOptions body;
+    goals::RouteOptions route;
     double route_weight = control::ObjectiveRequest{}.route_weight, loop_weight = control::ObjectiveRequest{}.loop_weight, route_band = control::ObjectiveRequest{}.route_band;
     ScheduleOptions schedule;
     bool scene_goals() const {
@@ -114,6 +115,7 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_flag("--no-body-prior", o->no_body_prior, "optimise the goals alone, without the bone-length and acceleration priors");
   c->add_flag("--no-plan", o->no_plan, "do not plan a pelvis route (round the scene, or a loop in a region with no scene) before optimising");
   c->add_option("--route-weight", o->route_weight, "weight of following the planned route")->capture_default_str();
+  add_route_timing_option(c, o->route.timing);
   c->add_option("--loop-weight", o->loop_weight, "the route's weight where it is a loop in a region with no scene")->capture_default_str();
   c->add_option("--route-band", o->route_band, "metres the pelvis may stray from the route for free")->capture_default_str();
   add_body_options(c, o->body);
@@ -176,7 +178,7 @@ void add_generate(CLI::App& app, Globals& g) {
       std::vector<control::ControlledMotion> controlled;
 #ifdef MASKCTL_HAVE_GEOMETRY
       oq.goals = compiled;
-      auto run = control::generate_under_goals(gen, all, o->gen, sched, oq, !o->no_plan);
+      auto run = control::generate_under_goals(gen, all, o->gen, sched, oq, !o->no_plan, o->route);
       plans = std::move(run.plans);
       for (const auto& p : plans)
         if (!p.found) std::cerr << "maskctl: " << p.why << "; optimising the goals without a route\n";

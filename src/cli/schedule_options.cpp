@@ -1,5 +1,7 @@
 #include "schedule_options.hpp"
 
+#include <map>
+
 namespace maskctl::cli {
 
 void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
@@ -52,6 +54,15 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (s.final_solver == "lbfgs") sched.final_solver = control::FinalSolver::kLbfgs;
   if (s.final_solver == "adamw") sched.final_solver = control::FinalSolver::kAdamW;
   return sched;
+}
+
+void add_route_timing_option(CLI::App* c, goals::RouteTiming& timing) {
+  static const std::map<std::string, goals::RouteTiming> names{{"even", goals::RouteTiming::kEven}, {"own-pace", goals::RouteTiming::kOwnPace}};
+  c->add_option("--route-timing", timing,
+                "how a planned route is timed: even (constant speed to each stop) or own-pace (the prompt's own walking pace; "
+                "the body arrives early and holds at the last stop)")
+      ->transform(CLI::CheckedTransformer(names, CLI::ignore_case))
+      ->capture_default_str();
 }
 
 }  // namespace maskctl::cli

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "maskctl/control/controlled_generator.hpp"
+#include "maskctl/goals/route_planner.hpp"
 
 namespace maskctl::cli {
 
@@ -21,5 +22,7 @@ struct ScheduleOptions {
 void add_schedule_options(CLI::App* c, ScheduleOptions& s);
 // The named schedule with every override flag that was given applied.
 control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptions& s);
+// --route-timing even|own-pace, on `generate` and `eval hsi`.
+void add_route_timing_option(CLI::App* c, goals::RouteTiming& timing);
 
 }  // namespace maskctl::cli

@@ -1,6 +1,8 @@
 #include "maskctl/control/route_objective.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/goals/region_loop.hpp"
@@ -129,7 +131,20 @@ goals::RoutePlan plan_for_goals(const goals::CompiledGoals& compiled, const Join
     for (const auto& st : stops) contains = contains && inside(r, st.xz[0], st.xz[1]);
     if (all_frames || contains) regions.push_back(r);
   }
-  return goals::plan_route(*compiled.scene(), {s[0], s[2]}, stops, spec.length, regions, opt);
+  // The pace is that of the pelvis averaged over half a second, so a step's sway does not count as
+  // distance walked.
+  auto smoothed = [&](int f) {
+    std::array<double, 2> m{0, 0};
+    const int lo = std::max(0, f - 5), hi = std::min(T - 1, f + 5);
+    for (int k = lo; k <= hi; ++k) m[0] += plain.at(k, smpl22::kPelvis)[0], m[1] += plain.at(k, smpl22::kPelvis)[2];
+    return std::array<double, 2>{m[0] / (hi - lo + 1), m[1] / (hi - lo + 1)};
+  };
+  std::vector<double> pace(size_t(spec.length), 0.0);
+  for (int f = 1; f < T; ++f) {
+    const auto a = smoothed(f - 1), b = smoothed(f);
+    pace[size_t(f)] = std::hypot(b[0] - a[0], b[1] - a[1]);
+  }
+  return goals::plan_route(*compiled.scene(), {s[0], s[2]}, stops, spec.length, regions, opt, pace);
 }
 
 nlohmann::json route_json(const goals::RoutePlan& plan) {

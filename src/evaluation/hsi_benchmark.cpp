@@ -287,7 +287,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       q.body = opt.body;
       q.route_weight = opt.route_weight;
       q.loop_weight = opt.loop_weight;
-      auto run = control::generate_under_goals(gen, {{prompt.text, prompt.frames}}, go, opt.schedule, q, true, {}, &plain_motion);
+      auto run = control::generate_under_goals(gen, {{prompt.text, prompt.frames}}, go, opt.schedule, q, true, opt.route, &plain_motion);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       acc.seconds += seconds;
       const auto& m = run.controlled[0];

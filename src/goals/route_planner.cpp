@@ -126,6 +126,28 @@ std::vector<std::array<double, 2>> resample(const std::vector<std::array<double,
   return out;
 }
 
+// Distance along a leg of length `total` at frames frame0..frame1 (0 at frame0).
+std::vector<double> leg_timing(RouteTiming timing, const std::vector<double>& pace, int frame0, int frame1, double total, bool last_leg) {
+  const size_t n = size_t(frame1 - frame0 + 1);
+  if (n == 1) return {total};
+  std::vector<double> cum(n, 0.0);
+  double walked = 0;
+  if (timing == RouteTiming::kOwnPace)
+    for (size_t i = 1; i < n; ++i) {
+      const size_t f = size_t(frame0) + i;
+      cum[i] = walked += f < pace.size() ? std::max(0.0, pace[f]) : 0.0;
+    }
+  // A prompt that stands still gives no pace to scale: even timing is all that is left.
+  if (timing == RouteTiming::kEven || walked < 1e-6) {
+    for (size_t i = 0; i < n; ++i) cum[i] = total * double(i) / double(n - 1);
+    return cum;
+  }
+  // The last leg arrives early and holds; any other leg must reach its stop on the stop's frame.
+  const double scale = last_leg && walked >= total ? 1.0 : total / walked;
+  for (auto& c : cum) c = std::min(total, c * scale);
+  return cum;
+}
+
 }  // namespace
 
 ClearanceMap clearance_map(const scene::BakedScene& scene, std::array<double, 2> lo, std::array<double, 2> hi, const RouteOptions& opt) {
@@ -154,7 +176,7 @@ ClearanceMap clearance_map(const scene::BakedScene& scene, std::array<double, 2>
 }
 
 RoutePlan plan_route(const scene::BakedScene& scene, std::array<double, 2> start, const std::vector<RouteStop>& stops, int frames,
-                     const std::vector<RouteRegion>& regions, const RouteOptions& opt) {
+                     const std::vector<RouteRegion>& regions, const RouteOptions& opt, const std::vector<double>& pace) {
   auto t0 = std::chrono::steady_clock::now();
   RoutePlan plan;
   if (auto why = opt.Validate(); !why.empty()) return plan.why = why, plan;
@@ -202,8 +224,9 @@ RoutePlan plan_route(const scene::BakedScene& scene, std::array<double, 2> start
     double total = 0;
     std::vector<double> cum{0};
     for (size_t i = 1; i < leg.size(); ++i) cum.push_back(total += seg_len(leg[i - 1], leg[i]));
+    const std::vector<double> along = leg_timing(opt.timing, pace, frame0, frame1, total, s + 1 == stops.size());
     for (int f = frame0; f <= frame1; ++f) {
-      const double want = frame1 > frame0 ? total * (f - frame0) / (frame1 - frame0) : total;
+      const double want = along[size_t(f - frame0)];
       size_t i = size_t(std::upper_bound(cum.begin(), cum.end(), want) - cum.begin());
       i = std::clamp<size_t>(i, 1, leg.size() - 1);
       const double l = cum[i] - cum[i - 1], t = l > 0 ? std::clamp((want - cum[i - 1]) / l, 0.0, 1.0) : 0.0;

@@ -17,6 +17,7 @@
 #include "maskctl/control/objectives_for.hpp"
 #include "maskctl/evaluation/clip_sampler.hpp"
 #include "maskctl/evaluation/learnt_quality.hpp"
+#include "maskctl/goals/route_planner.hpp"
 #include "maskctl/model/evaluator.hpp"
 #include "maskctl/model/generator.hpp"
 
@@ -38,6 +39,7 @@ struct HsiOptions {
   control::BodyPriorOptions body;
   double route_weight = control::ObjectiveRequest{}.route_weight;
   double loop_weight = control::ObjectiveRequest{}.loop_weight;
+  goals::RouteOptions route;  // how scene routes are planned and timed
   int samples = 32;                       // per task (prompts cycle, each sample its own seed)
   uint64_t seed = 1;
   // Sample i draws seed + seed_offset + i. A scene task's prompt and length come from its spec,

@@ -16,7 +16,16 @@
 
 namespace maskctl::goals {
 
+// How a route is timed along its arc length.
+enum class RouteTiming {
+  kEven,     // constant speed between stops: every leg takes all the frames up to its stop
+  kOwnPace,  // the unconstrained motion's own pelvis speed, frame by frame: the last leg arrives
+             // when that pace gets there and holds (a leg the pace cannot finish in time, and
+             // every leg before a later stop, is the pace scaled to end on its stop's frame)
+};
+
 struct RouteOptions {
+  RouteTiming timing = RouteTiming::kEven;
   double cell = 0.05;            // m, planning grid
   double body_radius = 0.22;     // m, the narrowest the body gets around the pelvis (shoulders + capsule)
   double comfort_radius = 0.45;  // m, clearance below this costs extra (keeps the route off walls)
@@ -66,8 +75,10 @@ ClearanceMap clearance_map(const scene::BakedScene& scene, std::array<double, 2>
                            const RouteOptions& opt);
 
 // Plans from `start` through `stops` (sorted by frame; the last one ends the route, later frames
-// hold there) for a motion of `frames` frames.
+// hold there) for a motion of `frames` frames. `pace`: the pelvis's horizontal distance from
+// frame f - 1 to f (m, pace[0] unused) of the motion the prompt gives, for RouteTiming::kOwnPace;
+// empty or shorter than `frames`, the missing frames count as standing still.
 RoutePlan plan_route(const scene::BakedScene& scene, std::array<double, 2> start, const std::vector<RouteStop>& stops, int frames,
-                     const std::vector<RouteRegion>& regions, const RouteOptions& opt = {});
+                     const std::vector<RouteRegion>& regions, const RouteOptions& opt = {}, const std::vector<double>& pace = {});
 
 }  // namespace maskctl::goals
