@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
@@ -198,4 +200,43 @@ TEST(BodyPrior, AReferenceInWholeTokensShorterThanTheRequestIsExtendedByItsLastF
   EXPECT_NEAR(bones.evaluate(b).loss.item<float>(), 0.f, 1e-6);
   b[0][6][21][1] = b[0][6][19][1] - 0.13f;
   EXPECT_NEAR(bones.evaluate(b).loss.item<float>(), 0.28f / (7 * 21) + 0.28f, 1e-4);
+}
+
+TEST(BodyPrior, RigidityHoldsEachJointToTheReferencesDistanceFromARigidBodyByHand) {
+  // A rigid body is its own re-boning: every residual is 0.
+  torch::Tensor rigid = rest_body(5);
+  EXPECT_NEAR(rigid_body_residual(rigid).abs().max().item<float>(), 0.f, 1e-5);
+  // The spine (pelvis -> spine1) 5 cm long at frame 2, along its own direction (+y): re-boned to
+  // its median 0.1 m, spine1 and every joint above it come back 5 cm; the pelvis, hips and legs stay.
+  torch::Tensor j = rest_body(5);
+  std::vector<int> above;
+  for (int k = 1; k < 22; ++k) {
+    int a = k;
+    while (a > 0 && a != smpl22::kSpine1) a = smpl22::kParents[size_t(a)];
+    if (a == smpl22::kSpine1) above.push_back(k);
+  }
+  for (int k : above) j[0][2][k][1] = j[0][2][k][1] + 0.05f;
+  torch::Tensor r = rigid_body_residual(j);
+  for (int k = 0; k < 22; ++k) {
+    const bool moved = std::find(above.begin(), above.end(), k) != above.end();
+    EXPECT_NEAR(r[0][2][k].item<float>(), moved ? 0.05f : 0.f, 1e-5) << k;
+    EXPECT_NEAR(r[0][1][k].item<float>(), 0.f, 1e-5) << k;
+  }
+  // Held to the rigid body (nothing allowed), the prior pays that: mean + max of the excess.
+  JointObjective held = rigidity_prior(rigid);
+  ObjectiveValue v = held.evaluate(j);
+  const float mean = 0.05f * float(above.size()) / (5 * 22);
+  EXPECT_NEAR(v.loss.item<float>(), mean + 0.05f, 1e-5);
+  EXPECT_NEAR(v.error.item<float>(), 0.05f, 1e-5);
+  EXPECT_FALSE(v.met.item<bool>());
+  // Held to a reference that bent its spine as far at another frame, it pays nothing: the
+  // allowance is per joint, over the whole motion. A 2 cm slack takes 2 cm off every excess.
+  torch::Tensor ref = rest_body(5);
+  for (int k : above) ref[0][4][k][1] = ref[0][4][k][1] + 0.05f;
+  EXPECT_NEAR(rigidity_prior(ref).evaluate(j).loss.item<float>(), 0.f, 1e-5);
+  EXPECT_NEAR(rigidity_prior(rigid, 0.02).evaluate(j).error.item<float>(), 0.03f, 1e-5);
+  // Per joint: a reference whose wrist alone is off does not license the spine.
+  torch::Tensor wrist = rest_body(5);
+  wrist[0][3][smpl22::kLeftWrist][1] = wrist[0][3][smpl22::kLeftWrist][1] - 0.08f;
+  EXPECT_NEAR(rigidity_prior(wrist).evaluate(j).error.item<float>(), 0.05f, 1e-5);
 }

@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/goals/physical.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
@@ -169,6 +170,21 @@ JointObjective self_collision_prior(const torch::Tensor& reference, double slack
   o.evaluate = [allowed](const torch::Tensor& j) {
     return excess_beyond_reference(ph::self_penetration(j) - to_frames(allowed, j.size(1)), 1.0);
   };
+  return o;
+}
+
+torch::Tensor rigid_body_residual(const torch::Tensor& joints) {
+  const torch::Tensor d = joints - with_bone_lengths(joints, median_bone_lengths(joints));
+  return torch::sqrt((d * d).sum(-1) + 1e-12);
+}
+
+JointObjective rigidity_prior(const torch::Tensor& reference, double slack) {
+  const torch::Tensor allowed = std::get<0>(rigid_body_residual(reference.detach()).max(1, true)) + slack;  // [B, 1, 22]
+  JointObjective o;
+  o.name = "body: rigidity";
+  o.regulariser = true;
+  o.body = true;
+  o.evaluate = [allowed](const torch::Tensor& j) { return excess_beyond_reference(rigid_body_residual(j) - allowed, 1.0); };
   return o;
 }
 

@@ -66,6 +66,10 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
       out.push_back(self_collision_prior(q.body.reference));
       out.back().weight = q.body.weight;
     }
+    if (q.body.rigidity && q.body.reference.defined()) {
+      out.push_back(rigidity_prior(q.body.reference));
+      out.back().weight = q.body.weight;
+    }
     if (!q.body.fit_residual_limit.empty()) {
       if (int(q.body.fit_residual_limit.size()) != q.batch) throw Error("objectives: one fit-residual limit per sample expected");
       out.back().fit_residual_limit = torch::tensor(q.body.fit_residual_limit, torch::kDouble);

@@ -325,7 +325,16 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
         why << (why.tellp() > 0 ? "; " : "") << "bone-length change " << bone << " > " << bone_plain << " + " << opt.bone_slack;
       acc.r.per_sample.push_back({go.seed, prompt.text, goal_failed, implausible, error, fit_max, fit_plain, a,
                                   eval::foot_skating_ratio(j), eval::foot_skating_ratio(plain_joints), seconds,
-                                  double(m.report.decoder_passes), why.str()});
+                                  double(m.report.decoder_passes)});
+      auto& row = acc.r.per_sample.back();
+      row.why = why.str();
+      if (fitted) {
+        auto worst_at = [](const auto& f) { return std::string(smpl22::kNames[size_t(f.worst_joint)]) + "@" + std::to_string(f.worst_frame); };
+        row.fit_residual_mean = m.motion.fit->mean_residual_m;
+        row.fit_residual_mean_unconstrained = plain_motion[0].fit->mean_residual_m;
+        row.fit_worst = worst_at(*m.motion.fit);
+        row.fit_worst_unconstrained = worst_at(*plain_motion[0].fit);
+      }
       acc.error += error;
       acc.goal_failed += goal_failed ? 1 : 0;
       acc.failed += goal_failed || implausible ? 1 : 0;
@@ -367,7 +376,9 @@ nlohmann::json HsiTaskResult::to_json() const {
                     {"constraint_error_m", s.error}, {"fit_residual_max_m", s.fit_residual_max},
                     {"fit_residual_max_unconstrained_m", s.fit_residual_max_unconstrained}, {"max_acceleration", s.max_acceleration},
                     {"foot_skate", s.foot_skate}, {"foot_skate_unconstrained", s.foot_skate_unconstrained}, {"seconds", s.seconds},
-                    {"decoder_passes", s.decoder_passes}, {"why", s.why}});
+                    {"decoder_passes", s.decoder_passes}, {"fit_residual_mean_m", s.fit_residual_mean},
+                    {"fit_residual_mean_unconstrained_m", s.fit_residual_mean_unconstrained}, {"fit_worst", s.fit_worst},
+                    {"fit_worst_unconstrained", s.fit_worst_unconstrained}, {"why", s.why}});
   return {{"task", name},
           {"protocol", protocol},
           {"samples", samples},

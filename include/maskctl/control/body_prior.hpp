@@ -45,6 +45,18 @@ JointObjective skating_prior(const torch::Tensor& reference);
 // not through the torso. Loss and error in metres (the largest excess).
 JointObjective self_collision_prior(const torch::Tensor& reference, double slack = 0.01);
 
+// The raw joints keep as close to a rigid body as the reference motion's (the unconstrained one)
+// do: the distance of each joint from the same joints re-boned to their median lengths
+// (control/rigid_bones.hpp: directions kept, from the pelvis out) may not exceed the reference's
+// largest at that joint, plus `slack` metres. The skeleton fit follows a rigid body, so this is the
+// residual `eval hsi` judges bodies by, in a form gradients reach; the bone-length prior holds each
+// bone alone, and a chain of bones each within it can still carry a wrist 5 cm away. Loss and error
+// in metres (the largest excess).
+JointObjective rigidity_prior(const torch::Tensor& reference, double slack = 0.0);
+
+// Each joint's distance from its rigid re-boning, [B, T, 22] (metres).
+torch::Tensor rigid_body_residual(const torch::Tensor& joints);
+
 // The data's 99.9th percentile of joint acceleration, m/frame^2 (goals/physical_limits.hpp).
 inline constexpr double kDataAcceleration999 = goals::physical::kDataAccelerationPerFrame999;
 

@@ -31,6 +31,8 @@ struct BodyPriorOptions {
   double skating_weight = 1.0;  // x `weight`
   // Limbs sink into each other no deeper than in `reference` (self_collision_prior); needs it.
   bool self_collision = true;
+  // Joints no further from a rigid body than in `reference`, joint by joint (rigidity_prior).
+  bool rigidity = false;
   // [B, T, 22, 3] (optional): the motion the priors hold to; default: where the optimiser starts.
   torch::Tensor reference;
   // Per sample (optional), metres: the skeleton-fit residual above which the body counts as bent

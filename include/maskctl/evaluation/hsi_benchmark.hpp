@@ -100,6 +100,8 @@ struct HsiTaskResult {
     bool goal_failed = false, implausible = false;
     double error = 0, fit_residual_max = 0, fit_residual_max_unconstrained = 0, max_acceleration = 0;
     double foot_skate = 0, foot_skate_unconstrained = 0, seconds = 0, decoder_passes = 0;
+    double fit_residual_mean = 0, fit_residual_mean_unconstrained = 0;
+    std::string fit_worst, fit_worst_unconstrained;  // where the fit's residual peaks: "joint@frame"
     std::string why;  // empty when it passed: the goals that failed, then the plausibility rule broken
   };
   std::vector<Sample> per_sample;
