@@ -72,3 +72,24 @@ TEST(Render, PathRouteAndViolationsAreWhereTheyMustBe) {
   EXPECT_THROW(render_motion_picture(empty, dir / "x.png"), Error);
   EXPECT_FALSE(std::filesystem::exists(dir / "x.png"));
 }
+
+TEST(Render, ATextWiderThanItsRoomShrinksToFit) {
+  // 25 W's at 14 px run about 330 pixels; given 200, no ink lands past x = 10 + 200 (and a pixel of antialiasing).
+  auto dir = test::temp_dir("render_text");
+  const std::string line(25, 'W');
+  auto ink_columns = [&](double max_width) {
+    Canvas c(800, 40);
+    c.text({10, 24}, line, {0, 0, 0, 1}, 14, max_width);
+    c.save_png(dir / "t.png");
+    Image im = read_png(dir / "t.png");
+    int right = -1;
+    for (int y = 0; y < im.height; ++y)
+      for (int x = 0; x < im.width; ++x)
+        if (im.at(x, y)[0] < 128) right = std::max(right, x);
+    return right;
+  };
+  EXPECT_GT(ink_columns(0), 300);  // unbounded
+  const int right = ink_columns(200);
+  EXPECT_GT(right, 150);  // still drawn, only smaller
+  EXPECT_LE(right, 212);
+}

@@ -78,7 +78,9 @@ int render_motion_picture(const MotionPicture& p, const std::filesystem::path& p
   Canvas c(p.width, p.height);
   const TopView v = top_view(p);
   const double side = v.bottom - v.margin;
-  c.text({v.margin, 24}, p.title.empty() ? "top view (x right, z up)" : p.title + ": top view (x right, z up)", kInk, 14);
+  // Long prompts shrink the title rather than run into the side view's.
+  c.text({v.margin, 24}, p.title.empty() ? "top view (x right, z up)" : p.title + ": top view (x right, z up)", kInk, 14,
+         p.width / 2.0 - v.margin);
   // Metre grid.
   for (double g = std::ceil(v.x0); g <= v.x0 + side / v.scale; g += 1) c.polyline({v.pixel(g, v.z0), v.pixel(g, v.z0 + side / v.scale)}, kGrid, 1);
   for (double g = std::ceil(v.z0); g <= v.z0 + side / v.scale; g += 1) c.polyline({v.pixel(v.x0, g), v.pixel(v.x0 + side / v.scale, g)}, kGrid, 1);

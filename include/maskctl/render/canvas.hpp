@@ -24,7 +24,8 @@ class Canvas {
   void polyline(const std::vector<Point>& p, Rgba colour, double width, bool dashed = false);
   void circle(Point c, double radius, Rgba colour, bool filled = true);
   void rect(Point min, Point max, Rgba colour, bool filled, double width = 1);
-  void text(Point at, const std::string& s, Rgba colour, double size = 12);
+  // `max_width` > 0: a smaller font (down to 7 px) where the text would run past that many pixels.
+  void text(Point at, const std::string& s, Rgba colour, double size = 12, double max_width = 0);
   // Writes the picture whole or not at all (temporary file, then rename).
   void save_png(const std::filesystem::path& path) const;
 

@@ -2,6 +2,8 @@
 
 #include <cairo.h>
 
+#include <algorithm>
+
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
 
@@ -59,10 +61,15 @@ void Canvas::rect(Point min, Point max, Rgba colour, bool filled, double width) 
   else cairo_set_line_width(cr, width), cairo_stroke(cr);
 }
 
-void Canvas::text(Point at, const std::string& s, Rgba colour, double size) {
+void Canvas::text(Point at, const std::string& s, Rgba colour, double size, double max_width) {
   cairo_t* cr = impl_->cr;
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, size);
+  if (max_width > 0) {
+    cairo_text_extents_t e;
+    cairo_text_extents(cr, s.c_str(), &e);
+    if (e.x_advance > max_width) cairo_set_font_size(cr, std::max(7.0, size * max_width / e.x_advance));
+  }
   impl_->colour(colour);
   cairo_move_to(cr, at[0], at[1]);
   cairo_show_text(cr, s.c_str());
