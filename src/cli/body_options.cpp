@@ -7,7 +7,8 @@ void add_body_options(CLI::App* c, control::BodyPriorOptions& body) {
   c->add_option("--bone-tolerance", body.bone_tolerance, "relative change a bone may have from the unconstrained motion's length")
       ->capture_default_str();
   c->add_flag("--no-self-collision-prior{false}", body.self_collision, "let controlled limbs sink deeper into each other than the unconstrained motion's");
-  c->add_flag("--rigidity-prior", body.rigidity, "hold each joint as close to a rigid body as the unconstrained motion's (what the skeleton fit can follow)");
+  c->add_flag("--no-rigidity-prior{false}", body.rigidity,
+              "let controlled joints stray further from a rigid body than the unconstrained motion's (what the skeleton fit can follow)");
   c->add_flag("--no-skating-prior{false}", body.skating, "let controlled feet skate more than the unconstrained motion's");
   c->add_option("--skating-weight", body.skating_weight, "weight of the skating prior, x --body-weight")->capture_default_str();
 }

@@ -32,7 +32,9 @@ struct BodyPriorOptions {
   // Limbs sink into each other no deeper than in `reference` (self_collision_prior); needs it.
   bool self_collision = true;
   // Joints no further from a rigid body than in `reference`, joint by joint (rigidity_prior).
-  bool rigidity = false;
+  // On val (HSI-3 and the five scene tasks, 24 samples each): 17 samples failed without it, 3
+  // with it; all 14 of the difference were bent bodies (bench/results/hsi_rigidity_val.md).
+  bool rigidity = true;
   // [B, T, 22, 3] (optional): the motion the priors hold to; default: where the optimiser starts.
   torch::Tensor reference;
   // Per sample (optional), metres: the skeleton-fit residual above which the body counts as bent
