@@ -131,6 +131,7 @@ goals::RoutePlan plan_for_goals(const goals::CompiledGoals& compiled, const Join
     for (const auto& st : stops) contains = contains && inside(r, st.xz[0], st.xz[1]);
     if (all_frames || contains) regions.push_back(r);
   }
+  if (opt.timing != goals::RouteTiming::kOwnPace) return goals::plan_route(*compiled.scene(), {s[0], s[2]}, stops, spec.length, regions, opt);
   // The pace is that of the pelvis averaged over half a second, so a step's sway does not count as
   // distance walked.
   auto smoothed = [&](int f) {
