@@ -73,16 +73,26 @@ TEST(BodyPrior, AStartsWobbleAtOneFrameIsAllowedNearThatFrameOnly) {
   EXPECT_NEAR(prior.evaluate(far).loss.item<float>(), 0.08f / (11 * 21) + 0.08f, 1e-4);
 }
 
-TEST(BodyPrior, AccelerationAboveTheLargerOfLimitAndStart) {
+TEST(BodyPrior, AccelerationAboveTheLimitOnTheRigidBodyByHand) {
   torch::Tensor j = rest_body(5);
   j.index({0, 2, torch::indexing::Slice(), 0}) += 0.1f;  // every joint jumps 0.1 m at frame 2: |a| = 0.2 at t = 1, 3
   JointObjective prior = acceleration_prior(0.133);
+  EXPECT_TRUE(prior.judges_plausibility);
   ObjectiveValue v = prior.evaluate(j);
   EXPECT_NEAR(v.error.item<float>(), 0.2f, 1e-5);
+  EXPECT_FALSE(v.met.item<bool>());
   // Entries: 3 frames x 22 joints; the jump frame has |a| = 0.2, frames 1 and 3 have 0.1.
   EXPECT_NEAR(v.loss.item<float>(), (0.2f - 0.133f) * 22 / 66 + (0.2f - 0.133f), 1e-5);
-  prior.begin(j);  // a start that already moved so: allowed
-  EXPECT_NEAR(prior.evaluate(j).loss.item<float>(), 0.f, 1e-6);
+  // A forearm that grows 0.1 m along itself for one frame: the raw wrist accelerates by 0.2, but
+  // re-boned to the median length (the fitted body) nothing moves.
+  torch::Tensor stretch = rest_body(5);
+  const auto wrist = smpl22::kRightWrist, elbow = smpl22::kRightElbow;
+  torch::Tensor along = stretch[0][2][wrist] - stretch[0][2][elbow];
+  stretch[0][2][wrist] += 0.1f * along / along.norm();
+  ObjectiveValue s = prior.evaluate(stretch);
+  EXPECT_NEAR(s.error.item<float>(), 0.f, 1e-5);
+  EXPECT_TRUE(s.met.item<bool>());
+  EXPECT_NEAR(s.loss.item<float>(), 0.f, 1e-7);
 }
 
 TEST(MotionMetrics, AccelerationQuantileByHand) {

@@ -188,29 +188,21 @@ JointObjective rigidity_prior(const torch::Tensor& reference, double slack) {
   return o;
 }
 
-JointObjective acceleration_prior(double limit, const torch::Tensor& reference) {
-  auto allowed = std::make_shared<torch::Tensor>();  // [B, 1, 1]
+JointObjective acceleration_prior(double limit) {
   JointObjective o;
   o.name = "body: acceleration";
   o.regulariser = true;
   o.body = true;
-  auto hold_to = [allowed, limit](const torch::Tensor& j) {
-    if (j.size(1) < 3) return;
-    *allowed = accelerations(j.detach()).reshape({j.size(0), -1}).amax(1).clamp_min(limit).view({-1, 1, 1});
-  };
-  if (reference.defined()) hold_to(reference);
-  else o.begin = hold_to;
-  o.evaluate = [allowed, limit](const torch::Tensor& j) {
+  o.judges_plausibility = true;
+  o.evaluate = [limit](const torch::Tensor& j) {
     if (j.size(1) < 3) return trivially_met(j);
-    const bool begun = allowed->defined() && allowed->size(0) == j.size(0);
-    torch::Tensor bound = begun ? *allowed : torch::full({1}, limit);
-    torch::Tensor mag = accelerations(j);
+    torch::Tensor mag = accelerations(with_bone_lengths(j, median_bone_lengths(j)));
     ObjectiveValue v;
-    v.loss = hinge_mean_max(mag - bound);
+    v.loss = hinge_mean_max(mag - limit);
     torch::NoGradGuard ng;
     v.error = mag.reshape({j.size(0), -1}).amax(1);
     v.worst = v.error;
-    v.met = (mag - bound).reshape({j.size(0), -1}).amax(1) <= 1e-4;
+    v.met = v.error <= limit + 1e-4;
     return v;
   };
   return o;

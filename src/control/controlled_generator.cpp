@@ -327,13 +327,16 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   auto score = [&](const torch::Tensor& f) {
     torch::NoGradGuard ng;
     torch::Tensor met = evaluate_all(objectives, f).met;
+    torch::Tensor body_ok = torch::ones({B}, torch::kBool);
+    for (const auto& o : objectives)
+      if (o.judges_plausibility) body_ok = body_ok & o.evaluate(f).met;
     std::vector<RoundScore> sc(static_cast<size_t>(B));
     for (int64_t b = 0; b < B; ++b) {
       const auto& fit = out[size_t(b)].motion.fit;
       RoundScore& r = sc[size_t(b)];
       r.goals_failed = !met[b].item<bool>();
       r.residual = fit ? fit->max_residual_m : 0;
-      r.implausible = limit.defined() && fit && r.residual > limit[b].item<double>();
+      r.implausible = (limit.defined() && fit && r.residual > limit[b].item<double>()) || !body_ok[b].item<bool>();
     }
     return sc;
   };

@@ -46,7 +46,7 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
 #endif
   if (q.body.enabled && !out.empty()) {
     out.push_back(bone_length_prior(q.body.bone_tolerance, q.body.reference));
-    out.push_back(acceleration_prior(q.body.acceleration_limit > 0 ? q.body.acceleration_limit : kDataAcceleration999, q.body.reference));
+    out.push_back(acceleration_prior(q.body.acceleration_limit > 0 ? q.body.acceleration_limit : kDataAcceleration999));
     out[out.size() - 2].weight = out.back().weight = q.body.weight;
     bool skating_goal = false;
 #ifdef MASKCTL_HAVE_GEOMETRY

@@ -21,9 +21,14 @@ torch::Tensor bone_length_change(const torch::Tensor& joints);
 // unconstrained motion of the same prompt and seed, what the benchmark judges plausibility by).
 JointObjective bone_length_prior(double tolerance = 0.02, const torch::Tensor& reference = {});
 
-// Joint accelerations |j[t+1] - 2 j[t] + j[t-1]| (m/frame^2 at 20 fps) above max(limit, the
-// sample's largest at the start) pay mean + max of the excess. Error: the largest acceleration.
-JointObjective acceleration_prior(double limit, const torch::Tensor& reference = {});
+// Joint accelerations |j[t+1] - 2 j[t] + j[t-1]| (m/frame^2 at 20 fps) above `limit` pay mean +
+// max of the excess; met within 1e-4 of it. They are taken on the joints re-boned to their median
+// lengths (control/rigid_bones.hpp), the body the skeleton fit writes: on the raw joints a
+// stretching forearm hid its wrist's swing, and the fit then added up to 0.04 m/frame^2 to it.
+// The bound is the data's alone, not the unconstrained motion's where that is higher, since the
+// benchmark judges by it (val, bench/results/hsi_acceleration_val.md). Error: the largest.
+// Its output is judged on the fitted joints too (JointObjective::judges_plausibility).
+JointObjective acceleration_prior(double limit);
 
 // The lowest foot joint (ankles, toes) of each frame stays within `slack` metres of the
 // reference motion's (the unconstrained one) or lower: a goal that can be met by lifting the feet

@@ -36,7 +36,8 @@ struct ControlSchedule {
   // so none is met by stretching a bone; false: the raw joints.
   bool rigid_goals = true;
   // Outputs are fitted to a fixed skeleton and judged as fitted. Where the fit undoes a goal, or
-  // where the body is not plausible (a fit residual above an objective's `fit_residual_limit`),
+  // where the body is not plausible (a fit residual above an objective's `fit_residual_limit`, or
+  // an objective that judges plausibility unmet, such as the data's acceleration bound),
   // up to this many rounds optimise the embeddings again (at final_lr x fit_round_lr_ratio,
   // fit_round_iterations each), then refit: the goals against raw joints + the fit's displacement,
   // the body priors against the raw joints, at fit_round_body_scale x their weight once every goal

@@ -55,6 +55,9 @@ struct JointObjective {
   // Optional [B] (metres): a sample's body is plausible when its skeleton-fit residual is at most
   // this (the unconstrained motion's + a slack); the fit rounds repair it otherwise.
   torch::Tensor fit_residual_limit;
+  // A body prior whose `met`, on the fitted output, is part of what makes a sample plausible (the
+  // data's acceleration bound, which `eval hsi` judges by): the fit rounds repair it otherwise.
+  bool judges_plausibility = false;
 };
 
 using JointFunction = std::function<torch::Tensor(const torch::Tensor& joints)>;
