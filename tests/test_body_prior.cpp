@@ -108,30 +108,29 @@ TEST(MotionMetrics, AccelerationQuantileByHand) {
   EXPECT_NEAR(eval::acceleration_quantile({m}, 0.5), 0.05, 1e-5);  // nearest rank 5 of 10
 }
 
-TEST(BodyPrior, FeetThatSkatePayByHand) {
-  // The body stands still, the left foot (joint 10) on the floor (y = 0).
+TEST(BodyPrior, FeetSkateNoMoreThanInTheReferenceByHand) {
+  // Reference: the body stands still, the left foot (joint 10) on the floor (y = 0).
   const int T = 6;
   torch::Tensor ref = rest_body(T);
   for (int t = 0; t < T; ++t) ref[0][t][smpl22::kLeftFoot][1] = 0.0f;
-  JointObjective prior = skating_prior();
-  EXPECT_NEAR(prior.evaluate(ref).error.item<float>(), 0.0f, 1e-6);
-  EXPECT_TRUE(prior.evaluate(ref).met.item<bool>());
+  JointObjective still = skating_prior(ref);
+  EXPECT_NEAR(still.evaluate(ref).error.item<float>(), 0.0f, 1e-6);
   // The same foot slides 0.05 m per frame (1 m/s at 20 fps) along x from frame 2 on, on the floor:
   // too fast by 1 - 0.5 = 0.5 m/s, too low by (0.05 - 0) x 20 = 1: the violation is the smaller, 0.5.
   torch::Tensor slide = ref.clone();
   for (int t = 2; t < T; ++t) slide[0][t][smpl22::kLeftFoot][0] = slide[0][t][smpl22::kLeftFoot][0] + 0.05f * float(t - 1);
-  ObjectiveValue v = prior.evaluate(slide.requires_grad_());
+  ObjectiveValue v = still.evaluate(slide.requires_grad_());
   EXPECT_NEAR(v.error.item<float>(), 0.5f, 1e-4);
   EXPECT_FALSE(v.met.item<bool>());
-  // Loss: (mean + max) of the violation over steps x 4 points, / fps: 4 steps of 0.5 among 5 x 4.
+  // Loss: (mean + max) of the excess over steps x 4 points, / fps: 4 steps of 0.5 among 5 x 4.
   EXPECT_NEAR(v.loss.item<float>(), (4 * 0.5f / 20 + 0.5f) / 20, 1e-5);
   // Its gradient slows the slide: descent pulls the last frame's foot back (-x).
   v.loss.sum().backward();
   EXPECT_GT(slide.grad()[0][T - 1][smpl22::kLeftFoot][0].item<float>(), 0);
-  // Lifted 6 cm (above the 5 cm contact height) the same slide is a swing, not a skate.
-  torch::Tensor swing = slide.detach().clone();
-  for (int t = 0; t < T; ++t) swing[0][t][smpl22::kLeftFoot][1] = 0.06f;
-  EXPECT_NEAR(prior.evaluate(swing).loss.item<float>(), 0.0f, 1e-7);
+  // A reference that slides the same way allows it.
+  JointObjective sliding = skating_prior(slide.detach());
+  EXPECT_NEAR(sliding.evaluate(slide.detach()).error.item<float>(), 0.0f, 1e-6);
+  EXPECT_TRUE(sliding.evaluate(slide.detach()).met.item<bool>());
 }
 
 TEST(BodyPrior, LimbsSinkNoDeeperThanInTheReferenceByHand) {
@@ -198,7 +197,7 @@ TEST(BodyPrior, AReferenceInWholeTokensShorterThanTheRequestIsExtendedByItsLastF
   for (int t = 0; t < 4; ++t) ref[0][t][smpl22::kLeftFoot][1] = 0.0f;
   for (int t = 0; t < 7; ++t) j[0][t][smpl22::kLeftFoot][1] = 0.0f;
   j[0][6][smpl22::kLeftFoot][0] = j[0][6][smpl22::kLeftFoot][0] + 0.05f;  // slides at the last step, past the reference
-  EXPECT_NEAR(skating_prior().evaluate(j).error.item<float>(), 0.5f, 1e-4);
+  EXPECT_NEAR(skating_prior(ref).evaluate(j).error.item<float>(), 0.5f, 1e-4);
   EXPECT_NEAR(ground_prior(ref).evaluate(j).error.item<float>(), 0.0f, 1e-6);
   j[0][5][smpl22::kLeftFoot][1] = 0.2f;
   j[0][5][smpl22::kLeftAnkle][1] = 0.3f;

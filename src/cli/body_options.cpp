@@ -9,7 +9,7 @@ void add_body_options(CLI::App* c, control::BodyPriorOptions& body) {
   c->add_flag("--no-self-collision-prior{false}", body.self_collision, "let controlled limbs sink deeper into each other than the unconstrained motion's");
   c->add_flag("--no-rigidity-prior{false}", body.rigidity,
               "let controlled joints stray further from a rigid body than the unconstrained motion's (what the skeleton fit can follow)");
-  c->add_flag("--no-skating-prior{false}", body.skating, "let controlled feet skate (a foot below 5 cm sliding faster than 0.5 m/s)");
+  c->add_flag("--no-skating-prior{false}", body.skating, "let controlled feet skate more than the unconstrained motion's");
   c->add_option("--skating-weight", body.skating_weight, "weight of the skating prior, x --body-weight")->capture_default_str();
 }
 

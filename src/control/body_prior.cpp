@@ -140,17 +140,21 @@ ObjectiveValue excess_beyond_reference(const torch::Tensor& excess, double loss_
 
 }  // namespace
 
-JointObjective skating_prior() {
+JointObjective skating_prior(const torch::Tensor& reference) {
   namespace ph = goals::physical;
   const torch::Tensor feet = foot_joints();
+  auto violation = [feet](const torch::Tensor& j) {
+    torch::Tensor p = j.index_select(2, feet);
+    return ph::foot_skating_violation(p, p.select(-1, 1), ph::kSkateSpeed, ph::kContactHeight);  // [B, T-1, 4]
+  };
+  const torch::Tensor allowed = torch::relu(violation(reference.detach()));
   JointObjective o;
   o.name = "body: feet that do not skate";
   o.regulariser = true;
   o.body = true;
-  o.evaluate = [feet](const torch::Tensor& j) {
+  o.evaluate = [violation, allowed](const torch::Tensor& j) {
     if (j.size(1) < 2) return trivially_met(j);
-    torch::Tensor p = j.index_select(2, feet);
-    return excess_beyond_reference(ph::foot_skating_violation(p, p.select(-1, 1), ph::kSkateSpeed, ph::kContactHeight), kMotionFps);  // [B, T-1, 4]
+    return excess_beyond_reference(violation(j) - to_frames(allowed, j.size(1) - 1), kMotionFps);
   };
   return o;
 }

@@ -36,15 +36,13 @@ JointObjective acceleration_prior(double limit);
 // above that, m. Heights are y (a flat floor).
 JointObjective ground_prior(const torch::Tensor& reference, double slack = 0.01);
 
-// Feet do not skate: per step and foot point (ankles and feet), goals::physical::foot_skating_violation
-// (a point below kContactHeight sliding faster than kSkateSpeed; > 0 skates) pays mean + max. A
-// goal that moves the pelvis (a route, an arrival) is then met by stepping, not by sliding the
-// planted foot. It used to allow what the unconstrained motion skated at the same step; a walk
-// slowed to a route's pace is out of step with it, so that allowance landed on random frames, and
-// without it (at 10x the weight) the main job's feet skate 0.27 against 0.65 on val
-// (bench/results/hsi_skating_val.md). Loss in metres per frame (the violation / fps); error: the
-// largest violation, m/s. Heights are y (a flat floor).
-JointObjective skating_prior();
+// Feet do not skate more than in the reference motion (the unconstrained one): per step and foot
+// (ankles and feet), goals::physical::foot_skating_violation (a point below kContactHeight sliding
+// faster than kSkateSpeed; > 0 skates) may not exceed the reference's at the same step. A goal
+// that moves the pelvis (a route, an arrival) is then met by stepping, not by sliding the planted
+// foot. Loss in metres per frame (the violation / fps); error: the largest excess, m/s. Heights
+// are y (a flat floor).
+JointObjective skating_prior(const torch::Tensor& reference);
 
 // Limbs sink into each other no deeper than in the reference motion (the unconstrained one) at the
 // same frame, plus `slack` metres: goals::physical::self_penetration per capsule pair. A goal that

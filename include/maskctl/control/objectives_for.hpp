@@ -25,12 +25,10 @@ struct BodyPriorOptions {
   // summed, against 100 at 1); 3 and 10 lose the obstacle course's goals to the body
   // (bench/results/hsi_body_priors.md).
   double weight = 2.0;
-  // Feet do not skate (skating_prior, with ground_prior so they are not lifted instead beyond
-  // `reference`); applied where there is a reference. Its loss is a speed / fps, small beside
-  // metres of goals: at 1 and 4 it moved the main job's skating by 0.01-0.07, at 10 by 0.38 (val,
-  // bench/results/hsi_skating_val.md).
+  // Feet skate no more than in `reference` (skating_prior, with ground_prior so they are not
+  // lifted instead); needs a reference.
   bool skating = true;
-  double skating_weight = 10.0;  // x `weight`
+  double skating_weight = 1.0;  // x `weight`
   // Limbs sink into each other no deeper than in `reference` (self_collision_prior); needs it.
   bool self_collision = true;
   // Joints no further from a rigid body than in `reference`, joint by joint (rigidity_prior).
