@@ -1,8 +1,9 @@
 #pragma once
 // Body priors for controlled generation: losses that keep a goal from being met by deforming the
-// skeleton. Each is a regulariser objective (it adds its loss and is reported, but gates neither
-// the early stop nor pass/fail) and holds the motion to the one the optimiser started from: the
-// base model's own bone-length wobble and accelerations are allowed, nothing beyond them.
+// skeleton. Each is a regulariser objective (it adds its loss and is reported, but does not decide
+// whether the goals are met) and most hold the motion to the unconstrained one of the same prompt
+// and seed: the base model's own bone-length wobble is allowed, nothing beyond it. Accelerations
+// are held to the data's bound instead, the one `eval hsi` judges by.
 #include "maskctl/control/objective.hpp"
 #include "maskctl/goals/physical_limits.hpp"
 
