@@ -207,7 +207,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     CombinedValue v = evaluate_all(goals_only, seen);
     if (body_only.empty()) return v;
     CombinedValue w = evaluate_all(body_only, raw);
-    return CombinedValue{v.loss + body_scale * w.loss, v.met, v.converged & w.converged};
+    return CombinedValue{v.loss + body_scale * w.loss, v.met, v.converged & w.converged, w.plausible};
   };
   auto evaluate_raw = [&](const torch::Tensor& raw) { return evaluate_split(goal_view(raw), raw, 1.0); };
   int logits_iterations = 0;
@@ -326,17 +326,14 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     if (o.fit_residual_limit.defined()) limit = limit.defined() ? torch::minimum(limit, o.fit_residual_limit) : o.fit_residual_limit;
   auto score = [&](const torch::Tensor& f) {
     torch::NoGradGuard ng;
-    torch::Tensor met = evaluate_all(objectives, f).met;
-    torch::Tensor body_ok = torch::ones({B}, torch::kBool);
-    for (const auto& o : objectives)
-      if (o.judges_plausibility) body_ok = body_ok & o.evaluate(f).met;
+    const CombinedValue all = evaluate_all(objectives, f);
     std::vector<RoundScore> sc(static_cast<size_t>(B));
     for (int64_t b = 0; b < B; ++b) {
       const auto& fit = out[size_t(b)].motion.fit;
       RoundScore& r = sc[size_t(b)];
-      r.goals_failed = !met[b].item<bool>();
+      r.goals_failed = !all.met[b].item<bool>();
       r.residual = fit ? fit->max_residual_m : 0;
-      r.implausible = (limit.defined() && fit && r.residual > limit[b].item<double>()) || !body_ok[b].item<bool>();
+      r.implausible = (limit.defined() && fit && r.residual > limit[b].item<double>()) || !all.plausible[b].item<bool>();
     }
     return sc;
   };

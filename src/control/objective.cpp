@@ -38,7 +38,7 @@ JointObjective joint_control_objective(JointTargets targets, double tolerance_m)
 
 CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints) {
   CombinedValue c{torch::zeros({joints.size(0)}, joints.options()), torch::ones({joints.size(0)}, torch::kBool),
-                  torch::ones({joints.size(0)}, torch::kBool)};
+                  torch::ones({joints.size(0)}, torch::kBool), torch::ones({joints.size(0)}, torch::kBool)};
   for (const auto& o : objectives) {
     ObjectiveValue v = o.evaluate(joints);
     c.loss = c.loss + o.weight * v.loss;
@@ -46,6 +46,7 @@ CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const 
     // while one is violated (a body prior broken on the way to a goal must be repaired first).
     c.converged = c.converged & (v.converged.defined() ? v.converged : v.met);
     if (!o.regulariser) c.met = c.met & v.met;
+    if (o.judges_plausibility) c.plausible = c.plausible & v.met;
   }
   return c;
 }

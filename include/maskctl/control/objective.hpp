@@ -73,6 +73,7 @@ struct CombinedValue {
   torch::Tensor loss;  // [B], the weighted sum of the losses
   torch::Tensor met;   // [B] bool, every objective (regularisers aside) met
   torch::Tensor converged;  // [B] bool, every objective converged (regularisers: met)
+  torch::Tensor plausible;  // [B] bool, every objective that judges plausibility met
 };
 CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints);
 
