@@ -131,6 +131,10 @@ TEST(BodyPrior, FeetSkateNoMoreThanInTheReferenceByHand) {
   JointObjective sliding = skating_prior(slide.detach());
   EXPECT_NEAR(sliding.evaluate(slide.detach()).error.item<float>(), 0.0f, 1e-6);
   EXPECT_TRUE(sliding.evaluate(slide.detach()).met.item<bool>());
+  // Without a reference nothing is allowed: the same slide pays as against the still reference.
+  const ObjectiveValue none = skating_prior().evaluate(slide.detach());
+  EXPECT_NEAR(none.error.item<float>(), 0.5f, 1e-4);
+  EXPECT_NEAR(none.loss.item<float>(), (4 * 0.5f / 20 + 0.5f) / 20, 1e-5);
 }
 
 TEST(BodyPrior, LimbsSinkNoDeeperThanInTheReferenceByHand) {

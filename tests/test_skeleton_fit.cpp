@@ -5,6 +5,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <random>
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/skeleton/bvh.hpp"
@@ -218,6 +219,25 @@ TEST(SkeletonFit, RealCaptureFitsWithinMillimetres) {
   EXPECT_LT(f.mean_residual_m, 2e-3);
   EXPECT_LT(f.max_residual_m, 1e-2);
   EXPECT_LT(worst_bone_std(f.joints), 1e-4);
+}
+
+// The written-out chain Jacobians against Ceres' automatic differentiation of the same cost
+// (FitDerivatives::kAutomatic): a wrong entry would move the Levenberg-Marquardt steps and so the
+// fit, which every frame here needs (bones stretched and jittered, joints off the rigid body).
+TEST(SkeletonFit, AnalyticChainJacobiansMatchAutomatic) {
+  JointPositions p = stretched(stretched(rigid_motion(40), sj::kLeftElbow, 1.3, 5, 25), sj::kRightKnee, 0.85, 10, 30);
+  std::mt19937 rng(7);
+  std::normal_distribution<float> jitter(0.f, 0.01f);
+  for (float& v : p.xyz) v += jitter(rng);
+  SkeletonFitOptions automatic;
+  automatic.derivatives = FitDerivatives::kAutomatic;
+  const SkeletonFitResult a = fit_skeleton(p, automatic), b = fit_skeleton(p);
+  ASSERT_GT(a.max_residual_m, 0.01);  // the fit had work to do
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_NEAR(a.mean_residual_m, b.mean_residual_m, 1e-7);
+  double worst = 0;
+  for (size_t i = 0; i < a.joints.xyz.size(); ++i) worst = std::max(worst, double(std::abs(a.joints.xyz[i] - b.joints.xyz[i])));
+  EXPECT_LT(worst, 1e-5);
 }
 
 TEST(SkeletonFit, BadInputIsRejectedWithItsReason) {

@@ -10,6 +10,8 @@ void add_body_options(CLI::App* c, control::BodyPriorOptions& body) {
   c->add_flag("--no-rigidity-prior{false}", body.rigidity,
               "let controlled joints stray further from a rigid body than the unconstrained motion's (what the skeleton fit can follow)");
   c->add_flag("--no-skating-prior{false}", body.skating, "let controlled feet skate more than the unconstrained motion's");
+  c->add_flag("--no-skating-allowance{false}", body.skating_allowance,
+              "the skating prior makes every skating step pay, not only skating beyond the unconstrained motion's at the same step");
   c->add_option("--skating-weight", body.skating_weight, "weight of the skating prior, x --body-weight")->capture_default_str();
 }
 

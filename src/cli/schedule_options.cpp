@@ -21,6 +21,10 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
                 "rounds of re-optimisation where the skeleton fit undoes a goal or the body is bent (default 6; 0: none)");
   c->add_option("--fit-round-iterations", s.given.fit_round_iterations, "embedding iterations per fit round (default 50)");
   c->add_option("--fit-round-body-scale", s.given.fit_round_body_scale, "weight of the body priors in the fit rounds once the goals hold, x their own (default 10)");
+  c->add_option("--fit-round-scaling", s.fit_round_scaling,
+                "which body priors weigh --fit-round-body-scale x in the fit rounds: every (default) or plausibility (bones, rigidity, "
+                "accelerations; skating, ground and self-collision stay at 1x)")
+      ->check(CLI::IsMember({"every", "plausibility"}));
   c->add_option("--refine-iterations", s.given.refinement.iterations,
                 "joint refinement steps where goals still fail after the fit rounds (default 600; 0: none)");
   c->add_flag("--no-goal-foot-lock", s.no_goal_foot_lock,
@@ -46,6 +50,8 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (c->count("--fit-rounds")) sched.fit_rounds = s.given.fit_rounds;
   if (c->count("--fit-round-iterations")) sched.fit_round_iterations = s.given.fit_round_iterations;
   if (c->count("--fit-round-body-scale")) sched.fit_round_body_scale = s.given.fit_round_body_scale;
+  if (s.fit_round_scaling == "plausibility") sched.fit_round_scaling = control::FitRoundScaling::kPlausibilityPriors;
+  if (s.fit_round_scaling == "every") sched.fit_round_scaling = control::FitRoundScaling::kEveryBodyPrior;
   if (c->count("--refine-iterations")) sched.refinement.iterations = s.given.refinement.iterations;
   if (s.no_rigid_goals) sched.rigid_goals = false;
   if (s.no_goal_foot_lock) sched.lock_feet_where_goals_hold = false;

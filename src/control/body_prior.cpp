@@ -72,6 +72,7 @@ JointObjective bone_length_prior(double tolerance, const torch::Tensor& referenc
   o.name = "body: bone lengths";
   o.regulariser = true;
   o.body = true;
+  o.repairs_body = true;
   // A bone may change as much as the start changed it near the same frame (+-kWindow frames, for
   // timing that shifts a little), not everywhere: the decoder's wobble at one frame (often the
   // last) would otherwise license a bent bone on every frame, which the skeleton fit then cannot
@@ -147,14 +148,14 @@ JointObjective skating_prior(const torch::Tensor& reference) {
     torch::Tensor p = j.index_select(2, feet);
     return ph::foot_skating_violation(p, p.select(-1, 1), ph::kSkateSpeed, ph::kContactHeight);  // [B, T-1, 4]
   };
-  const torch::Tensor allowed = torch::relu(violation(reference.detach()));
+  const torch::Tensor allowed = reference.defined() ? torch::relu(violation(reference.detach())) : torch::Tensor();
   JointObjective o;
   o.name = "body: feet that do not skate";
   o.regulariser = true;
   o.body = true;
   o.evaluate = [violation, allowed](const torch::Tensor& j) {
     if (j.size(1) < 2) return trivially_met(j);
-    return excess_beyond_reference(violation(j) - to_frames(allowed, j.size(1) - 1), kMotionFps);
+    return excess_beyond_reference(allowed.defined() ? violation(j) - to_frames(allowed, j.size(1) - 1) : violation(j), kMotionFps);
   };
   return o;
 }
@@ -184,6 +185,7 @@ JointObjective rigidity_prior(const torch::Tensor& reference, double slack) {
   o.name = "body: rigidity";
   o.regulariser = true;
   o.body = true;
+  o.repairs_body = true;
   o.evaluate = [allowed](const torch::Tensor& j) { return excess_beyond_reference(rigid_body_residual(j) - allowed, 1.0); };
   return o;
 }
@@ -193,6 +195,7 @@ JointObjective acceleration_prior(double limit) {
   o.name = "body: acceleration";
   o.regulariser = true;
   o.body = true;
+  o.repairs_body = true;
   o.judges_plausibility = true;
   o.evaluate = [limit](const torch::Tensor& j) {
     if (j.size(1) < 3) return trivially_met(j);

@@ -195,8 +195,10 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   // median length over the motion (held fixed in the gradient), the lengths the skeleton fit will
   // give it (BoneLengths::kPerMotion): stretching a bone on a few frames moves no goal, and what
   // the goals see is close to what is written. The body priors see the raw joints.
-  std::vector<JointObjective> goals_only, body_only;
-  for (const auto& o : objectives) (o.body ? body_only : goals_only).push_back(o);
+  // In the fit rounds `scaled` weighs body_scale x; the rest of the body priors stay in `unscaled`.
+  std::vector<JointObjective> goals_only, scaled, unscaled;
+  const bool all_scaled = schedule.fit_round_scaling == FitRoundScaling::kEveryBodyPrior;
+  for (const auto& o : objectives) (!o.body ? goals_only : (all_scaled || o.repairs_body) ? scaled : unscaled).push_back(o);
   auto goal_view = [&](const torch::Tensor& raw) {
     if (!schedule.rigid_goals || !opt.fit_skeleton) return raw;  // raw outputs are judged raw
     return with_bone_lengths(raw, median_bone_lengths(raw));
@@ -205,9 +207,15 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   // priors on `raw` at `body_scale` x their weight.
   auto evaluate_split = [&](const torch::Tensor& seen, const torch::Tensor& raw, double body_scale) {
     CombinedValue v = evaluate_all(goals_only, seen);
-    if (body_only.empty()) return v;
-    CombinedValue w = evaluate_all(body_only, raw);
-    return CombinedValue{v.loss + body_scale * w.loss, v.met, v.converged & w.converged, w.plausible};
+    if (scaled.empty() && unscaled.empty()) return v;
+    CombinedValue w = evaluate_all(scaled, raw);
+    if (!unscaled.empty()) {
+      const CombinedValue u = evaluate_all(unscaled, raw);
+      w = CombinedValue{body_scale * w.loss + u.loss, w.met, w.converged & u.converged, w.plausible & u.plausible};
+    } else {
+      w.loss = body_scale * w.loss;
+    }
+    return CombinedValue{v.loss + w.loss, v.met, v.converged & w.converged, w.plausible};
   };
   auto evaluate_raw = [&](const torch::Tensor& raw) { return evaluate_split(goal_view(raw), raw, 1.0); };
   int logits_iterations = 0;

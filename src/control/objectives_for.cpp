@@ -54,7 +54,7 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
                                           [](const goals::Goal& g) { return g.type == goals::GoalType::kFootSkating; });
 #endif
     if (q.body.skating && q.body.reference.defined()) {
-      out.push_back(skating_prior(q.body.reference));
+      out.push_back(skating_prior(q.body.skating_allowance ? q.body.reference : torch::Tensor()));
       out.back().weight = q.body.weight * q.body.skating_weight;
     }
     // Skating feet may be lifted instead of slowed (goals/physical.hpp): not beyond the reference.

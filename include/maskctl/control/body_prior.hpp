@@ -42,8 +42,10 @@ JointObjective ground_prior(const torch::Tensor& reference, double slack = 0.01)
 // faster than kSkateSpeed; > 0 skates) may not exceed the reference's at the same step. A goal
 // that moves the pelvis (a route, an arrival) is then met by stepping, not by sliding the planted
 // foot. Loss in metres per frame (the violation / fps); error: the largest excess, m/s. Heights
-// are y (a flat floor).
-JointObjective skating_prior(const torch::Tensor& reference);
+// are y (a flat floor). Without a reference every skating step pays (no allowance): a walk slowed
+// to a route's pace is out of step with the unconstrained one, so its allowance lands on random
+// frames (bench/results/hsi_skating_val.md).
+JointObjective skating_prior(const torch::Tensor& reference = {});
 
 // Limbs sink into each other no deeper than in the reference motion (the unconstrained one) at the
 // same frame, plus `slack` metres: goals::physical::self_penetration per capsule pair. A goal that

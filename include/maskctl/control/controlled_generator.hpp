@@ -20,6 +20,12 @@ enum class FinalSolver {
   kLbfgs,  // Ceres' LBFGS with a Wolfe line search (control/lbfgs.hpp), final_iterations evaluations
 };
 
+// Which body priors the fit rounds weigh fit_round_body_scale x once the goals hold.
+enum class FitRoundScaling {
+  kEveryBodyPrior,      // every objective with `body` set
+  kPlausibilityPriors,  // those with `repairs_body` (bones, rigidity, accelerations); the rest at 1x
+};
+
 struct ControlSchedule {
   int iterations_per_step = 0;  // logits iterations at each unmasking step (reference 100)
   int final_iterations = 150;   // embedding iterations (reference 600)
@@ -49,6 +55,7 @@ struct ControlSchedule {
   int fit_round_iterations = 50;
   double fit_round_lr_ratio = 0.25;
   double fit_round_body_scale = 10;
+  FitRoundScaling fit_round_scaling = FitRoundScaling::kEveryBodyPrior;
   // Then, where a sample's goals still fail, its joints move directly (control/joint_refinement.hpp)
   // and are fitted again; kept only where that scores better.
   JointRefinementJob refinement;

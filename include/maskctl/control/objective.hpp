@@ -58,6 +58,10 @@ struct JointObjective {
   // A body prior whose `met`, on the fitted output, is part of what makes a sample plausible (the
   // data's acceleration bound, which `eval hsi` judges by): the fit rounds repair it otherwise.
   bool judges_plausibility = false;
+  // A body prior that holds what the plausibility rule judges (bone lengths, rigidity,
+  // accelerations): under FitRoundScaling::kPlausibilityPriors only these weigh more in the fit
+  // rounds, so the others (skating, ground, self-collision) do not outweigh the goals there.
+  bool repairs_body = false;
 };
 
 using JointFunction = std::function<torch::Tensor(const torch::Tensor& joints)>;

@@ -29,6 +29,8 @@ struct BodyPriorOptions {
   // lifted instead); needs a reference.
   bool skating = true;
   double skating_weight = 1.0;  // x `weight`
+  // The skating prior allows what `reference` skated at the same step; false: every skating step pays.
+  bool skating_allowance = true;
   // Limbs sink into each other no deeper than in `reference` (self_collision_prior); needs it.
   bool self_collision = true;
   // Joints no further from a rigid body than in `reference`, joint by joint (rigidity_prior).

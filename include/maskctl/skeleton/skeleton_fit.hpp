@@ -5,8 +5,8 @@
 //   smoothness  each joint's rotation changes little from frame to frame (|vec(q_t^-1 q_t+1)|)
 //   twist       a bone does not spin about itself when nothing observes it (|vec(q) . bone|)
 //   hinges      knees and elbows bend in their plane (no sideways component) and one way
-// Solved with Ceres (Levenberg-Marquardt, sparse normal Cholesky, automatic differentiation)
-// over increments on the closed-form swing pose (body_pose.hpp), on `threads` cores.
+// Solved with Ceres (Levenberg-Marquardt, a small dense problem per frame) over increments on
+// the closed-form swing pose (body_pose.hpp), on `threads` cores.
 #include <string>
 #include <vector>
 
@@ -20,6 +20,12 @@ enum class BoneLengths {
   kGiven,      // `SkeletonFitOptions::body`, e.g. the data's mean skeleton
 };
 
+// How the solver gets the joint-position Jacobians of each kinematic chain.
+enum class FitDerivatives {
+  kAnalytic,   // written out (the default: the same fit in about half the time, bench/results/skeleton.md)
+  kAutomatic,  // Ceres' automatic differentiation, the reference the analytic ones are tested against
+};
+
 struct SkeletonFitOptions {
   BoneLengths bones = BoneLengths::kPerMotion;
   BodyProportions body;        // used with kGiven
@@ -28,6 +34,7 @@ struct SkeletonFitOptions {
   double hinge = 0.05;
   int max_iterations = 8;  // per frame and pass: positions settle in 3, a thigh's twist the hinge decides in ~8
   int threads = 0;  // 0: all cores
+  FitDerivatives derivatives = FitDerivatives::kAnalytic;
   // Optional per joint and frame weights of the position error [T*22] (empty: all 1), so that
   // joints a goal pins are kept closer than the rest.
   std::vector<float> weights;

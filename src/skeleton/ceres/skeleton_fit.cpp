@@ -129,6 +129,78 @@ ceres::CostFunction* chain_cost(ChainCost* f) {
   }
 }
 
+// ChainCost with its Jacobian written out, what the fit uses by default: automatic
+// differentiation carries a 15-24 wide jet through every quaternion product of the chain, which
+// was half of the fit's time. Raising joint k's increment by e turns everything below k about
+// p_k by the world axis w = G_k Jr(delta_k) e (G_k: k's global rotation, Jr: the right Jacobian
+// of SO(3)'s exponential at delta_k), so dp_j / de = -[p_j - p_k]x G_k Jr(delta_k) for each
+// ancestor k of j; dp_j / droot = I. Test: SkeletonFit.AnalyticChainJacobiansMatchAutomatic.
+class AnalyticChainCost : public ceres::CostFunction {
+ public:
+  explicit AnalyticChainCost(ChainCost c) : c_(c) {
+    set_num_residuals(int(3 * c_.path->positions.size()));
+    mutable_parameter_block_sizes()->assign(1 + c_.path->rotating.size(), 3);
+  }
+  bool Evaluate(double const* const* in, double* r, double** jac) const override {
+    const auto& rot = rotating();
+    const ChainPath& path = *c_.path;
+    const size_t n = path.rotating.size();
+    // Along the path: positions p[i] of path.rotating[i] (i < n) and of the last joint (i = n),
+    // global rotations G[i] and the right Jacobians of the increments.
+    std::array<Vector3d, 8> p;
+    std::array<Eigen::Matrix3d, 7> G, GJr;
+    p[0] = Vector3d(in[0][0], in[0][1], in[0][2]);
+    for (size_t i = 0; i <= n; ++i) {
+      const int j = i == n ? path.positions.back() : path.rotating[i];
+      if (i > 0) p[i] = p[i - 1] + G[i - 1] * c_.body->offsets[size_t(j)];
+      if (i == n) break;
+      const double* d = in[1 + i];
+      const Vector3d delta(d[0], d[1], d[2]);
+      const double* q0 = c_.target->q0[size_t(rot.slot[size_t(j)])].data();
+      const double angle = delta.norm();
+      const Eigen::Matrix3d local = Quaterniond(q0[0], q0[1], q0[2], q0[3]).toRotationMatrix() *
+                                    (angle > 0 ? Eigen::AngleAxisd(angle, delta / angle).toRotationMatrix() : Eigen::Matrix3d::Identity());
+      G[i] = i == 0 ? local : Eigen::Matrix3d(G[i - 1] * local);
+      GJr[i] = G[i] * right_jacobian(delta);
+    }
+    // Each residual joint sits at one index of the path: the rotating joints at theirs, the last at n.
+    const size_t first = n + 1 - path.positions.size();
+    for (size_t m = 0; m < path.positions.size(); ++m) {
+      const size_t i = first + m;
+      const int j = path.positions[m];
+      const double w = c_.target->weight[size_t(j)];
+      for (int a = 0; a < 3; ++a) r[3 * m + size_t(a)] = w * (p[i][a] - c_.target->xyz[size_t(j * 3 + a)]);
+      if (!jac) continue;
+      if (jac[0]) {
+        for (int a = 0; a < 3; ++a)
+          for (int b = 0; b < 3; ++b) jac[0][(3 * m + size_t(a)) * 3 + size_t(b)] = a == b ? w : 0.0;
+      }
+      for (size_t k = 0; k < n; ++k) {
+        if (!jac[1 + k]) continue;
+        Eigen::Map<Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> J(jac[1 + k] + 9 * m);
+        if (k >= i) J.setZero();  // k's rotation moves only what lies below it
+        else J = -w * skew(p[i] - p[k]) * GJr[k];
+      }
+    }
+    return true;
+  }
+
+ private:
+  static Eigen::Matrix3d skew(const Vector3d& v) {
+    Eigen::Matrix3d s;
+    s << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+    return s;
+  }
+  // Exp(d + e) = Exp(d) Exp(Jr(d) e) to first order.
+  static Eigen::Matrix3d right_jacobian(const Vector3d& d) {
+    const double t = d.norm();
+    const Eigen::Matrix3d K = skew(d);
+    if (t < 1e-6) return Eigen::Matrix3d::Identity() - 0.5 * K + K * K / 6.0;
+    return Eigen::Matrix3d::Identity() - (1 - std::cos(t)) / (t * t) * K + (t - std::sin(t)) / (t * t * t) * K * K;
+  }
+  ChainCost c_;
+};
+
 // The pelvis position is the root parameter itself.
 struct RootCost {
   const FrameTarget* target;
@@ -193,7 +265,9 @@ int solve_frame(const FrameTarget& f, const BodyProportions& body, const Skeleto
   for (const ChainPath& path : chain_paths()) {
     blocks.assign(1, x.data());
     for (int j : path.rotating) blocks.push_back(block(j));
-    problem.AddResidualBlock(chain_cost(new ChainCost{&f, &body, &path}), nullptr, blocks);
+    const ChainCost chain{&f, &body, &path};
+    problem.AddResidualBlock(o.derivatives == FitDerivatives::kAnalytic ? new AnalyticChainCost(chain) : chain_cost(new ChainCost(chain)),
+                             nullptr, blocks);
   }
   for (int j : rot.joints) {
     const int s = rot.slot[size_t(j)], child = single_child(j);
