@@ -42,6 +42,7 @@ void BM_SkeletonFit(benchmark::State& state) {
   SkeletonFitOptions o;
   o.threads = int(state.range(1));
   if (state.range(2) > 0) o.max_iterations = int(state.range(2));
+  if (state.range(3) > 0) o.derivatives = FitDerivatives::kAutomatic;  // the reference the analytic Jacobians replaced
   SkeletonFitResult r;
   for (auto _ : state) {
     r = fit_skeleton(p, o);
@@ -51,7 +52,16 @@ void BM_SkeletonFit(benchmark::State& state) {
   state.counters["max_residual_mm"] = r.max_residual_m * 1e3;
   state.counters["iterations"] = r.iterations;
 }
-BENCHMARK(BM_SkeletonFit)->ArgNames({"frames", "threads", "max_iterations"})->Args({196, 2, 0})->Args({196, 1, 0})->Args({196, 2, 3})->Args({196, 2, 6})->Args({196, 2, 10})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_SkeletonFit)
+    ->ArgNames({"frames", "threads", "max_iterations", "automatic"})
+    ->Args({196, 2, 0, 0})
+    ->Args({196, 1, 0, 0})
+    ->Args({196, 2, 0, 1})
+    ->Args({196, 1, 0, 1})
+    ->Args({196, 2, 3, 0})
+    ->Args({196, 2, 10, 0})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void BM_SwingPose(benchmark::State& state) {
   const JointPositions p = noisy_walk(int(state.range(0)));

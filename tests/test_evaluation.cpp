@@ -136,6 +136,26 @@ TEST(TokenizerReconstruction, FewerQuantizersDecodeTheirCodesAloneAndAllEqualsTh
   EXPECT_THROW(evaluate_tokenizer_reconstruction(g.tokenizer, d, o), Error);
 }
 
+// The pelvis is recovered from the root channels alone (integrated heading and velocity, the
+// height), so with all of them true its global error is exactly 0, and each part alone lowers
+// it without reaching 0 on an untrained tokenizer.
+TEST(TokenizerReconstruction, TrueRootChannelsPutThePelvisWhereTheGroundTruthIs) {
+  model::MotionData d = tiny_dataset(2, 32);
+  model::Generator g = test::tiny_generator();
+  TokenizerReconstructionOptions o;
+  o.progress = false;
+  const double plain = evaluate_tokenizer_reconstruction(g.tokenizer, d, o).per_joint_mm[0];
+  ASSERT_GT(plain, 1.0);
+  o.true_root = TrueRoot::kAll;
+  const auto all = evaluate_tokenizer_reconstruction(g.tokenizer, d, o);
+  EXPECT_LT(all.per_joint_mm[0], 1e-3);
+  EXPECT_EQ(all.to_json()["true_root"], "all");
+  o.true_root = TrueRoot::kVelocity;
+  const double velocity = evaluate_tokenizer_reconstruction(g.tokenizer, d, o).per_joint_mm[0];
+  EXPECT_GT(velocity, 1e-3);
+  EXPECT_NE(velocity, plain);
+}
+
 TEST(GenerationQuality, CountsClipsAndReproducesItsOwnSeed) {
   model::MotionData d = tiny_dataset();
   model::Generator g = test::tiny_generator();

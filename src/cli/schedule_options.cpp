@@ -25,6 +25,9 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
                 "which body priors weigh --fit-round-body-scale x in the fit rounds: every (default) or plausibility (bones, rigidity, "
                 "accelerations; skating, ground and self-collision stay at 1x)")
       ->check(CLI::IsMember({"every", "plausibility"}));
+  c->add_option("--skating-round-iterations", s.given.skating_round_iterations,
+                "embedding iterations of the skating round, where a sample's goals hold with a plausible body (0: none)");
+  c->add_option("--skating-round-weight", s.given.skating_round_weight, "weight of the skating round's no-allowance skating prior (default 20)");
   c->add_option("--refine-iterations", s.given.refinement.iterations,
                 "joint refinement steps where goals still fail after the fit rounds (default 600; 0: none)");
   c->add_flag("--no-goal-foot-lock", s.no_goal_foot_lock,
@@ -52,6 +55,8 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (c->count("--fit-round-body-scale")) sched.fit_round_body_scale = s.given.fit_round_body_scale;
   if (s.fit_round_scaling == "plausibility") sched.fit_round_scaling = control::FitRoundScaling::kPlausibilityPriors;
   if (s.fit_round_scaling == "every") sched.fit_round_scaling = control::FitRoundScaling::kEveryBodyPrior;
+  if (c->count("--skating-round-iterations")) sched.skating_round_iterations = s.given.skating_round_iterations;
+  if (c->count("--skating-round-weight")) sched.skating_round_weight = s.given.skating_round_weight;
   if (c->count("--refine-iterations")) sched.refinement.iterations = s.given.refinement.iterations;
   if (s.no_rigid_goals) sched.rigid_goals = false;
   if (s.no_goal_foot_lock) sched.lock_feet_where_goals_hold = false;

@@ -1,5 +1,7 @@
 #include "maskctl/control/controlled_generator.hpp"
 
+#include "maskctl/control/body_prior.hpp"
+
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <algorithm>
@@ -8,6 +10,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/des.hpp"
 #include "maskctl/control/lbfgs.hpp"
 #include "maskctl/control/rigid_bones.hpp"
@@ -40,6 +43,8 @@ std::string ControlSchedule::Validate() const {
     return "fit rounds must be in 0..100 and their iterations in 0..100000";
   if (!(fit_round_lr_ratio > 0 && fit_round_lr_ratio <= 1)) return "the fit rounds' learning-rate ratio must be in (0, 1]";
   if (!(fit_round_body_scale >= 1 && fit_round_body_scale <= 1000)) return "the fit rounds' body scale must be in 1..1000";
+  if (skating_round_iterations < 0 || skating_round_iterations > 100000) return "skating round iterations must be in 0..100000";
+  if (!(skating_round_weight >= 0 && std::isfinite(skating_round_weight))) return "the skating round's weight must be >= 0";
   if (auto why = refinement.Validate(); !why.empty()) return why;
   return "";
 }
@@ -348,8 +353,13 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   std::vector<RoundScore> best = score(fitted);
   std::vector<ControlledMotion> best_out = out;
   torch::Tensor best_joints = fitted.clone(), best_raw = last_raw.clone();
-  // Each sample keeps `f` (just fitted into `out`) where `accept(b, its score, the best so far)`.
-  auto keep_where = [&](const torch::Tensor& f, auto accept) {
+  // The embeddings each sample's best decodes from, where it came from the decoder (not from the
+  // joint refinement).
+  torch::Tensor best_latent = final_stage ? latent.detach().clone() : torch::Tensor();
+  std::vector<uint8_t> best_from_latent(static_cast<size_t>(B), final_stage ? 1 : 0);
+  // Each sample keeps `f` (just fitted into `out`, decoded from `from` where given) where
+  // `accept(b, its score, the best so far)`.
+  auto keep_where = [&](const torch::Tensor& f, auto accept, const torch::Tensor& from = {}) {
     const std::vector<RoundScore> now = score(f);
     for (int64_t b = 0; b < B; ++b)
       if (accept(b, now[size_t(b)], best[size_t(b)])) {
@@ -357,11 +367,13 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
         best_out[size_t(b)] = out[size_t(b)];
         best_joints[b].copy_(f[b]);
         best_raw[b].copy_(last_raw[b]);
+        best_from_latent[size_t(b)] = from.defined();
+        if (from.defined()) best_latent[b].copy_(from[b]);
       }
   };
   // ... where it scores better and `take` allows.
-  auto keep_better = [&](const torch::Tensor& f, auto take) {
-    keep_where(f, [&](int64_t b, const RoundScore& now, const RoundScore& was) { return take(b, now) && now < was; });
+  auto keep_better = [&](const torch::Tensor& f, auto take, const torch::Tensor& from = {}) {
+    keep_where(f, [&](int64_t b, const RoundScore& now, const RoundScore& was) { return take(b, now) && now < was; }, from);
   };
   // Goals the decoder could not reach: move the joints themselves, refit, keep what scores better
   // with a plausible body (a goal met by bending the body, such as HSI-2's head under a barrier
@@ -395,9 +407,33 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
                                  });
     joints = decode(latent).detach().contiguous();
     fitted = fit_all(joints);
-    keep_better(fitted, [](int64_t, const RoundScore&) { return true; });
+    keep_better(fitted, [](int64_t, const RoundScore&) { return true; }, latent);
   }
   refine_failing();
+  // The skating round (ControlSchedule::skating_round_iterations), from each sample's best.
+  std::vector<uint8_t> polish(static_cast<size_t>(B));
+  for (int64_t b = 0; b < B; ++b)
+    polish[size_t(b)] = best_from_latent[size_t(b)] && !best[size_t(b)].goals_failed && !best[size_t(b)].implausible;
+  if (final_stage && opt.fit_skeleton && schedule.skating_round_iterations > 0 && std::count(polish.begin(), polish.end(), 1) > 0) {
+    JointObjective feet = skating_prior();
+    feet.weight = schedule.skating_round_weight;
+    std::vector<JointObjective> body = scaled;
+    body.insert(body.end(), unscaled.begin(), unscaled.end());
+    body.push_back(feet);
+    const torch::Tensor shift = best_joints - goal_view(best_raw);
+    torch::Tensor x = best_latent.clone();
+    final_iterations += optimise(x, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, schedule.skating_round_iterations, objectives,
+                                 decode, begun, [&](const torch::Tensor& e) {
+                                   const torch::Tensor raw = decode(e);
+                                   const CombinedValue v = evaluate_all(goals_only, goal_view(raw) + shift), w = evaluate_all(body, raw);
+                                   return CombinedValue{v.loss + w.loss, v.met, v.converged & w.converged, w.plausible};
+                                 });
+    const torch::Tensor polished = fit_all(decode(x).detach().contiguous());
+    const torch::Tensor before = feet.evaluate(best_joints).loss, after = feet.evaluate(polished).loss;
+    keep_where(polished, [&](int64_t b, const RoundScore& now, const RoundScore&) {
+      return polish[size_t(b)] && !now.goals_failed && !now.implausible && after[b].item<double>() < before[b].item<double>();
+    }, x);
+  }
   if (final_stage && opt.fit_skeleton && schedule.lock_feet_where_goals_hold && !opt.fit.foot_lock.enabled)
     // Not worse in goals or plausibility; a body already bent takes the lock only where it bends it no further.
     keep_where(fit_all(best_raw.clone(), true), [](int64_t, const RoundScore& now, const RoundScore& was) {

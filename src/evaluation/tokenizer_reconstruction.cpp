@@ -10,11 +10,22 @@
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/evaluation/clip_sampler.hpp"
 #include "maskctl/features/joint_tensor.hpp"
+#include "maskctl/features/humanml3d.hpp"
 #include "maskctl/features/recover.hpp"
 #include "maskctl/model/joint_error_sums.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::evaluation {
+
+std::string true_root_name(TrueRoot r) {
+  switch (r) {
+    case TrueRoot::kNone: return "none";
+    case TrueRoot::kYawRate: return "yaw-rate";
+    case TrueRoot::kVelocity: return "velocity";
+    case TrueRoot::kAll: return "all";
+  }
+  return "?";
+}
 
 std::string TokenizerReconstructionOptions::Validate() const {
   if (split != "train" && split != "val" && split != "test") return "--split must be train, val or test";
@@ -35,7 +46,8 @@ nlohmann::json TokenizerReconstruction::to_json() const {
   return {{"clips", clips}, {"frames", frames}, {"mpjpe_mm", mpjpe_mm}, {"root_aligned_mpjpe_mm", root_aligned_mm},
           {"fid_k", fid_k}, {"fid_g", fid_g}, {"foot_skate_ground_truth", foot_skate_gt},
           {"foot_skate_reconstruction", foot_skate_recon}, {"per_joint_mpjpe_mm", pj},
-          {"per_joint_root_aligned_mpjpe_mm", pjr}, {"quantizers_decoded", options.quantizers}, {"seconds", seconds}};
+          {"per_joint_root_aligned_mpjpe_mm", pjr}, {"quantizers_decoded", options.quantizers},
+          {"true_root", true_root_name(options.true_root)}, {"seconds", seconds}};
 }
 
 std::string TokenizerReconstruction::to_markdown(const std::string& command, const std::string& machine) const {
@@ -47,6 +59,7 @@ std::string TokenizerReconstruction::to_markdown(const std::string& command, con
     << "`maskctl data build`), first " << options.max_rows << " rows (" << options.max_rows / kMotionFps
     << " s) of each clip; not HumanML3D numbers."
     << (options.quantizers > 0 ? " Decoded from the first " + std::to_string(options.quantizers) + " quantizer layers only." : "")
+    << (options.true_root != TrueRoot::kNone ? " Root channels (" + true_root_name(options.true_root) + ") taken from the ground truth." : "")
     << "\n\n"
     << "| metric | value |\n| --- | --- |\n"
     << "| clips | " << clips << " |\n| frames | " << frames << " |\n"
@@ -88,6 +101,12 @@ TokenizerReconstruction evaluate_tokenizer_reconstruction(model::LoadedTokenizer
     torch::Tensor x = tok.norm.normalise(raw);
     torch::Tensor rec = tok.norm.denormalise(keep == Q ? tok.model->forward(x).recon
                                                        : tok.model->decode(tok.model->encode(x).narrow(2, 0, keep)));
+    if (options.true_root != TrueRoot::kNone) {
+      const auto [first, count] = options.true_root == TrueRoot::kYawRate    ? std::pair{features::kRootYawRate, 1}
+                                  : options.true_root == TrueRoot::kVelocity ? std::pair{features::kRootVelXZ, 2}
+                                                                             : std::pair{features::kRootYawRate, features::kRicBegin};
+      rec.narrow(-1, first, count).copy_(raw.narrow(-1, first, count));
+    }
     torch::Tensor jg = features::recover_joints(raw).squeeze(0), jr = features::recover_joints(rec).squeeze(0);
     err.add(jg, jr);
     ++r.clips;

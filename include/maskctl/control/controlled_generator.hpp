@@ -66,6 +66,16 @@ struct ControlSchedule {
   // Planted feet then stop sliding wherever the goals let them; a lock that would push a foot
   // into an obstacle or bend a leg is not taken.
   bool lock_feet_where_goals_hold = true;
+  // Before that, where a sample meets every goal with a plausible body, its embeddings are
+  // optimised `skating_round_iterations` more (at final_lr x fit_round_lr_ratio) with a skating
+  // prior that allows nothing (control::skating_prior() without a reference) added at
+  // `skating_round_weight`, the goals held as the fit moved them and every body prior as before;
+  // the sample keeps the refit only where its goals still hold, its body stays plausible and its
+  // feet skate less (that prior's loss on the fitted joints). A goal never pays for it: on the val
+  // split the same prior at that weight in every stage failed 4 of 144 samples against 1
+  // (bench/results/hsi_skating_val.md). 0: no skating round.
+  int skating_round_iterations = 0;
+  double skating_round_weight = 20;
   // MaskControl's Logits Regularizer (METHOD.md 4) steers every unmasking step's logits toward the
   // objectives' joint targets (JointObjective::targets) where the generator has one
   // (model folder's control.ckpt); false: the base transformer alone (`--no-regularizer`).

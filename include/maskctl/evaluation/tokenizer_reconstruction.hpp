@@ -15,12 +15,24 @@
 
 namespace maskctl::evaluation {
 
+// Which root channels of the reconstruction are replaced by the ground truth's before the joints
+// are recovered: how much of the global error is root drift, and which part of the root carries it.
+enum class TrueRoot {
+  kNone,
+  kYawRate,   // channel 0: the heading, integrated
+  kVelocity,  // channels 1-2: the xz velocity in the body's frame, integrated
+  kAll,       // channels 0-3 (with the height)
+};
+
+std::string true_root_name(TrueRoot r);  // as `eval tokenizer --true-root` spells it
+
 struct TokenizerReconstructionOptions {
   std::string split = "test";
   int max_rows = model::kMaxFrames;  // each clip's first max_rows feature rows (a multiple of kFramesPerToken)
   // Quantizer layers decoded: 0 = all; q keeps layers 0..q-1 (what generation with q-1 residual
   // layers can reach at best).
   int quantizers = 0;
+  TrueRoot true_root = TrueRoot::kNone;
   bool progress = true;
   std::string Validate() const;
 };
