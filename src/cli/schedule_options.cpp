@@ -26,8 +26,10 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
                 "accelerations; skating, ground and self-collision stay at 1x)")
       ->check(CLI::IsMember({"every", "plausibility"}));
   c->add_option("--skating-round-iterations", s.given.skating_round_iterations,
-                "embedding iterations of the skating round, where a sample's goals hold with a plausible body (0: none)");
-  c->add_option("--skating-round-weight", s.given.skating_round_weight, "weight of the skating round's no-allowance skating prior (default 20)");
+                "embedding iterations of the skating round, where a sample's goals hold with a plausible body (default 100; 0: none)");
+  c->add_option("--skating-round-checks", s.given.skating_round_checks,
+                "refit and keep the skating round's result this many times along its iterations (default 4)");
+  c->add_option("--skating-round-weight", s.given.skating_round_weight, "weight of the skating round's no-allowance skating prior (default 60)");
   c->add_option("--refine-iterations", s.given.refinement.iterations,
                 "joint refinement steps where goals still fail after the fit rounds (default 600; 0: none)");
   c->add_flag("--no-goal-foot-lock", s.no_goal_foot_lock,
@@ -56,6 +58,7 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (s.fit_round_scaling == "plausibility") sched.fit_round_scaling = control::FitRoundScaling::kPlausibilityPriors;
   if (s.fit_round_scaling == "every") sched.fit_round_scaling = control::FitRoundScaling::kEveryBodyPrior;
   if (c->count("--skating-round-iterations")) sched.skating_round_iterations = s.given.skating_round_iterations;
+  if (c->count("--skating-round-checks")) sched.skating_round_checks = s.given.skating_round_checks;
   if (c->count("--skating-round-weight")) sched.skating_round_weight = s.given.skating_round_weight;
   if (c->count("--refine-iterations")) sched.refinement.iterations = s.given.refinement.iterations;
   if (s.no_rigid_goals) sched.rigid_goals = false;

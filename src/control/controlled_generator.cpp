@@ -45,6 +45,7 @@ std::string ControlSchedule::Validate() const {
   if (!(fit_round_body_scale >= 1 && fit_round_body_scale <= 1000)) return "the fit rounds' body scale must be in 1..1000";
   if (skating_round_iterations < 0 || skating_round_iterations > 100000) return "skating round iterations must be in 0..100000";
   if (!(skating_round_weight >= 0 && std::isfinite(skating_round_weight))) return "the skating round's weight must be >= 0";
+  if (skating_round_checks < 1 || skating_round_checks > 1000) return "the skating round's checks must be in 1..1000";
   if (auto why = refinement.Validate(); !why.empty()) return why;
   return "";
 }
@@ -422,17 +423,24 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     body.push_back(feet);
     const torch::Tensor shift = best_joints - goal_view(best_raw);
     torch::Tensor x = best_latent.clone();
-    final_iterations += optimise(x, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, schedule.skating_round_iterations, objectives,
-                                 decode, begun, [&](const torch::Tensor& e) {
-                                   const torch::Tensor raw = decode(e);
-                                   const CombinedValue v = evaluate_all(goals_only, goal_view(raw) + shift), w = evaluate_all(body, raw);
-                                   return CombinedValue{v.loss + w.loss, v.met, v.converged & w.converged, w.plausible};
-                                 });
-    const torch::Tensor polished = fit_all(decode(x).detach().contiguous());
-    const torch::Tensor before = feet.evaluate(best_joints).loss, after = feet.evaluate(polished).loss;
-    keep_where(polished, [&](int64_t b, const RoundScore& now, const RoundScore&) {
-      return polish[size_t(b)] && !now.goals_failed && !now.implausible && after[b].item<double>() < before[b].item<double>();
-    }, x);
+    // In `skating_round_checks` parts, each refitted and kept where it is better: feet that stop
+    // sliding pull at the goals' margins, and the last iterate may have crossed one that an
+    // earlier one had not.
+    const int checks = std::max(1, std::min(schedule.skating_round_checks, schedule.skating_round_iterations));
+    for (int c = 0; c < checks; ++c) {
+      const int n = schedule.skating_round_iterations * (c + 1) / checks - schedule.skating_round_iterations * c / checks;
+      final_iterations += optimise(x, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, n, objectives, decode, begun,
+                                   [&](const torch::Tensor& e) {
+                                     const torch::Tensor raw = decode(e);
+                                     const CombinedValue v = evaluate_all(goals_only, goal_view(raw) + shift), w = evaluate_all(body, raw);
+                                     return CombinedValue{v.loss + w.loss, v.met, v.converged & w.converged, w.plausible};
+                                   });
+      const torch::Tensor polished = fit_all(decode(x).detach().contiguous());
+      const torch::Tensor before = feet.evaluate(best_joints).loss, after = feet.evaluate(polished).loss;
+      keep_where(polished, [&](int64_t b, const RoundScore& now, const RoundScore&) {
+        return polish[size_t(b)] && !now.goals_failed && !now.implausible && after[b].item<double>() < before[b].item<double>();
+      }, x);
+    }
   }
   if (final_stage && opt.fit_skeleton && schedule.lock_feet_where_goals_hold && !opt.fit.foot_lock.enabled)
     // Not worse in goals or plausibility; a body already bent takes the lock only where it bends it no further.

@@ -113,9 +113,12 @@ std::pair<int, double> shortfall(const ControlReport& r) {
 }  // namespace
 
 std::vector<ControlledMotion> generate_under_request(model::Generator& generator, const std::vector<model::GenerateRequest>& reqs,
-                                                     const model::GenerateOptions& opt, const ControlSchedule& schedule,
+                                                     const model::GenerateOptions& opt, const ControlSchedule& asked,
                                                      ObjectiveRequest request) {
   if (reqs.empty()) return {};
+  ControlSchedule schedule = asked;
+  // Feet the request lets skate (--no-skating-prior, --no-body-prior) get no skating round either.
+  if (!request.body.enabled || !request.body.skating) schedule.skating_round_iterations = 0;
   request.frames = reqs[0].frames;
   request.batch = int(reqs.size());
   std::vector<ControlledMotion> out = ControlledGenerator(generator).generate(reqs, opt, schedule, objectives_for(request));

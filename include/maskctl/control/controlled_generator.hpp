@@ -71,11 +71,14 @@ struct ControlSchedule {
   // prior that allows nothing (control::skating_prior() without a reference) added at
   // `skating_round_weight`, the goals held as the fit moved them and every body prior as before;
   // the sample keeps the refit only where its goals still hold, its body stays plausible and its
-  // feet skate less (that prior's loss on the fitted joints). A goal never pays for it: on the val
-  // split the same prior at that weight in every stage failed 4 of 144 samples against 1
-  // (bench/results/hsi_skating_val.md). 0: no skating round.
-  int skating_round_iterations = 0;
-  double skating_round_weight = 20;
+  // feet skate less (that prior's loss on the fitted joints), checked `skating_round_checks` times
+  // along the way. A goal never pays for it: on the val split the same prior in every stage failed
+  // 4 of 144 samples against 1. Chosen on val (bench/results/hsi_skating_val.md, 8 samples a task):
+  // controlled foot skating falls on all six scene tasks (narrow gap 0.34 -> 0.17, room 0.60 ->
+  // 0.50, the main job 0.65 -> 0.60) with no new failure, for 100 more decoder passes. 0: none.
+  int skating_round_iterations = 100;
+  double skating_round_weight = 60;
+  int skating_round_checks = 4;  // refits (and keeps) after every iterations / checks
   // MaskControl's Logits Regularizer (METHOD.md 4) steers every unmasking step's logits toward the
   // objectives' joint targets (JointObjective::targets) where the generator has one
   // (model folder's control.ckpt); false: the base transformer alone (`--no-regularizer`).

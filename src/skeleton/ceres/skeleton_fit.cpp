@@ -285,7 +285,11 @@ int solve_frame(const FrameTarget& f, const BodyProportions& body, const Skeleto
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<JointCost, ceres::DYNAMIC, 3>(c, c->residuals()), nullptr, block(j));
   }
   ceres::Solver::Options so;
-  so.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  // The chains meet only at the root and the spine, so the normal equations are sparse: Eigen's
+  // sparse Cholesky solved the 196-frame fit in 47 ms against 56 dense (2 threads, idle;
+  // bench/results/skeleton.md), with the same residuals.
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
   so.max_num_iterations = o.max_iterations;
   so.num_threads = 1;
   // 1e-5 relative: a tenth of a millimetre on centimetre residuals; tighter only adds iterations.
