@@ -1,7 +1,5 @@
 #include "maskctl/control/controlled_generator.hpp"
 
-#include "maskctl/control/body_prior.hpp"
-
 #include <ATen/CPUGeneratorImpl.h>
 
 #include <algorithm>
