@@ -334,6 +334,7 @@ TEST(ControlledGenerator, BodyRoundsRepairABentBodyAndNeverKeepAWorseOne) {
     ControlSchedule s;
     s.final_iterations = 300;
     s.fit_rounds = rounds;
+    s.skating_round_iterations = 0;  // SkatingRoundRunsWhereGoalsHoldAndKeepsOnlyLessSkating
     auto bones = bone_length_prior(0.02, features::joints_to_tensor(free.joints).unsqueeze(0));
     bones.fit_residual_limit = torch::full({1}, limit, torch::kDouble);
     return tc.cg.generate(reqs, tc.opt, s, {joint_control_objective(targets_from_waypoints({w}, 30), 0.1), bones})[0];
@@ -348,6 +349,50 @@ TEST(ControlledGenerator, BodyRoundsRepairABentBodyAndNeverKeepAWorseOne) {
   // A limit the body already meets: no round.
   auto plausible = run(3, 10.0);
   EXPECT_EQ(plausible.report.final_iterations, once.report.final_iterations);
+}
+
+// The skating round (ControlSchedule::skating_round_iterations) runs only where every goal holds
+// with a plausible body, and what it keeps meets the goals with feet that skate no more (the
+// no-allowance skating prior's loss, computed here on the written joints).
+TEST(ControlledGenerator, SkatingRoundRunsWhereGoalsHoldAndKeepsOnlyLessSkating) {
+  TinyControl tc(6);
+  std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};
+  // A goal that puts the ankles and feet (7, 8, 10, 11) near the floor (their mean height) ...
+  const torch::Tensor feet_joints = torch::tensor({7, 8, 10, 11});
+  auto feet_low = [&](double below) {
+    return loss_objective(
+        "feet low", [=](const torch::Tensor& j) { return torch::relu(j.index_select(2, feet_joints).select(-1, 1) - 0.02).mean({1, 2}); },
+        [=](const torch::Tensor& j) { return j.index_select(2, feet_joints).select(-1, 1).mean({1, 2}) <= below; });
+  };
+  // ... while the pelvis travels 1.5 m in x over the 30 frames (1 m/s: the feet slide with it).
+  auto free = tc.unconstrained(reqs);
+  const float* p0 = free.joints.at(0, 0);
+  const std::vector<Waypoint> travel{{0, 0, {p0[0], p0[1], p0[2]}}, {0, 29, {p0[0] + 1.5f, p0[1], p0[2]}}};
+  auto run = [&](int skating, double below) {
+    ControlSchedule s;
+    s.final_iterations = 300;
+    s.skating_round_iterations = skating;
+    s.skating_round_checks = 2;
+    s.refinement.iterations = 0;  // the round starts from the decoder's embeddings, not moved joints
+    // The round's prior sees the raw joints, as the body priors do: with the goals on them too,
+    // the feet the goal holds low are the ones it sees (the random model's bones stretch a lot).
+    s.rigid_goals = false;
+    return tc.cg.generate(reqs, tc.opt, s, {joint_control_objective(targets_from_waypoints(travel, 30), 0.1), feet_low(below)})[0];
+  };
+  const JointObjective feet = skating_prior();
+  auto skating = [&](const ControlledMotion& m) {
+    return feet.evaluate(features::joints_to_tensor(m.motion.joints).unsqueeze(0)).loss.item<double>();
+  };
+  auto plain = run(0, 0.04), polished = run(20, 0.04);
+  ASSERT_TRUE(plain.report.all_met) << plain.report.one_line();
+  ASSERT_GT(skating(plain), 0);  // the feet slide: the round has work
+  EXPECT_EQ(polished.report.final_iterations, plain.report.final_iterations + 20);
+  EXPECT_TRUE(polished.report.all_met) << polished.report.one_line();
+  EXPECT_LE(skating(polished), skating(plain) + 1e-12);
+  // A goal out of reach (feet 1 m below the floor): no skating round.
+  auto failing = run(0, -1.0), unpolished = run(20, -1.0);
+  ASSERT_FALSE(failing.report.all_met);
+  EXPECT_EQ(unpolished.report.final_iterations, failing.report.final_iterations);
 }
 
 // Goals see a rigid body (control/rigid_bones.hpp) while the body priors see the raw joints: an

@@ -20,6 +20,7 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
   o.samples = 2;
   o.schedule.final_iterations = 5;
   o.schedule.fit_round_iterations = 5;  // after the skeleton fit, up to fit_rounds more rounds
+  o.schedule.skating_round_iterations = 5;  // and a skating round where the goals hold
   o.schedule.retry_iterations_per_step = 0;  // the passes are capped below; the retry is tested in test_control
   o.progress = false;
   o.tasks = {"hsi1", "hsi2", "hsi3"};
@@ -38,7 +39,7 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
     EXPECT_GE(t.failure_rate, t.goal_failure_rate) << t.name;  // implausible samples fail too
     EXPECT_GE(t.failure_rate, t.implausible_rate) << t.name;
     EXPECT_LE(t.failure_rate, 1.0) << t.name;
-    EXPECT_LE(t.decoder_passes, 5.0 + 5.0 * o.schedule.fit_rounds) << t.name;  // the schedule's cap
+    EXPECT_LE(t.decoder_passes, 5.0 + 5.0 * o.schedule.fit_rounds + 5.0) << t.name;  // the schedule's cap
     EXPECT_GT(t.seconds_per_sample, 0) << t.name;
     // The per-sample rows add up to the task's rates and means.
     ASSERT_EQ(t.per_sample.size(), 2u) << t.name;
