@@ -140,13 +140,13 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   t->add_option("--split", job->options.split, "train, val or test")->capture_default_str();
   t->add_option("--max-rows", job->options.max_rows, "rows per clip (multiple of 4)")->capture_default_str();
   t->add_option("--quantizers", job->options.quantizers, "decode only the first Q quantizer layers (0 = all)")->capture_default_str();
+  std::map<std::string, evaluation::TrueRoot> true_roots;
+  for (auto r : {evaluation::TrueRoot::kNone, evaluation::TrueRoot::kYawRate, evaluation::TrueRoot::kVelocity, evaluation::TrueRoot::kAll})
+    true_roots[evaluation::true_root_name(r)] = r;
   t->add_option("--true-root", job->options.true_root,
                 "replace the reconstruction's root channels by the ground truth's before recovering joints: none, yaw-rate, velocity, all "
                 "(how much of the global error is root drift)")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, evaluation::TrueRoot>{{"none", evaluation::TrueRoot::kNone},
-                                                                                      {"yaw-rate", evaluation::TrueRoot::kYawRate},
-                                                                                      {"velocity", evaluation::TrueRoot::kVelocity},
-                                                                                      {"all", evaluation::TrueRoot::kAll}}));
+      ->transform(CLI::CheckedTransformer(true_roots));
   add_report_options(t, *tok_report);
   std::string cmd = command_line(argc, argv);
   run_on_callback(t, job, tok_report, g, cmd, "this project's tokenizer and data, not HumanML3D numbers");

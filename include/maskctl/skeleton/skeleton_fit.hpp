@@ -5,7 +5,7 @@
 //   smoothness  each joint's rotation changes little from frame to frame (|vec(q_t^-1 q_t+1)|)
 //   twist       a bone does not spin about itself when nothing observes it (|vec(q) . bone|)
 //   hinges      knees and elbows bend in their plane (no sideways component) and one way
-// Solved with Ceres (Levenberg-Marquardt, a small dense problem per frame) over increments on
+// Solved with Ceres (Levenberg-Marquardt, a small sparse problem per frame) over increments on
 // the closed-form swing pose (body_pose.hpp), on `threads` cores.
 #include <string>
 #include <vector>
