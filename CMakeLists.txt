@@ -98,7 +98,7 @@ endif()
 if(MASKCTL_WITH_TORCH)
   find_package(Torch REQUIRED)
   add_library(maskctl_torch STATIC
-    src/features/recover.cpp src/features/joint_tensor.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
+    src/features/recover.cpp src/features/joint_tensor.cpp src/features/bone_lengths.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
     src/model/motion_data.cpp src/model/training.cpp src/model/train_tokenizer.cpp src/model/vocabulary.cpp
     src/model/transformer.cpp src/model/logits_regularizer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
     src/model/maskgit.cpp src/model/generator.cpp

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/features/bone_lengths.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/features/recover.hpp"
 #include "maskctl/model/checkpoint.hpp"
@@ -96,6 +97,8 @@ TEST(Tokenizer, DecoderOnlyTrainingKeepsEveryCodeAndChangesTheDecoder) {
   fine.init = dir / "start" / "tokenizer.ckpt";
   fine.decoder_only = true;
   fine.contact_weight = 1;
+  fine.bone_weight = 1;
+  fine.code_noise = 0.2;  // decoding corrupted codes trains the decoder, never the encoder
   fine.Run();
   LoadedTokenizer a = load_tokenizer(dir / "start" / "tokenizer.ckpt"), b = load_tokenizer(dir / "fine" / "tokenizer.ckpt");
   a.model->eval();
@@ -106,6 +109,49 @@ TEST(Tokenizer, DecoderOnlyTrainingKeepsEveryCodeAndChangesTheDecoder) {
   TrainTokenizerJob bad = fine;
   bad.init.clear();
   EXPECT_NE(bad.Validate().find("--init"), std::string::npos);
+}
+
+TEST(Tokenizer, CorruptCodesReplacesTheGivenShareOfTheFirstHalfOnly) {
+  // 10 sequences of 40 tokens x 6 layers, every code 7 (not a code of a 512-code book drawn
+  // often: a replacement that draws 7 again is 1 in 512).
+  torch::Tensor codes = torch::full({10, 40, 6}, 7, torch::kLong);
+  std::mt19937_64 rng(3);
+  torch::Tensor c = corrupt_codes(codes, 0.25, 512, rng);
+  EXPECT_TRUE(torch::equal(codes, torch::full({10, 40, 6}, 7, torch::kLong)));  // input untouched
+  EXPECT_TRUE(torch::equal(c.narrow(0, 5, 5), codes.narrow(0, 5, 5)));           // second half kept
+  const double changed = (c.narrow(0, 0, 5) != 7).sum().item<double>();
+  // 1,200 Bernoulli(0.25 x 511/512) draws: mean 299.4, sd 15: 5 sd either side.
+  EXPECT_NEAR(changed, 1200 * 0.25 * 511 / 512, 75);
+  EXPECT_GE(c.min().item<int64_t>(), 0);
+  EXPECT_LT(c.max().item<int64_t>(), 512);
+  EXPECT_TRUE(torch::equal(corrupt_codes(codes, 0.0, 512, rng), codes));
+  EXPECT_FALSE(torch::equal(corrupt_codes(codes, 1.0, 512, rng).narrow(0, 0, 5), codes.narrow(0, 0, 5)));
+}
+
+TEST(Tokenizer, BoneLossAndCodeNoiseAreValidated) {
+  TrainTokenizerJob j;
+  j.opt.data = "d";
+  j.opt.out = "o";
+  j.code_noise = 0.1;
+  EXPECT_NE(j.Validate().find("--code-noise needs --decoder-only"), std::string::npos);
+  j.code_noise = 1.5;
+  EXPECT_NE(j.Validate().find("--code-noise must be in [0, 1]"), std::string::npos);
+  j.code_noise = 0;
+  j.bone_weight = -1;
+  EXPECT_NE(j.Validate().find("--bone-weight"), std::string::npos);
+}
+
+TEST(Features, BoneLengthsAreTheDistancesToEachJointsParent) {
+  // Joint j at (j, 2j, 0) for a 3-4-5 check on one bone: left hip (1) from pelvis (0) is
+  // sqrt(1 + 4); the head (15) from the neck (12) is sqrt(9 + 36).
+  torch::Tensor j = torch::zeros({1, 2, 22, 3});
+  for (int k = 0; k < 22; ++k) j[0][1][k] = torch::tensor({float(k), 2.f * k, 0.f});
+  torch::Tensor len = features::bone_lengths(j);
+  ASSERT_EQ(len.sizes(), (std::vector<int64_t>{1, 2, 21}));
+  EXPECT_NEAR(len[0][0][0].item<double>(), 1e-6, 1e-6);  // frame 0: all joints at the origin (the epsilon)
+  EXPECT_NEAR(len[0][1][0].item<double>(), std::sqrt(5.0), 1e-5);
+  EXPECT_NEAR(len[0][1][15 - 1].item<double>(), std::sqrt(45.0), 1e-5);
+  ASSERT_EQ(smpl22::kParents[15], 12);
 }
 
 TEST(TrainTransformer, InitStartsFromTheCheckpointsWeightsWithTheNewDropout) {

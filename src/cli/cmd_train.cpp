@@ -40,6 +40,11 @@ void add_train(CLI::App& app, Globals& g) {
   tk->add_option("--contact-weight", job->contact_weight, "weight of the loss on the speed of planted feet (m/frame)")
       ->capture_default_str();
   tk->add_option("--init", job->init, "start from this tokenizer checkpoint (its configuration wins over the flags above)");
+  tk->add_option("--bone-weight", job->bone_weight, "weight of the loss on the reconstruction's bone lengths against the data's (m)")
+      ->capture_default_str();
+  tk->add_option("--code-noise", job->code_noise,
+                 "with --decoder-only: fraction of codes replaced at random in half of each batch (a decoder robust to sampled codes)")
+      ->capture_default_str();
   tk->add_flag("--decoder-only", job->decoder_only,
                "train the decoder alone (needs --init): every clip keeps its codes, so transformers trained on them stay valid");
   tk->callback([job, &g] {

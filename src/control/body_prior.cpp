@@ -49,13 +49,6 @@ ObjectiveValue trivially_met(const torch::Tensor& j) {
 
 }  // namespace
 
-torch::Tensor bone_lengths(const torch::Tensor& joints) {
-  std::vector<int64_t> child, parent;
-  for (int j = 1; j < smpl22::kJoints; ++j) child.push_back(j), parent.push_back(smpl22::kParents[size_t(j)]);
-  torch::Tensor d = joints.index_select(2, torch::tensor(child)) - joints.index_select(2, torch::tensor(parent));
-  return torch::sqrt((d * d).sum(-1) + 1e-12);
-}
-
 torch::Tensor bone_length_change(const torch::Tensor& joints) {
   torch::NoGradGuard ng;
   torch::Tensor len = bone_lengths(joints);

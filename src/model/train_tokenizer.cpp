@@ -8,6 +8,7 @@
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
+#include "maskctl/features/bone_lengths.hpp"
 #include "maskctl/features/recover.hpp"
 #include "maskctl/model/joint_error_sums.hpp"
 #include "maskctl/model/training_loop.hpp"
@@ -24,6 +25,9 @@ std::string TrainTokenizerJob::Validate() const {
   if (window < 8 || window % 4) return "--window must be a multiple of 4, >= 8";
   if (!(joint_weight >= 0)) return "--joint-weight must be >= 0";
   if (!(contact_weight >= 0)) return "--contact-weight must be >= 0";
+  if (!(bone_weight >= 0)) return "--bone-weight must be >= 0";
+  if (!(code_noise >= 0 && code_noise <= 1)) return "--code-noise must be in [0, 1]";
+  if (code_noise > 0 && !decoder_only) return "--code-noise needs --decoder-only (the encoder's own codes are what it corrupts)";
   if (decoder_only && init.empty()) return "--decoder-only needs --init (the tokenizer whose codes stay)";
   if (!init.empty() && !std::filesystem::exists(init)) return "--init: no such checkpoint: " + init.string();
   if (cfg.quantizers < 1 || cfg.codes < 2 || cfg.width < 4 || cfg.code_dim < 2) return "tokenizer configuration out of range";
@@ -66,6 +70,18 @@ void check_same_normaliser(const Normaliser& a, const Normaliser& b, const std::
 }
 
 }  // namespace
+
+torch::Tensor corrupt_codes(const torch::Tensor& codes, double fraction, int64_t num_codes, std::mt19937_64& rng) {
+  torch::Tensor out = codes.clone().contiguous();
+  const int64_t rows = (out.size(0) + 1) / 2;
+  auto* c = out.data_ptr<int64_t>();
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  std::uniform_int_distribution<int64_t> pick(0, num_codes - 1);
+  const int64_t n = rows * out.size(1) * out.size(2);
+  for (int64_t i = 0; i < n; ++i)
+    if (u(rng) < fraction) c[i] = pick(rng);
+  return out;
+}
 
 torch::Tensor planted_foot_speed(const torch::Tensor& joints, const torch::Tensor& features) {
   using torch::indexing::Slice;
@@ -120,6 +136,7 @@ TrainingResult TrainTokenizerJob::Run() {
         codes = tok->encode(x);
         tok->train();
       }
+      if (code_noise > 0) codes = corrupt_codes(codes, code_noise, used.codes, rng);
       out = {tok->decode(codes), codes, torch::zeros({}), 0.0};
     } else {
       out = tok->forward(x);
@@ -130,10 +147,15 @@ TrainingResult TrainTokenizerJob::Run() {
     torch::Tensor loss = rec + 0.5 * pos + 0.02 * out.commit;
     // Feature losses alone let root-velocity errors integrate into metres of drift over a clip;
     // a loss on the recovered global joints (metres) ties the root channels to what MPJPE sees.
-    if (joint_weight > 0 || contact_weight > 0) {
+    if (joint_weight > 0 || contact_weight > 0 || bone_weight > 0) {
       torch::Tensor jr = features::recover_joints(d.norm.denormalise(out.recon)), xd = d.norm.denormalise(x);
-      if (joint_weight > 0) loss = loss + joint_weight * (jr - features::recover_joints(xd)).abs().mean();
+      torch::Tensor jx = features::recover_joints(xd);
+      if (joint_weight > 0) loss = loss + joint_weight * (jr - jx).abs().mean();
       if (contact_weight > 0) loss = loss + contact_weight * planted_foot_speed(jr, xd);
+      // The capture's bones keep their lengths; a decoder that lets them wobble hands the
+      // skeleton fit joints it cannot reach (issue 17's fit residual).
+      if (bone_weight > 0)
+        loss = loss + bone_weight * (features::bone_lengths(jr) - features::bone_lengths(jx)).abs().mean();
     }
     std::ostringstream note;
     note.precision(4);
@@ -148,6 +170,7 @@ TrainingResult TrainTokenizerJob::Run() {
   };
   loop.meta = [&] {
     return nlohmann::json{{"window", window}, {"joint_weight", joint_weight}, {"contact_weight", contact_weight},
+                          {"bone_weight", bone_weight}, {"code_noise", code_noise},
                           {"init", init.string()}, {"decoder_only", decoder_only}, {"mean", d.norm.mean_vector()}, {"std", d.norm.std_vector()}};
   };
   return run_training_loop(opt, used.to_json(), *tok, adam, loop, t0);

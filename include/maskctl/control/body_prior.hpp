@@ -5,12 +5,12 @@
 // and seed: the base model's own bone-length wobble is allowed, nothing beyond it. Accelerations
 // are held to the data's bound instead, the one `eval hsi` judges by.
 #include "maskctl/control/objective.hpp"
+#include "maskctl/features/bone_lengths.hpp"
 #include "maskctl/goals/physical_limits.hpp"
 
 namespace maskctl::control {
 
-// Bone lengths [B, T, 21] (child joint minus parent, SMPL-22 order of joints 1..21), metres.
-torch::Tensor bone_lengths(const torch::Tensor& joints);
+using features::bone_lengths;
 
 // Largest relative change of any bone from its own (lower) median over frames, per sample [B]
 // (0.05 = 5%); eval::max_bone_length_change is the same on plain data.

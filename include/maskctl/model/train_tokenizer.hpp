@@ -3,6 +3,7 @@
 // random windows of the train split, evaluates reconstruction MPJPE on the val split, writes
 // RUN/tokenizer.ckpt (latest, resumable), RUN/tokenizer_best.ckpt and RUN/tokenizer_log.csv.
 #include <filesystem>
+#include <random>
 #include <string>
 
 #include "maskctl/model/limits.hpp"
@@ -19,6 +20,12 @@ struct TrainTokenizerJob {
   // Weight of the foot-contact loss: the horizontal speed (m/frame) of the reconstruction's
   // ankles and toes at the frames where the data's contact channels say they are planted.
   double contact_weight = 0.0;
+  // Weight of the L1 loss between the reconstruction's bone lengths and the data's (metres).
+  double bone_weight = 0.0;
+  // With decoder_only: the first half of every batch decodes codes of which this fraction was
+  // replaced by random codes (targets unchanged), so the decoder learns to turn the imperfect
+  // code sequences a transformer samples into a body, not only the encoder's own.
+  double code_noise = 0.0;
   // Start from this checkpoint's weights and configuration (the cfg above is then ignored).
   std::filesystem::path init;
   // Train the decoder alone: encoder and codebooks stay frozen (and in eval mode, so no EMA
@@ -33,6 +40,10 @@ struct TrainTokenizerJob {
 // feature rows of `features` [B, T, 263] (denormalised) whose contact channel is set: the
 // foot-contact loss. Zero when no foot is planted.
 torch::Tensor planted_foot_speed(const torch::Tensor& joints, const torch::Tensor& features);
+
+// `codes` [B, N, Q] with each entry of the first ceil(B/2) rows replaced, with probability
+// `fraction`, by a code drawn uniformly from [0, num_codes); the other rows are unchanged.
+torch::Tensor corrupt_codes(const torch::Tensor& codes, double fraction, int64_t num_codes, std::mt19937_64& rng);
 
 // Mean per-joint position error (mm) of reconstructions of up to `max_clips` clips of `split`.
 struct MotionData;
