@@ -92,6 +92,36 @@ TEST(JointControl, MasksAreExplicitAndTheOriginIsARealTarget) {
   EXPECT_NE(bad.Validate(), "");
 }
 
+TEST(JointControl, ExcessCountsOnlyDistanceBeyondTheMarginAndMakesTheWorstPay) {
+  // Three controlled pelvis frames 3, 1 and 0.2 cm from their targets; margin 0.5 cm: excesses
+  // 2.5, 0.5 and 0 cm, mean 1 cm, max 2.5 cm -> 3.5 cm.
+  torch::Tensor joints = torch::zeros({1, 3, 22, 3});
+  joints[0][0][0][0] = 0.03f;
+  joints[0][1][0][2] = 0.01f;
+  joints[0][2][0][1] = 0.002f;
+  JointTargets t{torch::zeros({1, 3, 22, 3}), torch::zeros({1, 3, 22}, torch::kBool)};
+  for (int f = 0; f < 3; ++f) t.mask[0][f][0] = true;
+  EXPECT_NEAR(joint_control_excess(joints, t, 0.005)[0].item<double>(), 0.035, 1e-6);
+  EXPECT_NEAR(joint_control_excess(joints, t, 0.05)[0].item<double>(), 0.0, 1e-9);
+  // The objective adds it at half its tolerance (1 cm -> 0.5 cm margin) to the mean square.
+  JointObjective o = joint_control_objective(t, 0.01);
+  const double mean_square = (0.03 * 0.03 + 0.01 * 0.01 + 0.002 * 0.002) / 3;
+  EXPECT_NEAR(o.evaluate(joints).loss[0].item<double>(), mean_square + 0.035, 1e-6);
+  EXPECT_FALSE(o.evaluate(joints).met[0].item<bool>());
+  // Met at the tolerance, converged (the early stop) only at half of it.
+  torch::Tensor near = torch::zeros({1, 3, 22, 3});
+  near[0][0][0][0] = 0.008f;
+  EXPECT_TRUE(o.evaluate(near).met[0].item<bool>());
+  EXPECT_FALSE(o.evaluate(near).converged[0].item<bool>());
+  near[0][0][0][0] = 0.004f;
+  EXPECT_TRUE(o.evaluate(near).converged[0].item<bool>());
+  // The worst entry's gradient carries the max's full weight: 1/3 (mean) + 1 (max) + 2 d / 3.
+  torch::Tensor j = joints.clone().requires_grad_(true);
+  o.evaluate(j).loss.sum().backward();
+  EXPECT_NEAR(j.grad()[0][0][0][0].item<double>(), 1.0 / 3 + 1 + 2 * 0.03 / 3, 1e-4);
+  EXPECT_NEAR(j.grad()[0][2][0][1].item<double>(), 2 * 0.002 / 3, 1e-5);  // within the margin: the mean square alone
+}
+
 TEST(JointControl, WaypointsParseByNameOrIndexAndBadOnesSayWhy) {
   Waypoint w = parse_waypoint("pelvis:40:1.5,0.9,-2");
   EXPECT_EQ(w.joint, 0);

@@ -81,6 +81,12 @@ torch::Tensor joint_control_loss(const torch::Tensor& joints, const JointTargets
   return (d2 * m).sum({1, 2}) / m.sum({1, 2}).clamp_min(1);
 }
 
+torch::Tensor joint_control_excess(const torch::Tensor& joints, const JointTargets& t, double margin_m) {
+  auto [d2, m] = squared_distances(joints, t);
+  torch::Tensor excess = torch::relu(torch::sqrt(d2 + 1e-12) - margin_m) * m;
+  return excess.sum({1, 2}) / m.sum({1, 2}).clamp_min(1) + excess.flatten(1).amax(1);
+}
+
 JointControlError joint_control_error(const torch::Tensor& joints, const JointTargets& t) {
   torch::NoGradGuard ng;
   auto [d2, m] = squared_distances(joints.detach(), t);
