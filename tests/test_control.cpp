@@ -103,10 +103,11 @@ TEST(JointControl, ExcessCountsOnlyDistanceBeyondTheMarginAndMakesTheWorstPay) {
   for (int f = 0; f < 3; ++f) t.mask[0][f][0] = true;
   EXPECT_NEAR(joint_control_excess(joints, t, 0.005)[0].item<double>(), 0.035, 1e-6);
   EXPECT_NEAR(joint_control_excess(joints, t, 0.05)[0].item<double>(), 0.0, 1e-9);
-  // The objective adds it at half its tolerance (1 cm -> 0.5 cm margin) to the mean square.
+  // The objective adds it at a quarter of its tolerance (1 cm -> 0.25 cm margin) to the mean
+  // square: excesses 2.75, 0.75 and 0 cm, mean 1.1667 + max 2.75 cm.
   JointObjective o = joint_control_objective(t, 0.01);
   const double mean_square = (0.03 * 0.03 + 0.01 * 0.01 + 0.002 * 0.002) / 3;
-  EXPECT_NEAR(o.evaluate(joints).loss[0].item<double>(), mean_square + 0.035, 1e-6);
+  EXPECT_NEAR(o.evaluate(joints).loss[0].item<double>(), mean_square + 0.035 / 3 + 0.0275, 1e-6);
   EXPECT_FALSE(o.evaluate(joints).met[0].item<bool>());
   // Met at the tolerance, converged (the early stop) only at half of it.
   torch::Tensor near = torch::zeros({1, 3, 22, 3});

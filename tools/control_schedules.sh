@@ -2,20 +2,23 @@
 # Control schedules compared on the same clips with `maskctl eval control` (pelvis, the five
 # densities): writes bench/results/control_schedules.json and .md. Every row runs on one machine
 # in one go, so the seconds compare as ratios.
-#   tools/control_schedules.sh [--data DIR] [--samples N]   (defaults: /work/data/built, 8)
+#   tools/control_schedules.sh [--data DIR] [--samples N] [--threads T]   (defaults: /work/data/built, 8, 0 = all cores)
+# Give --threads 1 when another job holds a core: OpenMP threads that wait for a busy core spin.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 data=/work/data/built
 samples=8
+threads=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --data) data=$2; shift 2 ;;
     --samples) samples=$2; shift 2 ;;
-    -h|--help) sed -n 2,6p "$0"; exit 0 ;;
+    --threads) threads=$2; shift 2 ;;
+    -h|--help) sed -n 2,7p "$0"; exit 0 ;;
     *) echo "control_schedules.sh: unknown argument $1" >&2; exit 2 ;;
   esac
 done
-m=$root/build/maskctl
+m=${MASKCTL:-$root/build/maskctl}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 # name | flags
@@ -34,13 +37,13 @@ for s in "${schedules[@]}"; do
   flags=${s#*|}
   echo "== $name" >&2
   # shellcheck disable=SC2086
-  "$m" -q eval control --data "$data" --samples "$samples" --joints pelvis $flags --json > "$work/$i.json"
+  "$m" -q --threads "$threads" eval control --data "$data" --samples "$samples" --joints pelvis $flags --json > "$work/$i.json"
   printf '%s\n%s\n' "$name" "maskctl eval control --data $data --samples $samples --joints pelvis $flags" > "$work/$i.txt"
   i=$((i + 1))
 done
-python3 - "$work" "$i" "$root/bench/results/control_schedules" "$samples" <<'PY'
+python3 - "$work" "$i" "$root/bench/results/control_schedules" "$samples" "$threads" <<'PY'
 import json, os, sys
-work, n, out, samples = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4]
+work, n, out, samples, threads = sys.argv[1], int(sys.argv[2]), sys.argv[3], sys.argv[4], sys.argv[5]
 rows = []
 for k in range(n):
     name, cmd = open(os.path.join(work, f"{k}.txt")).read().splitlines()
@@ -48,7 +51,7 @@ for k in range(n):
     rows.append({"schedule": name, "command": cmd, "result": j})
 machine = rows[0]["result"]["machine"]
 md = ["# Control schedules on the same clips (pelvis, five densities)", "",
-      "Command: `tools/control_schedules.sh --samples " + samples + "`", "", "Machine: " + machine + " (2 cores)", "",
+      "Command: `tools/control_schedules.sh --samples " + samples + " --threads " + threads + "`", "", "Machine: " + machine + " (2 cores)", "",
       "This project's model and data (Bandai Namco Research Motion), no Logits Regularizer; not HumanML3D",
       "numbers. Each clip's five densities run as one batch; seconds per motion = batch time / 5. Foot skating",
       "of the same prompts without control: %.4f; of the clips themselves: %.4f." % (rows[0]["result"]["mean"]["foot_skate_uncontrolled"],

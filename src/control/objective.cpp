@@ -28,8 +28,9 @@ JointObjective joint_control_objective(JointTargets targets, double tolerance_m)
   o.evaluate = [targets = std::move(targets), tolerance_m](const torch::Tensor& j) {
     ObjectiveValue v;
     v.loss = joint_control_loss(j, targets);
-    // Half the tolerance: the worst entry is pushed to well inside it, not to its edge.
-    if (tolerance_m > 0) v.loss = v.loss + joint_control_excess(j, targets, 0.5 * tolerance_m);
+    // A quarter of the tolerance: the worst entry is pushed to well inside it, not to its edge
+    // (val: a margin of half the tolerance stopped sparse targets at 0.4 cm instead of 0.2).
+    if (tolerance_m > 0) v.loss = v.loss + joint_control_excess(j, targets, 0.25 * tolerance_m);
     torch::NoGradGuard ng;
     v.error = joint_control_error(j, targets).max;
     v.met = v.error <= tolerance_m;

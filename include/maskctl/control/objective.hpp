@@ -70,7 +70,7 @@ using JointFunction = std::function<torch::Tensor(const torch::Tensor& joints)>;
 JointObjective loss_objective(std::string name, JointFunction loss, JointFunction met = {}, JointFunction error = {});
 
 // Squared-distance loss at the controlled entries (MaskControl's), plus joint_control_excess
-// beyond half the tolerance when `tolerance_m` > 0; error = the largest distance to a target; met
+// beyond a quarter of the tolerance when `tolerance_m` > 0; error = the largest distance to a target; met
 // when every controlled entry is within `tolerance_m` metres of its target, converged (the early
 // stop) within half of it, so the worst entry lands inside the tolerance, not on its edge.
 JointObjective joint_control_objective(JointTargets targets, double tolerance_m);
