@@ -99,6 +99,7 @@ TEST(Tokenizer, DecoderOnlyTrainingKeepsEveryCodeAndChangesTheDecoder) {
   fine.contact_weight = 1;
   fine.bone_weight = 1;
   fine.code_noise = 0.2;  // decoding corrupted codes trains the decoder, never the encoder
+  fine.root_weight = 1;
   fine.Run();
   LoadedTokenizer a = load_tokenizer(dir / "start" / "tokenizer.ckpt"), b = load_tokenizer(dir / "fine" / "tokenizer.ckpt");
   a.model->eval();
@@ -139,6 +140,9 @@ TEST(Tokenizer, BoneLossAndCodeNoiseAreValidated) {
   j.code_noise = 0;
   j.bone_weight = -1;
   EXPECT_NE(j.Validate().find("--bone-weight"), std::string::npos);
+  j.bone_weight = 0;
+  j.root_weight = -1;
+  EXPECT_NE(j.Validate().find("--root-weight"), std::string::npos);
 }
 
 TEST(Features, BoneLengthsAreTheDistancesToEachJointsParent) {

@@ -40,6 +40,9 @@ void add_train(CLI::App& app, Globals& g) {
   tk->add_option("--contact-weight", job->contact_weight, "weight of the loss on the speed of planted feet (m/frame)")
       ->capture_default_str();
   tk->add_option("--init", job->init, "start from this tokenizer checkpoint (its configuration wins over the flags above)");
+  tk->add_option("--root-weight", job->root_weight,
+                 "weight of an L1 loss on the normalised yaw-rate and xz-velocity channels (the ones the root path integrates)")
+      ->capture_default_str();
   tk->add_option("--bone-weight", job->bone_weight, "weight of the loss on the reconstruction's bone lengths against the data's (m)")
       ->capture_default_str();
   tk->add_option("--code-noise", job->code_noise,

@@ -26,6 +26,7 @@ std::string TrainTokenizerJob::Validate() const {
   if (!(joint_weight >= 0)) return "--joint-weight must be >= 0";
   if (!(contact_weight >= 0)) return "--contact-weight must be >= 0";
   if (!(bone_weight >= 0)) return "--bone-weight must be >= 0";
+  if (!(root_weight >= 0)) return "--root-weight must be >= 0";
   if (!(code_noise >= 0 && code_noise <= 1)) return "--code-noise must be in [0, 1]";
   if (code_noise > 0 && !decoder_only) return "--code-noise needs --decoder-only (the encoder's own codes are what it corrupts)";
   if (decoder_only && init.empty()) return "--decoder-only needs --init (the tokenizer whose codes stay)";
@@ -145,6 +146,11 @@ TrainingResult TrainTokenizerJob::Run() {
     torch::Tensor rec = torch::smooth_l1_loss(out.recon, x);
     torch::Tensor pos = torch::smooth_l1_loss(out.recon.index({"...", Slice(4, 67)}), x.index({"...", Slice(4, 67)}));
     torch::Tensor loss = rec + 0.5 * pos + 0.02 * out.commit;
+    // Smooth L1 is quadratic below one standard deviation, so the small root-rate errors that
+    // integrate into drift barely pay; an L1 on the integrated channels keeps their gradient whole.
+    if (root_weight > 0)
+      loss = loss + root_weight * (out.recon.index({"...", Slice(0, features::kRootHeight)}) -
+                                   x.index({"...", Slice(0, features::kRootHeight)})).abs().mean();
     // Feature losses alone let root-velocity errors integrate into metres of drift over a clip;
     // a loss on the recovered global joints (metres) ties the root channels to what MPJPE sees.
     if (joint_weight > 0 || contact_weight > 0 || bone_weight > 0) {
@@ -170,7 +176,7 @@ TrainingResult TrainTokenizerJob::Run() {
   };
   loop.meta = [&] {
     return nlohmann::json{{"window", window}, {"joint_weight", joint_weight}, {"contact_weight", contact_weight},
-                          {"bone_weight", bone_weight}, {"code_noise", code_noise},
+                          {"bone_weight", bone_weight}, {"code_noise", code_noise}, {"root_weight", root_weight},
                           {"init", init.string()}, {"decoder_only", decoder_only}, {"mean", d.norm.mean_vector()}, {"std", d.norm.std_vector()}};
   };
   return run_training_loop(opt, used.to_json(), *tok, adam, loop, t0);

@@ -20,6 +20,8 @@ struct TrainTokenizerJob {
   // Weight of the foot-contact loss: the horizontal speed (m/frame) of the reconstruction's
   // ankles and toes at the frames where the data's contact channels say they are planted.
   double contact_weight = 0.0;
+  // Weight of an L1 loss on the normalised root channels that integrate (yaw rate, xz velocity).
+  double root_weight = 0.0;
   // Weight of the L1 loss between the reconstruction's bone lengths and the data's (metres).
   double bone_weight = 0.0;
   // With decoder_only: the first half of every batch decodes codes of which this fraction was
