@@ -26,9 +26,9 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
                 "accelerations; skating, ground and self-collision stay at 1x)")
       ->check(CLI::IsMember({"every", "plausibility"}));
   c->add_option("--skating-round-iterations", s.given.skating_round_iterations,
-                "embedding iterations of the skating round, where a sample's goals hold with a plausible body (default 100; 0: none)");
+                "embedding iterations of the skating round, where a sample's goals hold with a plausible body (default 200; 0: none)");
   c->add_option("--skating-round-checks", s.given.skating_round_checks,
-                "refit and keep the skating round's result this many times along its iterations (default 4)");
+                "refit and keep the skating round's result this many times along its iterations (default 8)");
   c->add_option("--skating-round-weight", s.given.skating_round_weight, "weight of the skating round's no-allowance skating prior (default 60)");
   c->add_option("--refine-iterations", s.given.refinement.iterations,
                 "joint refinement steps where goals still fail after the fit rounds (default 600; 0: none)");

@@ -75,10 +75,12 @@ struct ControlSchedule {
   // along the way. A goal never pays for it: on the val split the same prior in every stage failed
   // 4 of 144 samples against 1. Chosen on val (bench/results/hsi_skating_val.md, 8 samples a task):
   // controlled foot skating falls on all six scene tasks (narrow gap 0.34 -> 0.17, room 0.60 ->
-  // 0.50, the main job 0.65 -> 0.60) with no new failure, for 100 more decoder passes. 0: none.
-  int skating_round_iterations = 100;
+  // 0.50, the main job 0.65 -> 0.60) with no new failure, for 100 more decoder passes; 200
+  // iterations with 8 checks take it further (narrow gap 0.11, room 0.43, the main job 0.54), for
+  // 100 more again. 0: none.
+  int skating_round_iterations = 200;
   double skating_round_weight = 60;
-  int skating_round_checks = 4;  // refits (and keeps) after every iterations / checks
+  int skating_round_checks = 8;  // refits (and keeps) after every iterations / checks
   // MaskControl's Logits Regularizer (METHOD.md 4) steers every unmasking step's logits toward the
   // objectives' joint targets (JointObjective::targets) where the generator has one
   // (model folder's control.ckpt); false: the base transformer alone (`--no-regularizer`).
