@@ -193,7 +193,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   cc->add_option("--samples", cj->options.clips.count, "clips (0 = all)")->capture_default_str();
   cc->add_option("--joints", cj->options.joints, "pelvis, left_foot, right_foot, head, left_wrist, right_wrist or cross")->capture_default_str();
   cc->add_option("--densities", cj->options.densities, "keyframe counts N or percentages P%, comma-separated")->delimiter(',')->capture_default_str();
-  cc->add_option("--tolerance", cj->options.tolerance, "early stop once every target is this close (metres)")->capture_default_str();
+  cc->add_option("--tolerance", cj->options.tolerance, "a motion is within tolerance when every target is this close (metres); the optimiser stops at half of it")->capture_default_str();
   cc->add_option("--seed", cj->options.seed, "random seed")->capture_default_str();
   cc->add_option("--cfg", cj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   cc->add_flag("--physical", cj->options.physical, "also optimise the physical goals: feet that do not skate, no self-collision (docs/goals.md)");

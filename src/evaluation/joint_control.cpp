@@ -281,7 +281,8 @@ std::string JointControl::to_markdown(const std::string& command, const std::str
     << " logits iterations per step at lr " << s.lr << ", " << s.final_iterations << " embedding iterations at lr " << s.final_lr;
   if (s.lr_end_ratio < 1) o << " (each cosine-decayed to " << s.lr_end_ratio << "x)";
   else o << " (constant)";
-  o << ", early stop at " << options.tolerance << " m (batch: every motion of it).\n"
+  o << ", within tolerance at " << options.tolerance << " m, early stop at " << 0.5 * options.tolerance
+    << " m (batch: every motion of it).\n"
     << (regularized ? "With the Logits Regularizer (the model folder's control.ckpt)." : "Without the Logits Regularizer.") << " Uncontrolled: the same prompt and "
     << "seed without control, scored against the same targets. The densities of one clip run as one batch; seconds per\n"
     << "motion = the batch's time / its size.\n\n"
