@@ -146,7 +146,7 @@ TEST(Tokenizer, BoneLossAndCodeNoiseAreValidated) {
 }
 
 TEST(Features, BoneLengthsAreTheDistancesToEachJointsParent) {
-  // Joint j at (j, 2j, 0) for a 3-4-5 check on one bone: left hip (1) from pelvis (0) is
+  // Joint k at (k, 2k, 0), so a bone is sqrt(5) x its index gap: left hip (1) from pelvis (0) is
   // sqrt(1 + 4); the head (15) from the neck (12) is sqrt(9 + 36).
   torch::Tensor j = torch::zeros({1, 2, 22, 3});
   for (int k = 0; k < 22; ++k) j[0][1][k] = torch::tensor({float(k), 2.f * k, 0.f});

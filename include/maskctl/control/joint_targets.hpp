@@ -36,7 +36,7 @@ torch::Tensor joint_control_loss(const torch::Tensor& joints, const JointTargets
 
 // Per sample: mean + largest distance beyond `margin_m` over controlled entries (metres, 0 when
 // every entry is within the margin). The mean square above lets the worst of many dense targets
-// sit at twice the tolerance while the rest are met; this term makes it drive the optimiser.
+// stay past the tolerance while the rest are met; this term makes it drive the optimiser.
 torch::Tensor joint_control_excess(const torch::Tensor& joints, const JointTargets& targets, double margin_m);
 
 // Per sample, metres, detached: mean and largest distance over controlled entries (0 when none).
