@@ -30,7 +30,12 @@ struct ControlSchedule {
   int iterations_per_step = 0;  // logits iterations at each unmasking step (reference 100)
   int final_iterations = 150;   // embedding iterations (reference 600)
   double lr = 6e-2;             // AdamW on the logits, betas (0.5, 0.9), weight decay 1e-6
-  double final_lr = 0.2;        // AdamW on the embeddings (reference 6e-2)
+  // AdamW on the embeddings (reference 6e-2). 0.4, chosen on the val split over 0.2: under scene
+  // goals the main job's path passes in the embedding stage instead of needing the logits retry
+  // (394 decoder passes a sample against 1,638), and controlled feet skate less on every task
+  // (0.13-0.97x the unconstrained motion's, against 0.34-1.25x), with no failure in either
+  // (bench/results/hsi_final_lr_val.md); cross joint control's error falls (0.55 -> 0.39 cm).
+  double final_lr = 0.4;
   FinalSolver final_solver = FinalSolver::kAdamW;
   double tau = 1.0;             // Gumbel-softmax temperature
   // Each stage's learning rate follows a cosine from lr down to lr * lr_end_ratio over the
@@ -94,10 +99,11 @@ struct ControlSchedule {
   // goals (control::generate_under_request); 0: no retry. Embedding steps move the motion only
   // near the one the tokens give, so a goal far from it (the main job's 4.5 m path, where the
   // prompt alone walks 8 m straight) needs the tokens themselves chosen under the goals. Chosen on
-  // the val split (eval hsi, 8 samples a task): the main job's path fails 87.5% of samples without
+  // the val split (eval hsi, 8 samples a task, final_lr 0.2): the main job's path fails 87.5% of samples without
   // a retry, 37.5% with 30 logits iterations a step, 0% with 100 (the paper's count); every other
   // task scores the same, as its samples pass the first run or fail it for reasons logits steps
-  // do not reach (HSI-2's crouch, which the data has none of). bench/results/hsi_retry.md.
+  // do not reach (HSI-2's crouch, which the data has none of). bench/results/hsi_retry.md. At
+  // final_lr 0.4 the main job's val samples pass without it; it stays for those that still fail.
   int retry_iterations_per_step = 100;
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
