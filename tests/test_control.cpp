@@ -313,6 +313,42 @@ TEST(ControlledGenerator, FailingSamplesAreRetriedWithLogitsStepsAndKeepTheClose
   EXPECT_NE(bad.Validate(), "");
 }
 
+// A sample that meets its goals with an implausible body (here: any fit residual above a limit of
+// 0 m, which no fitted random model meets) is retried too; neither run is plausible, neither is
+// closer, so it keeps the first. With a generous limit it is plausible and not retried.
+TEST(ControlledGenerator, ImplausibleSamplesAreRetriedAndKeepTheFirstRunWhenNeitherIsBetter) {
+  TinyControl tc(8);
+  tc.opt.steps = 3;
+  std::vector<model::GenerateRequest> reqs{{"a person runs", 24}};
+  ObjectiveRequest q;
+  q.body.skating = q.body.self_collision = q.body.rigidity = false;  // no reference motion needed
+  q.waypoints = {Waypoint{0, 10, {0.f, 0.f, 0.f}}};
+  q.waypoint_tolerance = 10;  // met by any motion
+  q.body.fit_residual_limit = {0.0};
+  ControlSchedule fast;
+  fast.final_iterations = 4;
+  fast.fit_rounds = 0;
+  fast.refinement.iterations = 0;
+  fast.skating_round_iterations = 0;
+  fast.retry_iterations_per_step = 0;
+  ControlSchedule retrying = fast;
+  retrying.retry_iterations_per_step = 2;
+  const auto first = generate_under_request(tc.g, reqs, tc.opt, fast, q)[0];
+  ASSERT_TRUE(first.report.all_met);
+  ASSERT_FALSE(first.report.plausible);
+  EXPECT_NE(first.report.one_line().find("body implausible"), std::string::npos);
+  EXPECT_EQ(first.report.to_json()["plausible"], false);
+  const auto out = generate_under_request(tc.g, reqs, tc.opt, retrying, q)[0];
+  EXPECT_TRUE(out.report.retried);
+  EXPECT_FALSE(out.report.plausible);
+  EXPECT_EQ(out.motion.joints.xyz, first.motion.joints.xyz);
+  EXPECT_EQ(out.report.logits_iterations, 3 * 2);
+  q.body.fit_residual_limit = {10.0};
+  const auto fine = generate_under_request(tc.g, reqs, tc.opt, retrying, q)[0];
+  EXPECT_TRUE(fine.report.plausible);
+  EXPECT_FALSE(fine.report.retried);
+}
+
 // The docs/control.md example: a user's own hinge loss, no `met` (met when the loss is 0).
 TEST(ControlledGenerator, UserHingeLossPlugsInAndIsMetAtZero) {
   TinyControl tc(5);

@@ -55,7 +55,7 @@ double ControlSchedule::lr_at(double base, int it, int iterations) const {
 
 std::string ControlReport::one_line() const {
   std::ostringstream s;
-  s << (all_met ? "all goals met" : "NOT all goals met") << ";";
+  s << (all_met ? "all goals met" : "NOT all goals met") << (plausible ? "" : ", body implausible (bent or too fast)") << ";";
   for (const auto& o : objectives) {
     s << " " << o.name << ": " << (o.regulariser ? "prior" : o.met ? "pass" : "FAIL") << " (error " << o.error;
     if (o.worst != o.error) s << ", worst " << o.worst;
@@ -74,6 +74,7 @@ nlohmann::json ControlReport::to_json() const {
   for (const auto& o : objectives) goals.push_back({{"name", o.name}, {"loss", o.loss}, {"error", o.error}, {"worst", o.worst}, {"met", o.met}, {"regulariser", o.regulariser}});
   return {{"objectives", goals},
           {"all_met", all_met},
+          {"plausible", plausible},
           {"logits_iterations", logits_iterations},
           {"final_iterations", final_iterations},
           {"decoder_passes", decoder_passes},
@@ -463,6 +464,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     auto& m = out[size_t(b)];
     m.report = shared;
     m.report.all_met = true;
+    m.report.plausible = !best[size_t(b)].implausible;
     for (size_t o = 0; o < objectives.size(); ++o) {
       const ObjectiveValue& v = values[o];
       const double error = v.error[b].item<double>();

@@ -1,6 +1,7 @@
 #include "maskctl/control/objectives_for.hpp"
 
 #include <algorithm>
+#include <tuple>
 
 #include "maskctl/control/body_prior.hpp"
 #include "maskctl/core/error.hpp"
@@ -101,13 +102,14 @@ ObjectiveRequest rows_of(const ObjectiveRequest& q, const std::vector<int64_t>& 
   return s;
 }
 
-// How far a motion is from its goals, lower first: goals failed, then the sum of their errors.
-std::pair<int, double> shortfall(const ControlReport& r) {
+// How far a motion is from its goals, lower first: goals failed, an implausible body, then the
+// sum of the failed goals' errors.
+std::tuple<int, int, double> shortfall(const ControlReport& r) {
   int failed = 0;
   double error = 0;
   for (const auto& o : r.objectives)
     if (!o.regulariser && !o.met) ++failed, error += o.error;
-  return {failed, error};
+  return {failed, r.plausible ? 0 : 1, error};
 }
 
 }  // namespace
@@ -125,7 +127,7 @@ std::vector<ControlledMotion> generate_under_request(model::Generator& generator
   if (schedule.retry_iterations_per_step <= schedule.iterations_per_step) return out;
   std::vector<int64_t> rows;
   for (size_t b = 0; b < out.size(); ++b)
-    if (!out[b].report.all_met) rows.push_back(int64_t(b));
+    if (!out[b].report.all_met || !out[b].report.plausible) rows.push_back(int64_t(b));
   if (rows.empty()) return out;
   ControlSchedule retry = schedule;
   retry.iterations_per_step = schedule.retry_iterations_per_step;

@@ -94,9 +94,10 @@ struct ControlSchedule {
   // regularizer bent bodies under routes on the val split (bench/results/hsi_regularizer_val.md:
   // the route tasks' failures 25 -> 62.5 points summed); its gain is on placed targets.
   bool regularizer_on_routes = false;
-  // Samples whose goals still fail are generated again with this many logits iterations per
-  // unmasking step (the rest of the schedule as it is) and keep whichever run is closer to its
-  // goals (control::generate_under_request); 0: no retry. Embedding steps move the motion only
+  // Samples whose goals still fail, or whose body is implausible (ControlReport::plausible), are
+  // generated again with this many logits iterations per unmasking step (the rest of the schedule
+  // as it is) and keep whichever run is closer to its goals, then the plausible one
+  // (control::generate_under_request); 0: no retry. Embedding steps move the motion only
   // near the one the tokens give, so a goal far from it (the main job's 4.5 m path, where the
   // prompt alone walks 8 m straight) needs the tokens themselves chosen under the goals. Chosen on
   // the val split (eval hsi, 8 samples a task, final_lr 0.2): the main job's path fails 87.5% of samples without
@@ -104,6 +105,8 @@ struct ControlSchedule {
   // task scores the same, as its samples pass the first run or fail it for reasons logits steps
   // do not reach (HSI-2's crouch, which the data has none of). bench/results/hsi_retry.md. At
   // final_lr 0.4 the main job's val samples pass without it; it stays for those that still fail.
+  // Implausible bodies were added at final_lr 0.4: one test sample of the main job's 16 met its
+  // goals with a right wrist 13.5 cm off its fit and jerking at 0.259 m/frame^2.
   int retry_iterations_per_step = 100;
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
@@ -127,6 +130,10 @@ struct ObjectiveReport {
 struct ControlReport {
   std::vector<ObjectiveReport> objectives;  // on the output motion
   bool all_met = false;
+  // The output's body passes the plausibility rules: its fit residual within every objective's
+  // `fit_residual_limit` and every plausibility-judging prior satisfied (the data's acceleration
+  // bound). A goal met by a bent or jerking body is still a failed sample (eval hsi).
+  bool plausible = true;
   int logits_iterations = 0, final_iterations = 0;  // run for the whole batch
   int decoder_passes = 0;                           // forward+backward decoder passes
   int refinement_iterations = 0;                    // joint refinement steps (no decoder pass)
