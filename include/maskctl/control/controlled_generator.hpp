@@ -34,7 +34,7 @@ struct ControlSchedule {
   // goals the main job's path passes in the embedding stage instead of needing the logits retry
   // (394 decoder passes a sample against 1,638), and controlled feet skate less on every task
   // (0.13-0.97x the unconstrained motion's, against 0.34-1.25x), with no failure in either
-  // (bench/results/hsi_final_lr_val.md); cross joint control's error falls (0.55 -> 0.39 cm).
+  // (bench/results/hsi_final_lr_val.md); cross joint control's error falls (0.54 -> 0.39 cm).
   double final_lr = 0.4;
   FinalSolver final_solver = FinalSolver::kAdamW;
   double tau = 1.0;             // Gumbel-softmax temperature
