@@ -21,12 +21,13 @@ done
 m=${MASKCTL:-$root/build/maskctl}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-# name | flags
+# name | flags (each row names its learning rate, so a change of the defaults cannot mislabel it)
 schedules=(
-  "fast (default): 150 embedding iterations, lr 0.2 cosine to 0.01|"
-  "150 embedding iterations, constant lr 0.2|--lr-end-ratio 1"
+  "fast (default): 150 embedding iterations, lr 0.4 cosine to 0.02|"
+  "150 embedding iterations, lr 0.2 cosine to 0.01 (the default until 2026-12-21)|--final-lr 0.2"
+  "150 embedding iterations, constant lr 0.4|--final-lr 0.4 --lr-end-ratio 1"
   "300 embedding iterations, constant lr 0.1|--lr-end-ratio 1 --final-lr 0.1 --final-iterations 300"
-  "300 embedding iterations, lr 0.2 cosine|--final-iterations 300"
+  "300 embedding iterations, lr 0.4 cosine|--final-lr 0.4 --final-iterations 300"
   "5 logits iterations per step + fast|--iterations-per-step 5"
   "10 logits iterations per step + fast|--iterations-per-step 10"
   "reference: 10 x 100 logits + 600 embedding, constant 6e-2|--schedule reference"
