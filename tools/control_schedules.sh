@@ -21,8 +21,9 @@ done
 m=${MASKCTL:-$root/build/maskctl}
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-# name | flags. Every row but the first pins its rates with flags, so a change of the defaults
-# cannot mislabel it; the first row runs the defaults, and its name must follow ControlSchedule::fast().
+# name | flags. A row whose name gives a rate pins it with flags, so a change of the defaults cannot
+# mislabel it; the first row runs the defaults (and "+ fast" rows on top of them), so its name must
+# follow ControlSchedule::fast().
 schedules=(
   "fast (default): 150 embedding iterations, lr 0.4 cosine to 0.02|"
   "150 embedding iterations, lr 0.2 cosine to 0.01 (the default until 2026-12-21)|--final-lr 0.2"
