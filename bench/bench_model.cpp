@@ -8,7 +8,9 @@
 #include <cstdlib>
 #include <filesystem>
 
+#include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/features/recover.hpp"
+#include "maskctl/goals/physical.hpp"
 #include "maskctl/model/generator.hpp"
 #include "maskctl/model/runtime.hpp"
 
@@ -87,6 +89,69 @@ void BM_Decoder(benchmark::State& st) {
 }
 BENCHMARK(BM_Decoder)->ArgNames({"batch", "backward"})->Args({1, 0})->Args({1, 1})->Args({32, 0})->Args({32, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// One control pass split in its parts, at batch 1 with the weights frozen as controlled
+// generation freezes them (no weight gradients): range(0) 0 = the decoder's convolutions alone,
+// 1 = + denormalise and R (recover_joints); range(1) 1 = forward and backward.
+void BM_ControlPassParts(benchmark::State& st) {
+  configure_runtime(1);
+  const bool with_recover = st.range(0) != 0, backward = st.range(1) != 0;
+  auto& tok = generator().tokenizer;
+  for (auto& p : tok.model->parameters()) p.set_requires_grad(false);
+  torch::Tensor z0 = torch::randn({1, tok.model->config().code_dim, 49});
+  auto run = [&](const torch::Tensor& z) {
+    torch::Tensor f = tok.model->decode_latent(z);
+    return with_recover ? maskctl::features::recover_joints(tok.norm.denormalise(f)) : f;
+  };
+  for (auto _ : st) {
+    if (backward) {
+      torch::Tensor z = z0.clone().requires_grad_(true);
+      run(z).square().mean().backward();
+      benchmark::DoNotOptimize(z.grad().data_ptr<float>());
+    } else {
+      torch::NoGradGuard ng;
+      benchmark::DoNotOptimize(run(z0).data_ptr<float>());
+    }
+  }
+  for (auto& p : tok.model->parameters()) p.set_requires_grad(true);
+}
+BENCHMARK(BM_ControlPassParts)->ArgNames({"recover", "backward"})->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The fused kernels against the libtorch graphs they replace (one control pass's body priors):
+// re-boning to fixed lengths and self-penetration on one 196-frame motion, forward and backward.
+// range(0) 0 = fused, 1 = libtorch.
+torch::Tensor motion_like_joints() {
+  torch::manual_seed(1);
+  return torch::cumsum(0.01 * torch::randn({1, 196, 22, 3}), 1) + 0.3 * torch::randn({1, 1, 22, 3});
+}
+
+void BM_RigidBones(benchmark::State& st) {
+  configure_runtime(1);
+  const auto backend = st.range(0) ? maskctl::control::RigidBonesBackend::kLibtorch : maskctl::control::RigidBonesBackend::kFused;
+  const torch::Tensor j0 = motion_like_joints(), L = maskctl::control::median_bone_lengths(j0);
+  for (auto _ : st) {
+    torch::Tensor j = j0.clone().requires_grad_(true);
+    maskctl::control::with_bone_lengths(j, L, backend).square().sum().backward();
+    benchmark::DoNotOptimize(j.grad().data_ptr<float>());
+  }
+  st.SetLabel(st.range(0) ? "libtorch" : "fused");
+}
+BENCHMARK(BM_RigidBones)->ArgNames({"libtorch"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_SelfPenetration(benchmark::State& st) {
+  namespace ph = maskctl::goals::physical;
+  configure_runtime(1);
+  const auto backend = st.range(0) ? ph::SelfPenetrationBackend::kLibtorch : ph::SelfPenetrationBackend::kFused;
+  const torch::Tensor j0 = motion_like_joints();
+  for (auto _ : st) {
+    torch::Tensor j = j0.clone().requires_grad_(true);
+    torch::relu(ph::self_penetration(j, 0.0, backend)).sum().backward();
+    benchmark::DoNotOptimize(j.grad().data_ptr<float>());
+  }
+  st.SetLabel(st.range(0) ? "libtorch" : "fused");
+}
+BENCHMARK(BM_SelfPenetration)->ArgNames({"libtorch"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 
 #include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/rigid_bones.hpp"
+#include "maskctl/core/error.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/physical.hpp"
@@ -192,6 +194,43 @@ TEST(RigidBones, EveryBoneGetsItsLengthAlongItsOwnDirection) {
   with_bone_lengths(x, med)[0][1][21][1].backward();
   torch::Tensor g = x.grad()[0][1][21], forearm = j[0][1][21] - j[0][1][19];
   EXPECT_NEAR(torch::dot(g, forearm).item<float>(), 0.f, 1e-5);
+}
+
+// The fused kernel against the libtorch graph it replaces (values, and gradients in both arguments
+// under a random upstream gradient), and its backward against central differences of its forward.
+TEST(RigidBones, FusedMatchesTheLibtorchReferenceAndFiniteDifferences) {
+  torch::manual_seed(3);
+  const torch::Tensor j0 = (rest_body(5).repeat({3, 1, 1, 1}) + 0.03 * torch::randn({3, 5, 22, 3})).to(torch::kDouble);
+  const torch::Tensor L0 = 0.05 + 0.2 * torch::rand({3, 21}, torch::kDouble);
+  const torch::Tensor up = torch::randn({3, 5, 22, 3}, torch::kDouble);
+  auto run = [&](RigidBonesBackend b) {
+    torch::Tensor j = j0.clone().requires_grad_(true), L = L0.clone().requires_grad_(true);
+    torch::Tensor r = with_bone_lengths(j, L, b);
+    (r * up).sum().backward();
+    return std::array<torch::Tensor, 3>{r.detach(), j.grad(), L.grad()};
+  };
+  const auto fused = run(RigidBonesBackend::kFused), ref = run(RigidBonesBackend::kLibtorch);
+  for (int i = 0; i < 3; ++i) EXPECT_LT((fused[size_t(i)] - ref[size_t(i)]).abs().max().item<double>(), 1e-12) << i;
+  // Finite differences of the fused forward, a few entries of each argument.
+  auto value = [&](const torch::Tensor& j, const torch::Tensor& L) {
+    return (with_bone_lengths(j, L, RigidBonesBackend::kFused) * up).sum().item<double>();
+  };
+  const double h = 1e-6;
+  for (int64_t flat : {0, 7, 100, 333, 600, 871, 989}) {
+    torch::Tensor a = j0.clone(), b = j0.clone();
+    a.view(-1)[flat] += h, b.view(-1)[flat] -= h;
+    EXPECT_NEAR(fused[1].view(-1)[flat].item<double>(), (value(a, L0) - value(b, L0)) / (2 * h), 1e-6) << flat;
+  }
+  for (int64_t flat : {0, 20, 41, 62}) {
+    torch::Tensor a = L0.clone(), b = L0.clone();
+    a.view(-1)[flat] += h, b.view(-1)[flat] -= h;
+    EXPECT_NEAR(fused[2].view(-1)[flat].item<double>(), (value(j0, a) - value(j0, b)) / (2 * h), 1e-6) << flat;
+  }
+  // In float, as controlled generation runs it, within float precision of the reference.
+  const torch::Tensor jf = j0.to(torch::kFloat), Lf = L0.to(torch::kFloat);
+  EXPECT_LT((with_bone_lengths(jf, Lf) - with_bone_lengths(jf, Lf, RigidBonesBackend::kLibtorch)).abs().max().item<float>(), 1e-5f);
+  EXPECT_THROW(with_bone_lengths(jf.select(0, 0), Lf), Error);
+  EXPECT_THROW(with_bone_lengths(jf, Lf.narrow(1, 0, 20)), Error);
 }
 
 TEST(BodyPrior, AReferenceInWholeTokensShorterThanTheRequestIsExtendedByItsLastFrame) {

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <random>
 
 #include "maskctl/core/atomic_file.hpp"
@@ -97,6 +98,35 @@ TEST(PhysicalGoals, SegmentDistanceMatchesTheEigenOneAndFiniteDifferences) {
         const double fd = (skeleton::segment_distance(e[0], e[1], e[2], e[3]) - skeleton::segment_distance(f[0], f[1], f[2], f[3])) / (2 * h);
         EXPECT_NEAR(grad[i][k][a].item<double>(), fd, 1e-5);
       }
+}
+
+// The fused self-penetration against the libtorch graph (values and gradients under a random
+// upstream gradient) on random bodies, whose pairs' closest points fall inside and on the ends of
+// their segments, and its backward against central differences of its forward.
+TEST(PhysicalGoals, FusedSelfPenetrationMatchesTheLibtorchReferenceAndFiniteDifferences) {
+  torch::manual_seed(11);
+  const torch::Tensor j0 = 0.4 * torch::rand({2, 6, 22, 3}, torch::kDouble);
+  torch::Tensor probe = physical::self_penetration(j0, 0.0, physical::SelfPenetrationBackend::kLibtorch);
+  const torch::Tensor up = torch::randn(probe.sizes(), torch::kDouble);
+  auto run = [&](physical::SelfPenetrationBackend b) {
+    torch::Tensor j = j0.clone().requires_grad_(true);
+    torch::Tensor p = physical::self_penetration(j, 0.01, b);
+    (p * up).sum().backward();
+    return std::array<torch::Tensor, 2>{p.detach(), j.grad()};
+  };
+  const auto fused = run(physical::SelfPenetrationBackend::kFused), ref = run(physical::SelfPenetrationBackend::kLibtorch);
+  EXPECT_LT((fused[0] - ref[0]).abs().max().item<double>(), 1e-7);  // the reference holds the radii in float
+  EXPECT_LT((fused[1] - ref[1]).abs().max().item<double>(), 1e-9);
+  auto value = [&](const torch::Tensor& j) { return (physical::self_penetration(j, 0.01) * up).sum().item<double>(); };
+  const double h = 1e-7;
+  for (int64_t flat = 0; flat < j0.numel(); flat += 37) {
+    torch::Tensor a = j0.clone(), b = j0.clone();
+    a.view(-1)[flat] += h, b.view(-1)[flat] -= h;
+    EXPECT_NEAR(fused[1].view(-1)[flat].item<double>(), (value(a) - value(b)) / (2 * h), 1e-5) << flat;
+  }
+  const torch::Tensor jf = j0.to(torch::kFloat);
+  EXPECT_LT((physical::self_penetration(jf) - physical::self_penetration(jf, 0.0, physical::SelfPenetrationBackend::kLibtorch)).abs().max().item<float>(),
+            1e-5f);
 }
 
 TEST(PhysicalGoals, SelfCollisionIsTheBodysDeepestPenetrationAndOptimisesAway) {

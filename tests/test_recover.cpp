@@ -51,6 +51,27 @@ TEST(Recover, ParityWithCpuBackend) {
   EXPECT_LT((t - ref).abs().max().item<float>(), 1e-4f);
 }
 
+// The fused kernel (the default) against the libtorch graph: values, and gradients under a random
+// upstream gradient, on a long turning motion where the yaw and the root path wind up.
+TEST(Recover, FusedMatchesTheLibtorchReferenceInValuesAndGradients) {
+  torch::manual_seed(5);
+  const torch::Tensor f0 = torch::randn({2, 150, 263}, torch::kFloat64) * 0.3;
+  const torch::Tensor up = torch::randn({2, 150, 22, 3}, torch::kFloat64);
+  auto run = [&](features::RecoverBackend b) {
+    torch::Tensor f = f0.clone().requires_grad_(true);
+    torch::Tensor j = features::recover_joints(f, b);
+    (j * up).sum().backward();
+    return std::make_pair(j.detach(), f.grad());
+  };
+  const auto fused = run(features::RecoverBackend::kFused), ref = run(features::RecoverBackend::kLibtorch);
+  EXPECT_LT((fused.first - ref.first).abs().max().item<double>(), 1e-11);
+  EXPECT_LT((fused.second - ref.second).abs().max().item<double>(), 1e-9);
+  // Unbatched and float, as the decoder gives it.
+  const torch::Tensor ff = f0[0].to(torch::kFloat);
+  EXPECT_LT((features::recover_joints(ff) - features::recover_joints(ff, features::RecoverBackend::kLibtorch)).abs().max().item<float>(), 1e-4f);
+  EXPECT_EQ(features::recover_joints(ff).sizes(), (std::vector<int64_t>{150, 22, 3}));
+}
+
 TEST(Recover, GradientMatchesFiniteDifferences) {
   torch::manual_seed(7);
   torch::Tensor f = (torch::randn({2, 12, 263}, torch::kFloat64) * 0.2).requires_grad_(true);

@@ -3,11 +3,15 @@
 #include <vector>
 
 #include "maskctl/control/body_prior.hpp"
+#include "maskctl/core/error.hpp"
+#include "rigid_bones_fused.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::control {
 
-torch::Tensor with_bone_lengths(const torch::Tensor& joints, const torch::Tensor& lengths) {
+namespace {
+
+torch::Tensor with_bone_lengths_libtorch(const torch::Tensor& joints, const torch::Tensor& lengths) {
   const int64_t B = joints.size(0);
   std::vector<torch::Tensor> out(smpl22::kJoints);
   out[0] = joints.select(2, 0);
@@ -18,6 +22,18 @@ torch::Tensor with_bone_lengths(const torch::Tensor& joints, const torch::Tensor
     out[size_t(k)] = out[size_t(p)] + lengths.select(1, k - 1).view({B, 1, 1}) * unit;
   }
   return torch::stack(out, 2);
+}
+
+}  // namespace
+
+torch::Tensor with_bone_lengths(const torch::Tensor& joints, const torch::Tensor& lengths, RigidBonesBackend backend) {
+  if (joints.dim() != 4 || joints.size(2) != smpl22::kJoints || joints.size(3) != 3)
+    throw Error("with_bone_lengths: joints [B, T, 22, 3] expected");
+  if (lengths.dim() != 2 || lengths.size(0) != joints.size(0) || lengths.size(1) != smpl22::kJoints - 1)
+    throw Error("with_bone_lengths: lengths [B, 21] expected");
+  if (backend == RigidBonesBackend::kFused && joints.device().is_cpu() && lengths.device().is_cpu())
+    return detail::with_bone_lengths_fused(joints, lengths);
+  return with_bone_lengths_libtorch(joints, lengths);
 }
 
 torch::Tensor median_bone_lengths(const torch::Tensor& joints) {

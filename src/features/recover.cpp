@@ -1,16 +1,21 @@
 #include "maskctl/features/recover.hpp"
 
 #include "maskctl/core/error.hpp"
+#include "recover_fused.hpp"
 
 namespace maskctl::features {
 namespace ti = torch::indexing;
 
-torch::Tensor recover_joints(const torch::Tensor& in) {
+torch::Tensor recover_joints(const torch::Tensor& in, RecoverBackend backend) {
   const bool batched = in.dim() == 3;
   torch::Tensor f = batched ? in : in.unsqueeze(0);
   if (f.dim() != 3 || f.size(2) < 67)
     throw Error("recover_joints: features [B,T,>=67] expected, got " + std::to_string(in.dim()) + "-d tensor");
   const int64_t T = f.size(1);
+  if (backend == RecoverBackend::kFused && f.device().is_cpu() && T > 0) {
+    torch::Tensor out = detail::recover_joints_fused(f);
+    return batched ? out : out.squeeze(0);
+  }
   // Root yaw: alpha_t = 2 * sum_{k<t} dim0_k (dim 0 holds half-angles).
   torch::Tensor rate = f.index({ti::Slice(), ti::Slice(), 0});
   torch::Tensor theta = torch::cat({torch::zeros_like(rate.index({ti::Slice(), ti::Slice(0, 1)})),

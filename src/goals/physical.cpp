@@ -1,6 +1,8 @@
 #include "maskctl/goals/physical.hpp"
 
+#include "maskctl/core/error.hpp"
 #include "maskctl/skeleton/self_collision.hpp"
+#include "physical_fused.hpp"
 
 namespace maskctl::goals::physical {
 
@@ -25,21 +27,31 @@ torch::Tensor segment_distance(const torch::Tensor& p1, const torch::Tensor& q1,
   return length3((p1 + s.unsqueeze(-1) * d1) - (p2 + t.unsqueeze(-1) * d2));
 }
 
-torch::Tensor self_penetration(const torch::Tensor& joints, double margin) {
-  // The pairs' joint indices and radii, built once: this runs at every optimiser step.
+const CapsulePairs& capsule_pairs() {
+  static const CapsulePairs pairs = [] {
+    const auto& caps = skeleton::self_collision_capsules();
+    CapsulePairs p;
+    for (const auto& [i, k] : skeleton::self_collision_pairs()) {
+      const auto &ca = caps[size_t(i)], &cb = caps[size_t(k)];
+      p.a0.push_back(ca.from), p.a1.push_back(ca.to), p.b0.push_back(cb.from), p.b1.push_back(cb.to);
+      p.radius.push_back(ca.radius + cb.radius);
+    }
+    return p;
+  }();
+  return pairs;
+}
+
+torch::Tensor self_penetration(const torch::Tensor& joints, double margin, SelfPenetrationBackend backend) {
+  if (joints.dim() != 4 || joints.size(2) != 22 || joints.size(3) != 3) throw Error("self penetration: joints [B, F, 22, 3] expected");
+  if (backend == SelfPenetrationBackend::kFused && joints.device().is_cpu()) return detail::self_penetration_fused(joints, margin);
+  // The pairs' joint indices and radii as tensors, built once: this runs at every optimiser step.
   struct Pairs {
     torch::Tensor a0, a1, b0, b1, radius;
   };
   static const Pairs pairs = [] {
-    const auto& caps = skeleton::self_collision_capsules();
-    std::vector<int64_t> a0, a1, b0, b1;
-    std::vector<float> radius;
-    for (const auto& [i, k] : skeleton::self_collision_pairs()) {
-      const auto &ca = caps[size_t(i)], &cb = caps[size_t(k)];
-      a0.push_back(ca.from), a1.push_back(ca.to), b0.push_back(cb.from), b1.push_back(cb.to);
-      radius.push_back(float(ca.radius + cb.radius));
-    }
-    return Pairs{torch::tensor(a0), torch::tensor(a1), torch::tensor(b0), torch::tensor(b1), torch::tensor(radius)};
+    const CapsulePairs& p = capsule_pairs();
+    return Pairs{torch::tensor(p.a0), torch::tensor(p.a1), torch::tensor(p.b0), torch::tensor(p.b1),
+                 torch::tensor(std::vector<float>(p.radius.begin(), p.radius.end()))};
   }();
   auto pick = [&](const torch::Tensor& idx) { return joints.index_select(2, idx); };
   return (pairs.radius + margin) - segment_distance(pick(pairs.a0), pick(pairs.a1), pick(pairs.b0), pick(pairs.b1));

@@ -8,9 +8,18 @@
 
 namespace maskctl::control {
 
+// Which implementation re-bones. kFused: one autograd node with a plain C++ forward and backward
+// (control/rigid_bones_fused.cpp), the default: controlled generation re-bones three times per
+// decoder pass (the goal view, the rigidity and the acceleration priors), and as a libtorch graph
+// each call is about 170 small ops forward and as many backward. kLibtorch: the reference the
+// fused kernel is held to (tests/test_rigid_bones.cpp).
+enum class RigidBonesBackend { kFused, kLibtorch };
+
 // joints [B, T, 22, 3], lengths [B, 21] (bone of joint k = 1..21 to its SMPL-22 parent) ->
-// joints [B, T, 22, 3] with the same pelvis and bone directions and those lengths. Differentiable.
-torch::Tensor with_bone_lengths(const torch::Tensor& joints, const torch::Tensor& lengths);
+// joints [B, T, 22, 3] with the same pelvis and bone directions and those lengths. Differentiable
+// in both arguments.
+torch::Tensor with_bone_lengths(const torch::Tensor& joints, const torch::Tensor& lengths,
+                                RigidBonesBackend backend = RigidBonesBackend::kFused);
 
 // Each bone's median length over frames, detached: joints [B, T, 22, 3] -> [B, 21].
 torch::Tensor median_bone_lengths(const torch::Tensor& joints);

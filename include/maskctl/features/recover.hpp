@@ -5,7 +5,14 @@
 
 namespace maskctl::features {
 
+// Which implementation of R runs. kFused: one autograd node with a plain C++ forward and backward
+// (features/recover_fused.cpp), the default: control runs R forward and backward at every decoder
+// pass, where its 30-odd small libtorch ops cost a fifth of the pass at batch 1. kLibtorch: the
+// graph of libtorch ops, the reference the fused kernel is held to (tests/test_recover.cpp), as
+// recover_cpu.hpp is the plain-data one.
+enum class RecoverBackend { kFused, kLibtorch };
+
 // features [B,T,263] (or [T,263]) -> joints [B,T,22,3] (or [T,22,3]).
-torch::Tensor recover_joints(const torch::Tensor& features);
+torch::Tensor recover_joints(const torch::Tensor& features, RecoverBackend backend = RecoverBackend::kFused);
 
 }  // namespace maskctl::features

@@ -14,9 +14,18 @@ namespace maskctl::goals::physical {
 // (the same algorithm as skeleton::segment_distance, differentiable).
 torch::Tensor segment_distance(const torch::Tensor& p1, const torch::Tensor& q1, const torch::Tensor& p2, const torch::Tensor& q2);
 
+// Which implementation measures self-penetration. kFused: one autograd node, a plain C++ forward
+// (Ericson's closest points, as segment_distance) and backward (the distance's gradient at its
+// closest points, where the derivatives through s and t vanish), physical_fused.cpp; the default,
+// since controlled generation runs it at every decoder pass over about 80 pairs per frame, about
+// 40 small libtorch ops each way. kLibtorch: segment_distance's graph, the reference the fused
+// kernel is held to (tests/test_physical_goals.cpp).
+enum class SelfPenetrationBackend { kFused, kLibtorch };
+
 // r_a + r_b + margin - distance for every checked capsule pair (skeleton/self_collision.hpp) of
-// full bodies [B, F, 22, 3]: [B, F, pairs].
-torch::Tensor self_penetration(const torch::Tensor& joints, double margin = 0.0);
+// full bodies [B, F, 22, 3]: [B, F, pairs]. Differentiable in the joints.
+torch::Tensor self_penetration(const torch::Tensor& joints, double margin = 0.0,
+                               SelfPenetrationBackend backend = SelfPenetrationBackend::kFused);
 
 // Steps between consecutive entries of `frames` (sorted): 1 where frames[i + 1] = frames[i] + 1.
 torch::Tensor consecutive_steps(const std::vector<int>& frames);
