@@ -118,8 +118,8 @@ void BM_ControlPassParts(benchmark::State& st) {
 BENCHMARK(BM_ControlPassParts)->ArgNames({"recover", "backward"})->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// The fused kernels against the libtorch graphs they replace (one control pass's body priors):
-// re-boning to fixed lengths and self-penetration on one 196-frame motion, forward and backward.
+// The fused kernels against the libtorch graphs they replace: R, the re-boning to fixed lengths
+// and self-penetration on one 196-frame motion, forward and backward, as every control pass runs them.
 // range(0) 0 = fused, 1 = libtorch.
 torch::Tensor motion_like_joints() {
   torch::manual_seed(1);
@@ -152,6 +152,20 @@ void BM_SelfPenetration(benchmark::State& st) {
   st.SetLabel(st.range(0) ? "libtorch" : "fused");
 }
 BENCHMARK(BM_SelfPenetration)->ArgNames({"libtorch"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void BM_Recover(benchmark::State& st) {
+  configure_runtime(1);
+  const auto backend = st.range(0) ? maskctl::features::RecoverBackend::kLibtorch : maskctl::features::RecoverBackend::kFused;
+  torch::manual_seed(1);
+  const torch::Tensor f0 = 0.3 * torch::randn({1, 196, 263});
+  for (auto _ : st) {
+    torch::Tensor f = f0.clone().requires_grad_(true);
+    maskctl::features::recover_joints(f, backend).square().sum().backward();
+    benchmark::DoNotOptimize(f.grad().data_ptr<float>());
+  }
+  st.SetLabel(st.range(0) ? "libtorch" : "fused");
+}
+BENCHMARK(BM_Recover)->ArgNames({"libtorch"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -79,3 +79,12 @@ for b_ in (1, 32):
     f, fb = ms(f"BM_Decoder/batch:{b_}/backward:0/real_time"), ms(f"BM_Decoder/batch:{b_}/backward:1/real_time")
     if f is not None and fb is not None:
         print(f"- Decoder + R, batch {b_}: forward {f:.1f} ms, forward+backward {fb:.1f} ms ({fb/f:.1f}x).")
+parts = {(r, b): ms(f"BM_ControlPassParts/recover:{r}/backward:{b}/real_time") for r in (0, 1) for b in (0, 1)}
+if all(v is not None for v in parts.values()):
+    print(f"- One control pass at batch 1, weights frozen, 1 thread: the decoder's convolutions {parts[(0, 0)]:.2f} ms forward, "
+          f"{parts[(0, 1)]:.2f} ms forward+backward; with R {parts[(1, 0)]:.2f} / {parts[(1, 1)]:.2f} ms.")
+for name, what in (("BM_Recover", "R"), ("BM_RigidBones", "Re-boning to fixed lengths"), ("BM_SelfPenetration", "Self-penetration")):
+    fused, ref = ms(f"{name}/libtorch:0/real_time"), ms(f"{name}/libtorch:1/real_time")
+    if fused is not None and ref is not None:
+        print(f"- {what}, one 196-frame motion, forward+backward, 1 thread: fused kernel {fused:.3f} ms, libtorch graph {ref:.3f} ms "
+              f"({ref/fused:.0f}x).")
