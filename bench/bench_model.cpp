@@ -92,9 +92,9 @@ BENCHMARK(BM_Decoder)->ArgNames({"batch", "backward"})->Args({1, 0})->Args({1, 1
 
 // One control pass split in its parts, at batch 1 with the weights frozen as controlled
 // generation freezes them (no weight gradients): range(0) 0 = the decoder's convolutions alone,
-// 1 = + denormalise and R (recover_joints); range(1) 1 = forward and backward.
+// 1 = + denormalise and R (recover_joints); range(1) 1 = forward and backward; range(2) threads.
 void BM_ControlPassParts(benchmark::State& st) {
-  configure_runtime(1);
+  configure_runtime(int(st.range(2)));
   const bool with_recover = st.range(0) != 0, backward = st.range(1) != 0;
   auto& tok = generator().tokenizer;
   for (auto& p : tok.model->parameters()) p.set_requires_grad(false);
@@ -115,7 +115,8 @@ void BM_ControlPassParts(benchmark::State& st) {
   }
   for (auto& p : tok.model->parameters()) p.set_requires_grad(true);
 }
-BENCHMARK(BM_ControlPassParts)->ArgNames({"recover", "backward"})->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1})
+BENCHMARK(BM_ControlPassParts)->ArgNames({"recover", "backward", "threads"})
+    ->Args({0, 0, 1})->Args({0, 1, 1})->Args({1, 0, 1})->Args({1, 1, 1})->Args({1, 1, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The fused kernels against the libtorch graphs they replace: R, the re-boning to fixed lengths

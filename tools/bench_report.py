@@ -79,10 +79,12 @@ for b_ in (1, 32):
     f, fb = ms(f"BM_Decoder/batch:{b_}/backward:0/real_time"), ms(f"BM_Decoder/batch:{b_}/backward:1/real_time")
     if f is not None and fb is not None:
         print(f"- Decoder + R, batch {b_}: forward {f:.1f} ms, forward+backward {fb:.1f} ms ({fb/f:.1f}x).")
-parts = {(r, b): ms(f"BM_ControlPassParts/recover:{r}/backward:{b}/real_time") for r in (0, 1) for b in (0, 1)}
+parts = {(r, b): ms(f"BM_ControlPassParts/recover:{r}/backward:{b}/threads:1/real_time") for r in (0, 1) for b in (0, 1)}
+two = ms("BM_ControlPassParts/recover:1/backward:1/threads:2/real_time")
 if all(v is not None for v in parts.values()):
     print(f"- One control pass at batch 1, weights frozen, 1 thread: the decoder's convolutions {parts[(0, 0)]:.2f} ms forward, "
-          f"{parts[(0, 1)]:.2f} ms forward+backward; with R {parts[(1, 0)]:.2f} / {parts[(1, 1)]:.2f} ms.")
+          f"{parts[(0, 1)]:.2f} ms forward+backward; with R {parts[(1, 0)]:.2f} / {parts[(1, 1)]:.2f} ms"
+          + (f"; forward+backward with R on 2 threads {two:.2f} ms ({parts[(1, 1)] / two:.2f}x one thread)." if two else "."))
 for name, what in (("BM_Recover", "R"), ("BM_RigidBones", "Re-boning to fixed lengths"), ("BM_SelfPenetration", "Self-penetration")):
     fused, ref = ms(f"{name}/libtorch:0/real_time"), ms(f"{name}/libtorch:1/real_time")
     if fused is not None and ref is not None:
