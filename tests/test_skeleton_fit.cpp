@@ -8,6 +8,7 @@
 #include <random>
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/core/npy.hpp"
 #include "maskctl/skeleton/bvh.hpp"
 #include "maskctl/skeleton/bvh_to_smpl.hpp"
 #include "maskctl/skeleton/forward_kinematics.hpp"
@@ -255,4 +256,43 @@ TEST(SkeletonFit, BadInputIsRejectedWithItsReason) {
   EXPECT_NE((SkeletonFitJob{&p, g}).Validate().find("no length"), std::string::npos);
   EXPECT_THROW(fit_skeleton(nan), Error);
   EXPECT_EQ((SkeletonFitJob{&p, {}}).Validate(), "");
+}
+
+namespace {
+
+// Largest |p[t+1] - 2 p[t] + p[t-1]| over joints and frames (m/frame^2).
+double largest_acceleration(const JointPositions& p) {
+  double worst = 0;
+  for (int t = 1; t + 1 < p.frames; ++t)
+    for (int j = 0; j < p.joints; ++j) {
+      double s = 0;
+      for (int c = 0; c < 3; ++c) {
+        const double a = double(p.at(t + 1, j)[c]) - 2.0 * p.at(t, j)[c] + p.at(t - 1, j)[c];
+        s += a * a;
+      }
+      worst = std::max(worst, std::sqrt(s));
+    }
+  return worst;
+}
+
+}  // namespace
+
+// tests/fixtures/fit_arm_flip.npy: a motion the shipped model generated for the main job
+// (objectives/waypoint_path.yaml, seed 2), as control handed it to the fit, with the pelvis and the
+// left wrist pinned on every frame as its goals pin them. Its joints accelerate at most
+// 0.083 m/frame^2; fitted with each frame's second solve started from its own first-pass answer,
+// the right arm swung the other way round at frame 92 alone and the wrist reached 0.134 (the
+// control loop then judged the body implausible and retried it for 1,800 decoder passes).
+TEST(SkeletonFit, ASmoothInputStaysSmoothWhereOneFramesFirstSolveSwingsAnArmTheOtherWay) {
+  const NpyArray a = read_npy(std::filesystem::path(MASKCTL_SOURCE_DIR) / "tests/fixtures/fit_arm_flip.npy");
+  ASSERT_EQ(a.shape, (std::vector<int64_t>{160, 22, 3}));
+  JointPositions in = JointPositions::zeros(160, 22);
+  in.xyz = a.data;
+  SkeletonFitOptions o;
+  o.weights.assign(size_t(160 * 22), 1.f);
+  for (int t = 0; t < 160; ++t) o.weights[size_t(t * 22 + sj::kPelvis)] = o.weights[size_t(t * 22 + sj::kLeftWrist)] = 51.f;
+  const SkeletonFitResult r = fit_skeleton(in, o);
+  EXPECT_NEAR(largest_acceleration(in), 0.083, 0.001);
+  EXPECT_LT(largest_acceleration(r.joints), largest_acceleration(in) + 0.01);
+  EXPECT_LT(r.max_residual_m, 0.06);
 }

@@ -403,8 +403,25 @@ SkeletonFitResult SkeletonFitJob::Run() const {
           const Quaterniond m = Quaterniond(qa.coeffs() + qb.coeffs()).normalized();
           smooth_to[size_t(t)][size_t(s)] = {m.w(), m.x(), m.y(), m.z()};
         }
-      parallel_for(T, options.threads,
-                 [&](int t) { iterations[size_t(t)] += solve_frame(targets[size_t(t)], body, options, &smooth_to[size_t(t)], x[size_t(t)]); });
+      // Each frame's second solve starts from its neighbours' mean, not from its own first-pass
+      // answer: where a first pass fell into another minimum than its neighbours (an arm whose
+      // chain swung the other way round to reach a stretched bone's target), starting there kept
+      // it, and the fitted joints jumped for one frame (a wrist at 0.134 m/frame^2 from an input
+      // at 0.083: an implausible body the control loop then paid 1,800 passes to retry).
+      parallel_for(T, options.threads, [&](int t) {
+        for (int s = 0; s < kRotating; ++s) {
+          const auto& m = smooth_to[size_t(t)][size_t(s)];
+          const auto& q0 = targets[size_t(t)].q0[size_t(s)];
+          // delta = log(q0^-1 m), the increment that turns the swing pose into the mean
+          const double q0inv[4] = {q0[0], -q0[1], -q0[2], -q0[3]}, mq[4] = {m[0], m[1], m[2], m[3]};
+          double d[4];
+          ceres::QuaternionProduct(q0inv, mq, d);
+          if (d[0] < 0)
+            for (double& c : d) c = -c;
+          ceres::QuaternionToAngleAxis(d, x[size_t(t)].data() + 3 + 3 * s);
+        }
+        iterations[size_t(t)] += solve_frame(targets[size_t(t)], body, options, &smooth_to[size_t(t)], x[size_t(t)]);
+      });
     }
   }
 
