@@ -251,10 +251,15 @@ struct JointCost {
 
 using FrameParameters = std::array<double, 3 + 3 * kRotating>;  // root, then the 17 increments
 
+struct FrameSolve {
+  int iterations = 0;
+  double cost = 0;  // the objective where the solver stopped
+};
+
 // Solves one frame's small dense problem in place. `smooth_to` holds a target rotation per
 // rotating joint, or is null (no smoothness).
-int solve_frame(const FrameTarget& f, const BodyProportions& body, const SkeletonFitOptions& o,
-                const std::array<std::array<double, 4>, kRotating>* smooth_to, FrameParameters& x) {
+FrameSolve solve_frame(const FrameTarget& f, const BodyProportions& body, const SkeletonFitOptions& o,
+                       const std::array<std::array<double, 4>, kRotating>* smooth_to, FrameParameters& x) {
   const auto& rot = rotating();
   auto block = [&](int joint) { return x.data() + 3 + 3 * rot.slot[size_t(joint)]; };
   ceres::Problem::Options po;
@@ -298,7 +303,7 @@ int solve_frame(const FrameTarget& f, const BodyProportions& body, const Skeleto
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  return int(summary.iterations.size());
+  return {int(summary.iterations.size()), summary.final_cost};
 }
 
 // The fitted local rotation of rotating joint `s` at a frame.
@@ -392,7 +397,8 @@ SkeletonFitResult SkeletonFitJob::Run() const {
   // rotations. Coupling all frames in one sparse problem gave the same answer 10x slower.
   std::vector<int> iterations(static_cast<size_t>(T), 0);
   if (options.max_iterations > 0) {
-    parallel_for(T, options.threads, [&](int t) { iterations[size_t(t)] = solve_frame(targets[size_t(t)], body, options, nullptr, x[size_t(t)]); });
+    parallel_for(T, options.threads,
+                 [&](int t) { iterations[size_t(t)] = solve_frame(targets[size_t(t)], body, options, nullptr, x[size_t(t)]).iterations; });
     if (options.smoothness > 0 && T > 1) {
       std::vector<std::array<std::array<double, 4>, kRotating>> smooth_to(static_cast<size_t>(T));
       for (int t = 0; t < T; ++t)
@@ -403,24 +409,37 @@ SkeletonFitResult SkeletonFitJob::Run() const {
           const Quaterniond m = Quaterniond(qa.coeffs() + qb.coeffs()).normalized();
           smooth_to[size_t(t)][size_t(s)] = {m.w(), m.x(), m.y(), m.z()};
         }
-      // Each frame's second solve starts from its neighbours' mean, not from its own first-pass
-      // answer: where a first pass fell into another minimum than its neighbours (an arm whose
-      // chain swung the other way round to reach a stretched bone's target), starting there kept
-      // it, and the fitted joints jumped for one frame (a wrist at 0.134 m/frame^2 from an input
-      // at 0.083: an implausible body the control loop then paid 1,800 passes to retry).
+      // Where a frame's first answer turns a joint far from its neighbours' mean (an arm whose
+      // chain swung the other way round to reach a stretched bone's target), its second solve
+      // also starts from that mean, and the frame keeps whichever start ends at the lower cost.
+      // Started from its own answer alone, such a frame stayed in its minimum and the fitted
+      // joints jumped for one frame (a wrist at 0.134 m/frame^2 from an input at 0.083: an
+      // implausible body the control loop then paid 1,800 passes to retry). Started from the mean
+      // alone, other frames gave up fit for smoothness (the test split's worst residual 15 -> 20 cm).
+      constexpr double kFarRadians = 0.35;  // 20 degrees
       parallel_for(T, options.threads, [&](int t) {
+        FrameParameters from_mean = x[size_t(t)];
+        double farthest = 0;
         for (int s = 0; s < kRotating; ++s) {
           const auto& m = smooth_to[size_t(t)][size_t(s)];
-          const auto& q0 = targets[size_t(t)].q0[size_t(s)];
+          const Quaterniond mean(m[0], m[1], m[2], m[3]);
+          farthest = std::max(farthest, fitted_rotation(targets[size_t(t)], x[size_t(t)], s).angularDistance(mean));
           // delta = log(q0^-1 m), the increment that turns the swing pose into the mean
+          const auto& q0 = targets[size_t(t)].q0[size_t(s)];
           const double q0inv[4] = {q0[0], -q0[1], -q0[2], -q0[3]}, mq[4] = {m[0], m[1], m[2], m[3]};
           double d[4];
           ceres::QuaternionProduct(q0inv, mq, d);
           if (d[0] < 0)
             for (double& c : d) c = -c;
-          ceres::QuaternionToAngleAxis(d, x[size_t(t)].data() + 3 + 3 * s);
+          ceres::QuaternionToAngleAxis(d, from_mean.data() + 3 + 3 * s);
         }
-        iterations[size_t(t)] += solve_frame(targets[size_t(t)], body, options, &smooth_to[size_t(t)], x[size_t(t)]);
+        const FrameSolve own = solve_frame(targets[size_t(t)], body, options, &smooth_to[size_t(t)], x[size_t(t)]);
+        iterations[size_t(t)] += own.iterations;
+        if (farthest > kFarRadians) {
+          const FrameSolve other = solve_frame(targets[size_t(t)], body, options, &smooth_to[size_t(t)], from_mean);
+          iterations[size_t(t)] += other.iterations;
+          if (other.cost < own.cost) x[size_t(t)] = from_mean;
+        }
       });
     }
   }
