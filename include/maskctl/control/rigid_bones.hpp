@@ -12,7 +12,7 @@ namespace maskctl::control {
 // (control/rigid_bones_fused.cpp), the default: controlled generation re-bones three times per
 // decoder pass (the goal view, the rigidity and the acceleration priors), and as a libtorch graph
 // each call is about 170 small ops forward and as many backward. kLibtorch: the reference the
-// fused kernel is held to (tests/test_rigid_bones.cpp).
+// fused kernel is held to (tests/test_body_prior.cpp, RigidBones.*).
 enum class RigidBonesBackend { kFused, kLibtorch };
 
 // joints [B, T, 22, 3], lengths [B, 21] (bone of joint k = 1..21 to its SMPL-22 parent) ->

@@ -45,6 +45,16 @@ template <class T> void increment(const double* q0, const T* delta, T* q) {
   ceres::QuaternionProduct(a, dq, q);
 }
 
+// The inverse of increment: delta = log(q0^-1 q), the shorter way round, whose increment on q0 is q.
+void increment_to(const double* q0, const double* q, double* delta) {
+  const double q0inv[4] = {q0[0], -q0[1], -q0[2], -q0[3]};
+  double d[4];
+  ceres::QuaternionProduct(q0inv, q, d);
+  if (d[0] < 0)
+    for (double& c : d) c = -c;
+  ceres::QuaternionToAngleAxis(d, delta);
+}
+
 template <class T> T dot3(const T* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 struct FrameTarget {
@@ -418,25 +428,19 @@ SkeletonFitResult SkeletonFitJob::Run() const {
       // alone, other frames gave up fit for smoothness (the test split's worst residual 15 -> 20 cm).
       constexpr double kFarRadians = 0.35;  // 20 degrees
       parallel_for(T, options.threads, [&](int t) {
-        FrameParameters from_mean = x[size_t(t)];
+        const auto& mean = smooth_to[size_t(t)];
         double farthest = 0;
         for (int s = 0; s < kRotating; ++s) {
-          const auto& m = smooth_to[size_t(t)][size_t(s)];
-          const Quaterniond mean(m[0], m[1], m[2], m[3]);
-          farthest = std::max(farthest, fitted_rotation(targets[size_t(t)], x[size_t(t)], s).angularDistance(mean));
-          // delta = log(q0^-1 m), the increment that turns the swing pose into the mean
-          const auto& q0 = targets[size_t(t)].q0[size_t(s)];
-          const double q0inv[4] = {q0[0], -q0[1], -q0[2], -q0[3]}, mq[4] = {m[0], m[1], m[2], m[3]};
-          double d[4];
-          ceres::QuaternionProduct(q0inv, mq, d);
-          if (d[0] < 0)
-            for (double& c : d) c = -c;
-          ceres::QuaternionToAngleAxis(d, from_mean.data() + 3 + 3 * s);
+          const Quaterniond m(mean[size_t(s)][0], mean[size_t(s)][1], mean[size_t(s)][2], mean[size_t(s)][3]);
+          farthest = std::max(farthest, fitted_rotation(targets[size_t(t)], x[size_t(t)], s).angularDistance(m));
         }
-        const FrameSolve own = solve_frame(targets[size_t(t)], body, options, &smooth_to[size_t(t)], x[size_t(t)]);
+        FrameParameters from_mean = x[size_t(t)];  // the root as the first pass left it
+        const FrameSolve own = solve_frame(targets[size_t(t)], body, options, &mean, x[size_t(t)]);
         iterations[size_t(t)] += own.iterations;
         if (farthest > kFarRadians) {
-          const FrameSolve other = solve_frame(targets[size_t(t)], body, options, &smooth_to[size_t(t)], from_mean);
+          for (int s = 0; s < kRotating; ++s)
+            increment_to(targets[size_t(t)].q0[size_t(s)].data(), mean[size_t(s)].data(), from_mean.data() + 3 + 3 * s);
+          const FrameSolve other = solve_frame(targets[size_t(t)], body, options, &mean, from_mean);
           iterations[size_t(t)] += other.iterations;
           if (other.cost < own.cost) x[size_t(t)] = from_mean;
         }
