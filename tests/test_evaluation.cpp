@@ -17,6 +17,7 @@
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/features/recover.hpp"
 #include "test_util.hpp"
+#include "maskctl/model/runtime.hpp"
 #include "tiny_model.hpp"
 
 namespace maskctl::evaluation {
@@ -227,6 +228,37 @@ TEST(JointControl, ControlBringsThePelvisCloserThanTheUncontrolledMotion) {
   }
   EXPECT_NEAR(r.mean.controlled.avg, (r.rows[0].controlled.avg + r.rows[1].controlled.avg) / 2, 1e-12);
   EXPECT_NE(r.to_markdown("c", "m").find("| 100% | 2 |"), std::string::npos);
+}
+
+// Clips on two workers score what they score on one: the targets are drawn first, in clip order.
+TEST(JointControl, TwoWorkersReportWhatOneDoes) {
+  model::MotionData d = tiny_dataset(3);
+  model::Generator g = test::tiny_generator();
+  JointControlOptions o;
+  o.clips.count = 3;
+  o.joints = "cross";  // draws its joints from the generator too
+  o.densities = {"2", "25%"};
+  o.schedule.final_iterations = 10;
+  o.schedule.fit_round_iterations = 5;
+  o.schedule.skating_round_iterations = 5;
+  o.schedule.retry_iterations_per_step = 0;
+  o.schedule.refinement.iterations = 20;
+  o.progress = false;
+  o.workers = 1;
+  const auto one = [&] {
+    model::ScopedThreadCap cap(1);  // as each of two workers runs: the same rounding
+    return evaluate_joint_control(g, d, o);
+  }();
+  o.workers = 2;
+  const auto two = evaluate_joint_control(g, d, o);
+  EXPECT_EQ(two.workers, 2);
+  auto strip = [](nlohmann::json j) {
+    j.erase("workers"), j.erase("wall_seconds_per_motion");
+    for (auto& r : j["densities"]) r.erase("seconds_per_motion");
+    j["mean"].erase("seconds_per_motion");
+    return j;
+  };
+  EXPECT_EQ(strip(one.to_json()), strip(two.to_json()));
 }
 
 // The paper's ablation: each arm runs what its name says, on the same clips and targets.

@@ -6,6 +6,7 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/evaluation/hsi_benchmark.hpp"
+#include "maskctl/model/runtime.hpp"
 #include "maskctl/render/canvas.hpp"
 #include "maskctl/render/motion_picture.hpp"
 #include "tiny_model.hpp"
@@ -85,6 +86,40 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
   std::filesystem::remove_all(dir);
   o.picture_prefix.clear();
   o.tasks = {"hsi4"};
+  EXPECT_THROW(evaluation::run_hsi_benchmark(gen, prompts, {}, o), Error);
+}
+
+// Samples on two workers are the samples of one: each has its own seed and generator, and the
+// report accumulates them in sample order.
+TEST(HsiBenchmark, TwoWorkersReportWhatOneDoes) {
+  auto gen = test::tiny_generator();
+  evaluation::HsiOptions o;
+  o.samples = 3;
+  o.schedule.final_iterations = 5;
+  o.schedule.fit_round_iterations = 5;
+  o.schedule.skating_round_iterations = 5;
+  o.schedule.retry_iterations_per_step = 0;
+  o.progress = false;
+  o.tasks = {"hsi2", "hsi3"};
+  std::vector<evaluation::HsiPrompt> prompts{{"a person walks forward", 40}, {"a person runs", 44}};
+  o.workers = 1;
+  const auto one = [&] {
+    model::ScopedThreadCap cap(1);  // as each of two workers runs: the same rounding
+    return evaluation::run_hsi_benchmark(gen, prompts, {}, o);
+  }();
+  o.workers = 2;
+  const auto two = evaluation::run_hsi_benchmark(gen, prompts, {}, o);
+  ASSERT_EQ(one.tasks.size(), two.tasks.size());
+  for (size_t t = 0; t < one.tasks.size(); ++t) {
+    auto a = one.tasks[t].to_json(), b = two.tasks[t].to_json();
+    EXPECT_EQ(b["workers"], 2);
+    for (auto* j : {&a, &b}) {
+      for (const char* k : {"seconds_per_sample", "wall_seconds_per_sample", "workers"}) j->erase(k);
+      for (auto& s : (*j)["per_sample"]) s.erase("seconds");
+    }
+    EXPECT_EQ(a, b) << one.tasks[t].name;
+  }
+  o.workers = -1;
   EXPECT_THROW(evaluation::run_hsi_benchmark(gen, prompts, {}, o), Error);
 }
 

@@ -73,6 +73,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
     std::string model, data, split = "test", evaluator;
     bool quick = false, no_quality = false;
     std::vector<std::string> specs;
+    int workers = -1;
     evaluation::HsiOptions job;
     ScheduleOptions schedule;
     Report report;
@@ -85,6 +86,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--samples", o->job.samples, "samples per task")->capture_default_str();
   c->add_flag("--quick", o->quick, "4 samples per task (a quick look; CI runs 1 with --samples 1)");
   c->add_option("--seed", o->job.seed, "first seed (sample i uses seed + i)")->capture_default_str();
+  c->add_option("--workers", o->workers, "samples generated at once, one thread each (default: --threads; the figures do not depend on it)");
   c->add_option("--tasks", o->job.tasks, "hsi1, hsi2, hsi2_literal, hsi3, scenes (comma-separated; default all)")->delimiter(',');
   add_body_options(c, o->job.body);
   c->add_flag("--foot-lock", o->job.foot_lock, "lock planted feet in every fit of both sides from the start (by default only the controlled output tries it, last, keeping it where the goals and a plausible body hold)");
@@ -100,6 +102,8 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
     if (o->quick) o->job.samples = 4;
+    if (o->workers < -1 || o->workers == 0) throw Error("eval hsi: --workers must be >= 1");
+    o->job.workers = o->workers > 0 ? o->workers : g.threads;
     o->job.seed_offset = evaluation::split_seed_offset(o->split);
     if (o->specs.empty())
       for (const char* s : {"obstacle_course", "room", "narrow_gap", "low_ceiling", "waypoint_path"}) o->specs.push_back(shipped_path(std::string("objectives/") + s + ".yaml"));
@@ -196,6 +200,8 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   cc->add_option("--tolerance", cj->options.tolerance, "a motion is within tolerance when every target is this close (metres); the optimiser stops at half of it")->capture_default_str();
   cc->add_option("--seed", cj->options.seed, "random seed")->capture_default_str();
   cc->add_option("--cfg", cj->options.cfg, "classifier-free guidance scale")->capture_default_str();
+  auto ctl_workers = std::make_shared<int>(-1);
+  cc->add_option("--workers", *ctl_workers, "clips generated at once, one thread each (default: --threads; the figures do not depend on it)");
   cc->add_flag("--physical", cj->options.physical, "also optimise the physical goals: feet that do not skate, no self-collision (docs/goals.md)");
   cc->add_option("--evaluator", cj->evaluator, "text-motion evaluator for FID, R-precision and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
   cc->add_flag("--no-quality", cj->no_quality, "skip the evaluator's FID, R-precision and MM-Dist");
@@ -208,6 +214,8 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
     cj->options.progress = !g.quiet;
+    if (*ctl_workers < -1 || *ctl_workers == 0) throw Error("eval control: --workers must be >= 1");
+    cj->options.workers = *ctl_workers > 0 ? *ctl_workers : g.threads;
     if (cj->model.empty()) cj->model = shipped_path("models/default");
     cj->options.schedule = resolve_schedule(cc, *ctl_sched);
     const char* note = "this project's model and data; not HumanML3D numbers";

@@ -89,7 +89,8 @@ ControlledGenerator::ControlledGenerator(model::Generator& generator) : g_(gener
   for (auto* m : std::initializer_list<torch::nn::Module*>{g_.tokenizer.model.get(), g_.masked.model.get(), g_.residual.model.get(),
                                                           g_.regularizer.model ? g_.regularizer.model.get() : nullptr})
     if (m)
-      for (auto& p : m->parameters()) p.set_requires_grad(false);
+      for (auto& p : m->parameters())
+        if (p.requires_grad()) p.set_requires_grad(false);  // written once: samples on other threads read it
 }
 
 namespace {

@@ -12,11 +12,13 @@
 
 #include "maskctl/control/goal_generation.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/core/parallel_for.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/eval/text_motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/objectives.hpp"
+#include "maskctl/model/runtime.hpp"
 #include "maskctl/render/motion_picture.hpp"
 #include "maskctl/skeleton/self_collision.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
@@ -25,6 +27,7 @@ namespace maskctl::evaluation {
 
 std::string HsiOptions::Validate() const {
   if (samples < 1 || samples > 100000) return "samples per task must be in 1..100000";
+  if (workers < 0) return "workers must be >= 0 (0: one per core)";
   if (!(acceleration_limit > 0) || !(bone_slack >= 0) || !(fit_slack >= 0)) return "acceleration limit > 0, bone slack and fit slack >= 0 expected";
   for (const auto& t : tasks)
     if (t != "hsi1" && t != "hsi2" && t != "hsi2_literal" && t != "hsi3" && t != "scenes")
@@ -260,15 +263,33 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
     }
   Embedded pooled;
   Progress bar("eval hsi", int64_t(tasks.size()) * opt.samples, opt.progress);
+  // Samples are independent (each its own seed and generator), so `workers` of them run at once,
+  // one intra-op thread each: one sample's small ops gain nothing from a second thread (0.83x,
+  // bench/results/model.md), two samples side by side use both cores. Each outcome lands in its
+  // own slot and is accumulated in sample order, so the report is the same for any worker count.
+  const int workers = std::max(1, std::min(thread_count(opt.workers), opt.samples));
+  struct Outcome {
+    HsiTaskResult::Sample row;
+    std::string prompt;
+    JointPositions made, plain;
+    control::GoalGeneration run;  // for the first sample's picture
+    std::shared_ptr<const goals::CompiledGoals> goals;
+    bool goal_failed = false, implausible = false, implausible_plain = false, routed = false, fitted = false;
+    double bone = 0, bone_plain = 0, a = 0, a_plain = 0, penetration_cm = 0;
+  };
   for (const auto& task : tasks) {
     Accumulator acc;
     acc.r.name = task.name;
     acc.r.protocol = task.protocol;
-    for (int i = 0; i < opt.samples; ++i) {
+    std::vector<Outcome> outcomes(static_cast<size_t>(opt.samples));
+    const auto task_start = std::chrono::steady_clock::now();
+    parallel_for(opt.samples, workers, [&](int i) {
+      Outcome& o = outcomes[size_t(i)];
       model::GenerateOptions go;
       go.seed = opt.seed + opt.seed_offset + uint64_t(i);
       go.cfg = opt.cfg;
       go.fit.foot_lock.enabled = opt.foot_lock;
+      if (workers > 1) go.fit.threads = 1;
       // The unconstrained motion, made once: the task may read it, the priors hold to it, and it
       // is the plausibility baseline.
       auto t0 = std::chrono::steady_clock::now();  // a sample's time includes its unconstrained motion
@@ -289,69 +310,84 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       q.loop_weight = opt.loop_weight;
       auto run = control::generate_under_goals(gen, {{prompt.text, prompt.frames}}, go, opt.schedule, q, true, opt.route, &plain_motion);
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      acc.seconds += seconds;
       const auto& m = run.controlled[0];
       const JointPositions& j = m.motion.joints;
-      acc.passes += m.report.decoder_passes;
-      acc.routed += run.plans.empty() || !run.plans[0].found ? 0 : 1;
-      bool goal_failed = !m.report.all_met || (sample.failed && sample.failed(j));
+      o.routed = !run.plans.empty() && run.plans[0].found;
+      const bool goal_failed = !m.report.all_met || (sample.failed && sample.failed(j));
       auto ev = sample.goals->evaluate(as_batch(j));
       for (size_t g = 0; g < ev.size(); ++g) {
         const auto type = sample.goals->spec().goals[g].type;
-        if (type == GoalType::kObstacle || type == GoalType::kUnderCeiling)
-          acc.r.deepest_penetration_cm = std::max(acc.r.deepest_penetration_cm, 100 * ev[g].worst.item<double>());
+        if (type == GoalType::kObstacle || type == GoalType::kUnderCeiling) o.penetration_cm = std::max(o.penetration_cm, 100 * ev[g].worst.item<double>());
       }
       const double bone = eval::max_bone_length_change(j), bone_plain = eval::max_bone_length_change(plain_joints);
       const double a = eval::max_acceleration(j), a_plain = eval::max_acceleration(plain_joints);
       const bool fitted = m.motion.fit && plain_motion[0].fit;
       const double fit_max = fitted ? m.motion.fit->max_residual_m : 0, fit_plain = fitted ? plain_motion[0].fit->max_residual_m : 0;
       const bool implausible = a > opt.acceleration_limit || (fitted ? fit_max > fit_plain + opt.fit_slack : bone > bone_plain + opt.bone_slack);
-      if (fitted) {
-        acc.r.fit_residual_max = std::max(acc.r.fit_residual_max, fit_max);
-        acc.r.fit_residual_max_unconstrained = std::max(acc.r.fit_residual_max_unconstrained, fit_plain);
-        acc.fit_mean += m.motion.fit->mean_residual_m;
-        acc.fit_mean_plain += plain_motion[0].fit->mean_residual_m;
-      }
       const double error = sample.error(j);
       std::ostringstream why;
       why.precision(3);
-      for (const auto& o : m.report.objectives)
-        if (!o.regulariser && !o.met) why << (why.tellp() > 0 ? ", " : "goals failed: ") << o.name << " (worst " << o.worst << ")";
+      for (const auto& r : m.report.objectives)
+        if (!r.regulariser && !r.met) why << (why.tellp() > 0 ? ", " : "goals failed: ") << r.name << " (worst " << r.worst << ")";
       if (sample.failed && sample.failed(j)) why << (why.tellp() > 0 ? "; " : "") << "the protocol's failure rule";
       if (a > opt.acceleration_limit) why << (why.tellp() > 0 ? "; " : "") << "acceleration " << a << " > " << opt.acceleration_limit << " m/frame^2";
       if (fitted && fit_max > fit_plain + opt.fit_slack)
         why << (why.tellp() > 0 ? "; " : "") << "fit residual " << 100 * fit_max << " cm > " << 100 * fit_plain << " + " << 100 * opt.fit_slack << " cm";
       if (!fitted && bone > bone_plain + opt.bone_slack)
         why << (why.tellp() > 0 ? "; " : "") << "bone-length change " << bone << " > " << bone_plain << " + " << opt.bone_slack;
-      acc.r.per_sample.push_back({go.seed, prompt.text, goal_failed, implausible, error, fit_max, fit_plain, a,
-                                  eval::foot_skating_ratio(j), eval::foot_skating_ratio(plain_joints), seconds,
-                                  double(m.report.decoder_passes)});
-      auto& row = acc.r.per_sample.back();
-      row.why = why.str();
+      o.row = {go.seed, prompt.text, goal_failed, implausible, error, fit_max, fit_plain, a,
+               eval::foot_skating_ratio(j), eval::foot_skating_ratio(plain_joints), seconds, double(m.report.decoder_passes)};
+      o.row.why = why.str();
       if (fitted) {
         auto worst_at = [](const auto& f) { return std::string(smpl22::kNames[size_t(f.worst_joint)]) + "@" + std::to_string(f.worst_frame); };
-        row.fit_residual_mean = m.motion.fit->mean_residual_m;
-        row.fit_residual_mean_unconstrained = plain_motion[0].fit->mean_residual_m;
-        row.fit_worst = worst_at(*m.motion.fit);
-        row.fit_worst_unconstrained = worst_at(*plain_motion[0].fit);
+        o.row.fit_residual_mean = m.motion.fit->mean_residual_m;
+        o.row.fit_residual_mean_unconstrained = plain_motion[0].fit->mean_residual_m;
+        o.row.fit_worst = worst_at(*m.motion.fit);
+        o.row.fit_worst_unconstrained = worst_at(*plain_motion[0].fit);
       }
-      acc.error += error;
-      acc.goal_failed += goal_failed ? 1 : 0;
-      acc.failed += goal_failed || implausible ? 1 : 0;
-      acc.implausible += implausible ? 1 : 0;
-      acc.implausible_plain += a_plain > opt.acceleration_limit ? 1 : 0;
-      acc.r.bone_change = std::max(acc.r.bone_change, bone);
-      acc.r.bone_change_unconstrained = std::max(acc.r.bone_change_unconstrained, bone_plain);
-      acc.r.max_acceleration = std::max(acc.r.max_acceleration, a);
-      acc.r.max_acceleration_unconstrained = std::max(acc.r.max_acceleration_unconstrained, a_plain);
-      acc.r.self_penetration_cm = std::max(acc.r.self_penetration_cm, 100 * skeleton::max_self_penetration(j));
-      acc.r.self_penetration_unconstrained_cm = std::max(acc.r.self_penetration_unconstrained_cm, 100 * skeleton::max_self_penetration(plain_joints));
-      acc.skate += acc.r.per_sample.back().foot_skate;
-      acc.skate_plain += acc.r.per_sample.back().foot_skate_unconstrained;
-      if (opt.quality.evaluator) acc.made.push_back(j), acc.plain.push_back(plain_joints), acc.texts.push_back(prompt.text);
-      if (i == 0 && !opt.picture_prefix.empty()) acc.r.picture = draw_sample(opt.picture_prefix, task.name, *sample.goals, j, run);
-      ++acc.r.samples;
+      o.prompt = prompt.text;
+      o.made = j;
+      o.plain = plain_joints;
+      o.goals = sample.goals;
+      o.goal_failed = goal_failed;
+      o.implausible = implausible;
+      o.implausible_plain = a_plain > opt.acceleration_limit;
+      o.fitted = fitted;
+      o.bone = bone, o.bone_plain = bone_plain, o.a = a, o.a_plain = a_plain;
+      if (i == 0) o.run = std::move(run);
       bar.advance(1, task.name);
+    }, [&] { return model::ScopedThreadCap(workers > 1 ? 1 : 0); });
+    acc.r.wall_seconds_per_sample = std::chrono::duration<double>(std::chrono::steady_clock::now() - task_start).count() / std::max(1, opt.samples);
+    acc.r.workers = workers;
+    for (int i = 0; i < opt.samples; ++i) {
+      const Outcome& o = outcomes[size_t(i)];
+      acc.seconds += o.row.seconds;
+      acc.passes += o.row.decoder_passes;
+      acc.routed += o.routed ? 1 : 0;
+      acc.r.deepest_penetration_cm = std::max(acc.r.deepest_penetration_cm, o.penetration_cm);
+      if (o.fitted) {
+        acc.r.fit_residual_max = std::max(acc.r.fit_residual_max, o.row.fit_residual_max);
+        acc.r.fit_residual_max_unconstrained = std::max(acc.r.fit_residual_max_unconstrained, o.row.fit_residual_max_unconstrained);
+        acc.fit_mean += o.row.fit_residual_mean;
+        acc.fit_mean_plain += o.row.fit_residual_mean_unconstrained;
+      }
+      acc.r.per_sample.push_back(o.row);
+      acc.error += o.row.error;
+      acc.goal_failed += o.goal_failed ? 1 : 0;
+      acc.failed += o.goal_failed || o.implausible ? 1 : 0;
+      acc.implausible += o.implausible ? 1 : 0;
+      acc.implausible_plain += o.implausible_plain ? 1 : 0;
+      acc.r.bone_change = std::max(acc.r.bone_change, o.bone);
+      acc.r.bone_change_unconstrained = std::max(acc.r.bone_change_unconstrained, o.bone_plain);
+      acc.r.max_acceleration = std::max(acc.r.max_acceleration, o.a);
+      acc.r.max_acceleration_unconstrained = std::max(acc.r.max_acceleration_unconstrained, o.a_plain);
+      acc.r.self_penetration_cm = std::max(acc.r.self_penetration_cm, 100 * skeleton::max_self_penetration(o.made));
+      acc.r.self_penetration_unconstrained_cm = std::max(acc.r.self_penetration_unconstrained_cm, 100 * skeleton::max_self_penetration(o.plain));
+      acc.skate += o.row.foot_skate;
+      acc.skate_plain += o.row.foot_skate_unconstrained;
+      if (opt.quality.evaluator) acc.made.push_back(o.made), acc.plain.push_back(o.plain), acc.texts.push_back(o.prompt);
+      if (i == 0 && !opt.picture_prefix.empty()) acc.r.picture = draw_sample(opt.picture_prefix, task.name, *o.goals, o.made, o.run);
+      ++acc.r.samples;
     }
     acc.finish();
     if (opt.quality.evaluator) {
@@ -401,6 +437,8 @@ nlohmann::json HsiTaskResult::to_json() const {
           {"self_penetration_cm", self_penetration_cm},
           {"self_penetration_unconstrained_cm", self_penetration_unconstrained_cm},
           {"seconds_per_sample", seconds_per_sample},
+          {"wall_seconds_per_sample", wall_seconds_per_sample},
+          {"workers", workers},
           {"decoder_passes_per_sample", decoder_passes},
           {"routes_planned", routes_planned},
           {"picture", picture},
@@ -431,11 +469,11 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
        "on the unconstrained motions says how much of it is the base model's. Goals are judged on the fitted motion, which is "
        "what `generate` writes.\n\n"
     << "| task | samples | constraint err (m) | failure | goal failure | implausible (unconstrained) | deepest penetration (cm) "
-       "| fit residual max, cm (unconstr.) | max accel (unconstr.) | foot skate (unconstr.) | self-penetration, cm (unconstr.) | s / sample | passes |\n"
-    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+       "| fit residual max, cm (unconstr.) | max accel (unconstr.) | foot skate (unconstr.) | self-penetration, cm (unconstr.) | s / sample | wall s / sample (workers) | passes |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& r : tasks) {
     if (r.samples == 0) {
-      o << "| " << r.name << " | 0 | " << (r.notes.empty() ? "" : r.notes[0]) << " | | | | | | | | | | |\n";
+      o << "| " << r.name << " | 0 | " << (r.notes.empty() ? "" : r.notes[0]) << " | | | | | | | | | | | |\n";
       continue;
     }
     o << "| " << r.name << " | " << r.samples << " | " << std::setprecision(4) << r.constraint_error << " | " << std::setprecision(2)
@@ -444,7 +482,7 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
       << " (" << 100 * r.fit_residual_max_unconstrained << ") | " << std::setprecision(3) << r.max_acceleration << " (" << r.max_acceleration_unconstrained << ") | "
       << r.foot_skate << " (" << r.foot_skate_unconstrained << ") | " << std::setprecision(1) << r.self_penetration_cm << " ("
       << r.self_penetration_unconstrained_cm << ") | " << std::setprecision(2) << r.seconds_per_sample << " | "
-      << std::setprecision(0) << r.decoder_passes << " |\n";
+      << r.wall_seconds_per_sample << " (" << r.workers << ") | " << std::setprecision(0) << r.decoder_passes << " |\n";
   }
   o << "\n";
   if (pooled_samples > 0) {

@@ -12,12 +12,14 @@
 #include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/joint_targets.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/core/parallel_for.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/eval/text_motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/limits.hpp"
 #include "maskctl/model/motion_data.hpp"
+#include "maskctl/model/runtime.hpp"
 #include "maskctl/skeleton/self_collision.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 #ifdef MASKCTL_HAVE_GEOMETRY
@@ -86,6 +88,7 @@ std::string JointControlOptions::Validate() const {
   if (joints != "cross" && std::find(kProtocolJoints.begin(), kProtocolJoints.end(), smpl22::index_of(joints)) == kProtocolJoints.end())
     return "--joints must be pelvis, left_foot, right_foot, head, left_wrist, right_wrist or cross, not '" + joints + "'";
   if (densities.empty()) return "--densities needs at least one density";
+  if (workers < 0) return "workers must be >= 0 (0: one per core)";
   for (const auto& d : densities)
     if (frames_for_density(d, model::kMaxFrames) < 0) return "density '" + d + "' is neither a keyframe count N >= 1 nor a percentage P% in (0, 100]";
   if (!(tolerance >= 0 && std::isfinite(tolerance))) return "--tolerance must be >= 0 metres";
@@ -123,6 +126,8 @@ nlohmann::json JointControl::to_json() const {
           {"mean", row(mean)},
           {"physical_goals", options.physical},
           {"regularizer", regularized},
+          {"workers", workers},
+          {"wall_seconds_per_motion", wall_seconds_per_motion},
           {"quality", quality.to_json()},
           {"quality_uncontrolled", quality_uncontrolled.to_json()}};
 }
@@ -153,30 +158,49 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
   std::vector<JointPositions> plain;
   std::vector<std::string> prompts;
   Progress bar("eval control", int64_t(samples.size()), options.progress);
+  // Each clip's targets drawn first, in clip order from the one generator, so they do not depend
+  // on how many clips then run at once.
+  struct Clip {
+    std::vector<Selection> sel;
+    torch::Tensor gt;
+    std::vector<control::ControlledMotion> uncontrolled, out;
+    double seconds = 0;
+  };
+  std::vector<Clip> clips(samples.size());
   for (size_t k = 0; k < samples.size(); ++k) {
-    const auto& clip = d.clips[size_t(samples[k].clip)];
     const int F = samples[k].frames;
-    torch::Tensor gt = clip.joints.narrow(0, 0, F).to(torch::kFloat).contiguous();
-    const std::string& prompt = samples[k].caption;
-    model::GenerateOptions opt;
-    opt.seed = seed + k;
-    opt.cfg = options.cfg;
-    opt.fit.foot_lock.enabled = false;  // as controlled `generate` (auto): the figures stay comparable
-    // One controlled batch, a row per density; the uncontrolled motion is generated on its own.
-    std::vector<Selection> sel(D);
-    JointTargets targets{torch::zeros({int64_t(D), F, 22, 3}), torch::zeros({int64_t(D), F, 22}, torch::kBool)};
+    clips[k].gt = d.clips[size_t(samples[k].clip)].joints.narrow(0, 0, F).to(torch::kFloat).contiguous();
+    clips[k].sel.resize(D);
     for (size_t r = 0; r < D; ++r) {
       std::vector<int> frames(static_cast<size_t>(F));
       std::iota(frames.begin(), frames.end(), 0);
       std::shuffle(frames.begin(), frames.end(), rng);
       frames.resize(static_cast<size_t>(frames_for_density(densities[r], F)));
       std::sort(frames.begin(), frames.end());
-      sel[r] = {frames, joint_set(joints, rng)};
-      targets.position[int64_t(r)] = gt;
-      for (int t : sel[r].frames)
-        for (int j : sel[r].joints) targets.mask[int64_t(r)][t][j] = true;
+      clips[k].sel[r] = {frames, joint_set(joints, rng)};
     }
-    auto uncontrolled = cg.generate({{prompt, F}}, opt, schedule, {});
+  }
+  // Clips are independent (each its own seed), so `workers` run at once, one intra-op thread each.
+  const int workers = std::max(1, std::min(thread_count(options.workers), int(samples.size())));
+  const auto start = std::chrono::steady_clock::now();
+  parallel_for(int(samples.size()), workers, [&](int ki) {
+    const size_t k = size_t(ki);
+    Clip& c = clips[k];
+    const int F = samples[k].frames;
+    const std::string& prompt = samples[k].caption;
+    model::GenerateOptions opt;
+    opt.seed = seed + k;
+    opt.cfg = options.cfg;
+    opt.fit.foot_lock.enabled = false;  // as controlled `generate` (auto): the figures stay comparable
+    if (workers > 1) opt.fit.threads = 1;
+    // One controlled batch, a row per density; the uncontrolled motion is generated on its own.
+    JointTargets targets{torch::zeros({int64_t(D), F, 22, 3}), torch::zeros({int64_t(D), F, 22}, torch::kBool)};
+    for (size_t r = 0; r < D; ++r) {
+      targets.position[int64_t(r)] = c.gt;
+      for (int t : c.sel[r].frames)
+        for (int j : c.sel[r].joints) targets.mask[int64_t(r)][t][j] = true;
+    }
+    c.uncontrolled = cg.generate({{prompt, F}}, opt, schedule, {});
     std::vector<model::GenerateRequest> reqs(D, {prompt, F});
     auto t0 = std::chrono::steady_clock::now();
     std::vector<control::JointObjective> objectives{control::joint_control_objective(targets, options.tolerance)};
@@ -188,22 +212,30 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
       physical.quick.physical = true;
       for (auto& o : control::goal_objectives(std::make_shared<goals::CompiledGoals>(goals::compile_goal_request(physical))))
         objectives.push_back(std::move(o));
-      objectives.push_back(control::ground_prior(features::joints_to_tensor(uncontrolled[0].motion.joints).unsqueeze(0)));
+      objectives.push_back(control::ground_prior(features::joints_to_tensor(c.uncontrolled[0].motion.joints).unsqueeze(0)));
     }
 #endif
-    auto out = cg.generate(reqs, opt, schedule, objectives);
-    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    c.out = cg.generate(reqs, opt, schedule, objectives);
+    c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    bar.advance(1, prompt.substr(0, 40));
+  }, [&] { return model::ScopedThreadCap(workers > 1 ? 1 : 0); });
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const Clip& c = clips[k];
+    const auto& uncontrolled = c.uncontrolled;
+    const auto& out = c.out;
+    const torch::Tensor& gt = c.gt;
     skate_free += eval::foot_skating_ratio(uncontrolled[0].motion.joints);
     skate_gt += eval::foot_skating_ratio(features::joints_from_tensor(gt));
     pen_free += skeleton::max_self_penetration(uncontrolled[0].motion.joints);
     pen_gt += skeleton::max_self_penetration(features::joints_from_tensor(gt));
-    seconds += secs / double(D);
+    seconds += c.seconds / double(D);
     passes += out[0].report.decoder_passes;  // the batch's, shared by every row
     for (size_t r = 0; r < D; ++r) {
-      auto c = eval::control_errors(distances(out[r].motion.joints, gt, sel[r]));
-      ctl[r].push_back(c);
-      avg[r].push_back(c.avg);
-      free[r].push_back(eval::control_errors(distances(uncontrolled[0].motion.joints, gt, sel[r])));
+      auto e = eval::control_errors(distances(out[r].motion.joints, gt, c.sel[r]));
+      ctl[r].push_back(e);
+      avg[r].push_back(e.avg);
+      free[r].push_back(eval::control_errors(distances(uncontrolled[0].motion.joints, gt, c.sel[r])));
       met[r] += out[r].report.all_met ? 1 : 0;
       skate[r] += eval::foot_skating_ratio(out[r].motion.joints);
       const double p = skeleton::max_self_penetration(out[r].motion.joints);
@@ -211,12 +243,13 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
       pen_max[r] = std::max(pen_max[r], p);
       if (options.quality.evaluator) made[r].push_back(out[r].motion.joints);
     }
-    if (options.quality.evaluator) plain.push_back(uncontrolled[0].motion.joints), prompts.push_back(prompt);
-    bar.advance(1, prompt.substr(0, 40));
+    if (options.quality.evaluator) plain.push_back(uncontrolled[0].motion.joints), prompts.push_back(samples[k].caption);
   }
   bar.finish();
   JointControl res;
   res.options = options;
+  res.workers = workers;
+  res.wall_seconds_per_motion = wall / double(samples.size() * D);
   res.regularized = options.schedule.regularizer && gen.regularizer.model;
   // The controlled side: the mean over densities of each density's scores.
   for (size_t r = 0; r < D && options.quality.evaluator; ++r) {
@@ -285,7 +318,8 @@ std::string JointControl::to_markdown(const std::string& command, const std::str
     << " m (batch: every motion of it).\n"
     << (regularized ? "With the Logits Regularizer (the model folder's control.ckpt)." : "Without the Logits Regularizer.") << " Uncontrolled: the same prompt and "
     << "seed without control, scored against the same targets. The densities of one clip run as one batch; seconds per\n"
-    << "motion = the batch's time / its size.\n\n"
+    << "motion = the batch's time / its size. " << workers << " clip(s) at once; the whole run's wall time per motion: "
+    << std::setprecision(2) << std::fixed << wall_seconds_per_motion << " s.\n\n" << std::defaultfloat
     << (options.physical ? "Physical goals on: feet that do not skate (foot_skating) and no self-collision (self_collision), docs/goals.md.\n" : "")
     << "Self-penetration: the deepest per motion (skeleton/self_collision.hpp), mean (max) over motions, cm.\n\n"
     << "| density | motions | Avg. err (cm) | Loc. err | Traj. err (0.5 m) | Traj. err (0.2 m) | within tolerance | foot skate |"

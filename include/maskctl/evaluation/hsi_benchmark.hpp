@@ -69,6 +69,9 @@ struct HsiOptions {
   // every controlled and unconstrained motion and its prompt through the learnt evaluator.
   LearntQuality quality;
   bool progress = true;
+  // Samples generated at once, one intra-op thread each (0: one per core). The figures do not
+  // depend on it; the seconds do (HsiTaskResult::wall_seconds_per_sample).
+  int workers = 1;
   std::string Validate() const;
 };
 
@@ -86,7 +89,11 @@ struct HsiTaskResult {
   double max_acceleration = 0, max_acceleration_unconstrained = 0;  // m/frame^2
   double foot_skate = 0, foot_skate_unconstrained = 0;
   double self_penetration_cm = 0, self_penetration_unconstrained_cm = 0;  // deepest over samples (skeleton/self_collision.hpp)
-  double seconds_per_sample = 0, decoder_passes = 0;
+  // seconds_per_sample: one sample's own time, from its start to its end (with several workers, beside
+  // the others); wall_seconds_per_sample: the task's wall time over its samples, what a batch of
+  // samples costs on `workers` of the cores.
+  double seconds_per_sample = 0, wall_seconds_per_sample = 0, decoder_passes = 0;
+  int workers = 1;
   double routes_planned = 0;        // fraction of samples with a route
   // LearntQuality; -1 where not measured. FID of this task's samples alone: few samples, read it as
   // a rough figure (HsiResult's pooled one is steadier).

@@ -38,6 +38,9 @@ struct JointControlOptions {
   // over densities) and of the uncontrolled ones; no evaluator: not measured.
   LearntQuality quality;
   bool progress = true;
+  // Clips generated at once, one intra-op thread each (0: one per core); the figures do not
+  // depend on it, the seconds per motion do (each clip's own time, beside the others).
+  int workers = 1;
   std::string Validate() const;
 };
 
@@ -57,6 +60,10 @@ struct JointControl {
   std::vector<Row> rows;  // one per density
   Row mean;               // the mean over densities (what the tables report)
   bool regularized = false;  // the Logits Regularizer steered the unmasking
+  // The run's wall time over its motions (every density's), on `workers` clips at once: what a
+  // batch of motions costs on the cores, beside the rows' per-motion seconds.
+  double wall_seconds_per_motion = 0;
+  int workers = 1;
   LearntScores quality, quality_uncontrolled;  // JointControlOptions::quality
   nlohmann::json to_json() const;
   std::string to_markdown(const std::string& command, const std::string& machine) const;
