@@ -17,7 +17,6 @@
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/features/recover.hpp"
 #include "test_util.hpp"
-#include "maskctl/model/runtime.hpp"
 #include "tiny_model.hpp"
 
 namespace maskctl::evaluation {
@@ -245,10 +244,7 @@ TEST(JointControl, TwoWorkersReportWhatOneDoes) {
   o.schedule.refinement.iterations = 20;
   o.progress = false;
   o.workers = 1;
-  const auto one = [&] {
-    model::ScopedThreadCap cap(1);  // as each of two workers runs: the same rounding
-    return evaluate_joint_control(g, d, o);
-  }();
+  const auto one = evaluate_joint_control(g, d, o);
   o.workers = 2;
   const auto two = evaluate_joint_control(g, d, o);
   EXPECT_EQ(two.workers, 2);

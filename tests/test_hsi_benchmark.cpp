@@ -6,7 +6,6 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/evaluation/hsi_benchmark.hpp"
-#include "maskctl/model/runtime.hpp"
 #include "maskctl/render/canvas.hpp"
 #include "maskctl/render/motion_picture.hpp"
 #include "tiny_model.hpp"
@@ -103,10 +102,7 @@ TEST(HsiBenchmark, TwoWorkersReportWhatOneDoes) {
   o.tasks = {"hsi2", "hsi3"};
   std::vector<evaluation::HsiPrompt> prompts{{"a person walks forward", 40}, {"a person runs", 44}};
   o.workers = 1;
-  const auto one = [&] {
-    model::ScopedThreadCap cap(1);  // as each of two workers runs: the same rounding
-    return evaluation::run_hsi_benchmark(gen, prompts, {}, o);
-  }();
+  const auto one = evaluation::run_hsi_benchmark(gen, prompts, {}, o);
   o.workers = 2;
   const auto two = evaluation::run_hsi_benchmark(gen, prompts, {}, o);
   ASSERT_EQ(one.tasks.size(), two.tasks.size());

@@ -263,10 +263,11 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
     }
   Embedded pooled;
   Progress bar("eval hsi", int64_t(tasks.size()) * opt.samples, opt.progress);
-  // Samples are independent (each its own seed and generator), so `workers` of them run at once,
-  // one intra-op thread each: one sample's small ops gain nothing from a second thread (0.83x,
-  // bench/results/model.md), two samples side by side use both cores. Each outcome lands in its
-  // own slot and is accumulated in sample order, so the report is the same for any worker count.
+  // Samples are independent (each its own seed and generator), so `workers` of them run at once.
+  // Each runs on one thread, whatever --threads says: one sample's small ops gain nothing from a
+  // second (the decoder pass 0.83x, bench/results/model.md), two samples side by side use both
+  // cores (bench/results/hsi_workers.md), and the rounding, so every figure, stays the same.
+  // Each outcome lands in its own slot and is accumulated in sample order.
   const int workers = std::max(1, std::min(thread_count(opt.workers), opt.samples));
   struct Outcome {
     HsiTaskResult::Sample row;
@@ -289,7 +290,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       go.seed = opt.seed + opt.seed_offset + uint64_t(i);
       go.cfg = opt.cfg;
       go.fit.foot_lock.enabled = opt.foot_lock;
-      if (workers > 1) go.fit.threads = 1;
+      go.fit.threads = 1;
       // The unconstrained motion, made once: the task may read it, the priors hold to it, and it
       // is the plausibility baseline.
       auto t0 = std::chrono::steady_clock::now();  // a sample's time includes its unconstrained motion
@@ -356,7 +357,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       o.bone = bone, o.bone_plain = bone_plain, o.a = a, o.a_plain = a_plain;
       if (i == 0) o.run = std::move(run);
       bar.advance(1, task.name);
-    }, [&] { return model::ScopedThreadCap(workers > 1 ? 1 : 0); });
+    }, [] { return model::ScopedThreadCap(1); });
     acc.r.wall_seconds_per_sample = std::chrono::duration<double>(std::chrono::steady_clock::now() - task_start).count() / std::max(1, opt.samples);
     acc.r.workers = workers;
     for (int i = 0; i < opt.samples; ++i) {

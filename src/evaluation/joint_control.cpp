@@ -180,7 +180,8 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
       clips[k].sel[r] = {frames, joint_set(joints, rng)};
     }
   }
-  // Clips are independent (each its own seed), so `workers` run at once, one intra-op thread each.
+  // Clips are independent (each its own seed), so `workers` run at once, each on one thread whatever
+  // --threads says (as eval hsi: the figures stay the same for any worker or thread count).
   const int workers = std::max(1, std::min(thread_count(options.workers), int(samples.size())));
   const auto start = std::chrono::steady_clock::now();
   parallel_for(int(samples.size()), workers, [&](int ki) {
@@ -192,7 +193,7 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     opt.seed = seed + k;
     opt.cfg = options.cfg;
     opt.fit.foot_lock.enabled = false;  // as controlled `generate` (auto): the figures stay comparable
-    if (workers > 1) opt.fit.threads = 1;
+    opt.fit.threads = 1;
     // One controlled batch, a row per density; the uncontrolled motion is generated on its own.
     JointTargets targets{torch::zeros({int64_t(D), F, 22, 3}), torch::zeros({int64_t(D), F, 22}, torch::kBool)};
     for (size_t r = 0; r < D; ++r) {
@@ -218,7 +219,7 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     c.out = cg.generate(reqs, opt, schedule, objectives);
     c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     bar.advance(1, prompt.substr(0, 40));
-  }, [&] { return model::ScopedThreadCap(workers > 1 ? 1 : 0); });
+  }, [] { return model::ScopedThreadCap(1); });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   for (size_t k = 0; k < samples.size(); ++k) {
     const Clip& c = clips[k];
