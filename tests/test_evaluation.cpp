@@ -224,6 +224,14 @@ TEST(JointControl, ControlBringsThePelvisCloserThanTheUncontrolledMotion) {
     EXPECT_GE(row.met_fraction, 0.0);
     EXPECT_LE(row.met_fraction, 1.0);
     EXPECT_GT(row.decoder_passes, 0);
+    // Each motion's worst entry is at least its mean, and the verdict is the tolerance's on it.
+    ASSERT_EQ(row.per_motion.size(), 2u) << row.density;
+    for (const auto& m : row.per_motion) {
+      EXPECT_GE(m.worst_err, m.avg_err - 1e-12);
+      if (std::abs(m.worst_err - o.tolerance) > 1e-5) EXPECT_EQ(m.within_tolerance, m.worst_err <= o.tolerance) << m.clip;
+      EXPECT_FALSE(m.worst_joint.empty());
+      EXPECT_EQ(m.worst_joint, "pelvis");  // the only joint controlled
+    }
   }
   EXPECT_NEAR(r.mean.controlled.avg, (r.rows[0].controlled.avg + r.rows[1].controlled.avg) / 2, 1e-12);
   EXPECT_NE(r.to_markdown("c", "m").find("| 100% | 2 |"), std::string::npos);

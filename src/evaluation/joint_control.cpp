@@ -120,8 +120,18 @@ nlohmann::json JointControl::to_json() const {
                           {"seconds_per_motion", r.seconds_per_motion},
                           {"decoder_passes", r.decoder_passes}};
   };
+  auto motions = [](const Row& r) {
+    nlohmann::json m = nlohmann::json::array();
+    for (const auto& x : r.per_motion)
+      m.push_back({{"clip", x.clip}, {"seed", x.seed}, {"within_tolerance", x.within_tolerance}, {"avg_err_m", x.avg_err},
+                   {"worst_err_m", x.worst_err}, {"worst_joint", x.worst_joint}, {"worst_frame", x.worst_frame}, {"targets", x.targets}});
+    return m;
+  };
   nlohmann::json rs = nlohmann::json::array();
-  for (const auto& r : rows) rs.push_back(row(r));
+  for (const auto& r : rows) {
+    rs.push_back(row(r));
+    rs.back()["per_motion"] = motions(r);
+  }
   return {{"densities", rs},
           {"mean", row(mean)},
           {"physical_goals", options.physical},
@@ -150,6 +160,7 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
   std::vector<std::vector<eval::ControlErrors>> ctl(D), free(D);
   std::vector<std::vector<double>> avg(D);
   std::vector<double> met(D, 0), skate(D, 0), pen(D, 0), pen_max(D, 0);
+  std::vector<std::vector<JointControl::Row::Motion>> per_motion(D);
   // Per clip, not per density: the densities run as one batch, the baseline and the clip once.
   double seconds = 0, passes = 0, skate_free = 0, skate_gt = 0, pen_free = 0, pen_gt = 0;
   // For the learnt quality: per density, as many motions as uncontrolled ones, so FID and the
@@ -233,8 +244,23 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     seconds += c.seconds / double(D);
     passes += out[0].report.decoder_passes;  // the batch's, shared by every row
     for (size_t r = 0; r < D; ++r) {
-      auto e = eval::control_errors(distances(out[r].motion.joints, gt, c.sel[r]));
+      const std::vector<double> dist = distances(out[r].motion.joints, gt, c.sel[r]);
+      auto e = eval::control_errors(dist);
       ctl[r].push_back(e);
+      JointControl::Row::Motion pm;
+      pm.clip = d.clips[size_t(samples[k].clip)].name;
+      pm.seed = seed + k;
+      pm.within_tolerance = out[r].report.all_met;
+      pm.avg_err = e.avg;
+      pm.targets = int(dist.size());
+      if (!dist.empty()) {
+        const size_t w = size_t(std::max_element(dist.begin(), dist.end()) - dist.begin());
+        const size_t J = c.sel[r].joints.size();  // distances() runs frames, then joints
+        pm.worst_err = dist[w];
+        pm.worst_frame = c.sel[r].frames[w / J];
+        pm.worst_joint = smpl22::kNames[size_t(c.sel[r].joints[w % J])];
+      }
+      per_motion[r].push_back(pm);
       avg[r].push_back(e.avg);
       free[r].push_back(eval::control_errors(distances(uncontrolled[0].motion.joints, gt, c.sel[r])));
       met[r] += out[r].report.all_met ? 1 : 0;
@@ -279,6 +305,7 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     row.self_penetration_ground_truth = pen_gt / n;
     row.seconds_per_motion = seconds / n;
     row.decoder_passes = passes / n;
+    row.per_motion = per_motion[r];
     res.rows.push_back(row);
   }
   // The tables' figure: the plain mean over densities of each column.

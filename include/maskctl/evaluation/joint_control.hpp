@@ -55,6 +55,17 @@ struct JointControl {
     // Deepest self-penetration per motion (skeleton/self_collision.hpp), m: mean and max over motions.
     double self_penetration = 0, self_penetration_max = 0, self_penetration_uncontrolled = 0, self_penetration_ground_truth = 0;
     double seconds_per_motion = 0, decoder_passes = 0;
+    // One per motion (JSON only): where its largest target error is, so a miss can be traced to
+    // a clip, a joint and a frame.
+    struct Motion {
+      std::string clip;
+      uint64_t seed = 0;
+      bool within_tolerance = false;
+      double avg_err = 0, worst_err = 0;  // m
+      std::string worst_joint;
+      int worst_frame = 0, targets = 0;
+    };
+    std::vector<Motion> per_motion;
   };
   JointControlOptions options;
   std::vector<Row> rows;  // one per density
