@@ -5,6 +5,7 @@
 
 #include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/rigid_bones.hpp"
+#include "maskctl/control/snap_to_targets.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/features/joint_tensor.hpp"
@@ -292,4 +293,36 @@ TEST(BodyPrior, RigidityHoldsEachJointToTheReferencesDistanceFromARigidBodyByHan
   torch::Tensor wrist = rest_body(5);
   wrist[0][3][smpl22::kLeftWrist][1] = wrist[0][3][smpl22::kLeftWrist][1] - 0.08f;
   EXPECT_NEAR(rigidity_prior(wrist).evaluate(j).error.item<float>(), 0.05f, 1e-5);
+}
+
+// The snap by hand: one joint, 30 frames at the origin; targets at frames 10 (0.01 m along x) and
+// 14 (0.01 m along z), and one at frame 25 farther than the radius. Spread 3: weights 1 - s/4.
+TEST(SnapToTargets, KeyframesTakeTheTargetAndTheirNeighboursATriangleOfIt) {
+  const int F = 30, W = 3;
+  torch::Tensor j = torch::zeros({1, F, 22, 3});
+  control::JointTargets t{torch::zeros({1, F, 22, 3}), torch::zeros({1, F, 22}, torch::kBool)};
+  const int k = 20;  // left wrist
+  t.position[0][10][k][0] = 0.01f, t.mask[0][10][k] = true;
+  t.position[0][14][k][2] = 0.01f, t.mask[0][14][k] = true;
+  t.position[0][25][k][1] = 0.05f, t.mask[0][25][k] = true;  // beyond 0.02 m: stays
+  const torch::Tensor s = control::snap_to_targets(j, t, 0.02, W);
+  auto at = [&](int f, int a) { return s[0][f][k][a].item<double>(); };
+  EXPECT_NEAR(at(10, 0), 0.01, 1e-7);
+  EXPECT_NEAR(at(14, 2), 0.01, 1e-7);
+  EXPECT_NEAR(at(25, 1), 0.0, 1e-9);
+  // Before frame 10 only its key reaches: 0.01 x (1 - s/4), nothing from 4 frames away on.
+  EXPECT_NEAR(at(9, 0), 0.01 * 0.75, 1e-7);
+  EXPECT_NEAR(at(7, 0), 0.01 * 0.25, 1e-7);
+  EXPECT_NEAR(at(6, 0), 0.0, 1e-9);
+  // Frame 12, halfway: both weigh 0.5, so max(w) x the mean = 0.5 x (0.005, 0, 0.005).
+  EXPECT_NEAR(at(12, 0), 0.0025, 1e-7);
+  EXPECT_NEAR(at(12, 2), 0.0025, 1e-7);
+  // Frame 11: weights 0.75 (key 10) and 0.25 (key 14): 0.75 x (0.75 x 0.01, 0.25 x 0.01).
+  EXPECT_NEAR(at(11, 0), 0.75 * 0.75 * 0.01, 1e-7);
+  EXPECT_NEAR(at(11, 2), 0.75 * 0.25 * 0.01, 1e-7);
+  EXPECT_NEAR(at(17, 2), 0.01 * 0.25, 1e-7);
+  // Other joints never move.
+  EXPECT_EQ((s.index({0, torch::indexing::Slice(), 3}).abs().sum()).item<double>(), 0.0);
+  // Nothing within the radius: the input itself.
+  EXPECT_TRUE(torch::equal(control::snap_to_targets(j, t, 0.001, W), j));
 }

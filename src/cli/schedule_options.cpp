@@ -30,6 +30,8 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
   c->add_option("--skating-round-checks", s.given.skating_round_checks,
                 "refit and keep the skating round's result this many times along its iterations (default 8)");
   c->add_option("--skating-round-weight", s.given.skating_round_weight, "weight of the skating round's no-allowance skating prior (default 60)");
+  c->add_option("--fit-snap", s.given.fit_snap_m,
+                "the skeleton fit takes a placed target itself where the joint is within this many metres of it (default 0.02; 0: off)");
   c->add_option("--refine-iterations", s.given.refinement.iterations,
                 "joint refinement steps where goals still fail after the fit rounds (default 600; 0: none)");
   c->add_flag("--no-goal-foot-lock", s.no_goal_foot_lock,
@@ -61,6 +63,7 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (c->count("--skating-round-checks")) sched.skating_round_checks = s.given.skating_round_checks;
   if (c->count("--skating-round-weight")) sched.skating_round_weight = s.given.skating_round_weight;
   if (c->count("--refine-iterations")) sched.refinement.iterations = s.given.refinement.iterations;
+  if (c->count("--fit-snap")) sched.fit_snap_m = s.given.fit_snap_m;
   if (s.no_rigid_goals) sched.rigid_goals = false;
   if (s.no_goal_foot_lock) sched.lock_feet_where_goals_hold = false;
   if (s.no_regularizer) sched.regularizer = false;

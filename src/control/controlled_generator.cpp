@@ -12,6 +12,7 @@
 #include "maskctl/control/des.hpp"
 #include "maskctl/control/lbfgs.hpp"
 #include "maskctl/control/rigid_bones.hpp"
+#include "maskctl/control/snap_to_targets.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/runtime.hpp"
@@ -44,6 +45,7 @@ std::string ControlSchedule::Validate() const {
   if (skating_round_iterations < 0 || skating_round_iterations > 100000) return "skating round iterations must be in 0..100000";
   if (!(skating_round_weight >= 0 && std::isfinite(skating_round_weight))) return "the skating round's weight must be >= 0";
   if (skating_round_checks < 1 || skating_round_checks > 1000) return "the skating round's checks must be in 1..1000";
+  if (!(fit_snap_m >= 0 && std::isfinite(fit_snap_m))) return "the fit's snap distance must be >= 0 metres";
   if (auto why = refinement.Validate(); !why.empty()) return why;
   return "";
 }
@@ -304,6 +306,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   // and the motion refitted, for up to `fit_rounds` rounds.
   // Entries an objective pins weigh kPinWeight more in the fit.
   constexpr float kPinWeight = 50.f;
+  constexpr int kSnapSpreadFrames = 8;  // 0.4 s at 20 fps: the snap's displacement fades over it
   torch::Tensor pins;
   for (const auto& o : objectives)
     if (o.pins.defined()) {
@@ -314,9 +317,11 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   // Pinned joints enter the fit where the goals saw them (the rigid goal view), so a target met
   // there is met by the fit too (HSI-1's head was 2-3 mm off otherwise); the rest as decoded.
   torch::Tensor last_raw;  // what fit_all last fitted
+  const JointTargets placed = schedule.fit_snap_m > 0 ? control_targets(objectives, B, F, false) : JointTargets{};
   auto fit_all = [&](const torch::Tensor& raw, bool lock_feet = false) {
     last_raw = raw;
-    const torch::Tensor j = pins.defined() ? torch::where(pins.unsqueeze(-1) > 0, goal_view(raw), raw) : raw;
+    torch::Tensor j = pins.defined() ? torch::where(pins.unsqueeze(-1) > 0, goal_view(raw), raw) : raw;
+    if (placed.mask.defined()) j = snap_to_targets(j, placed, schedule.fit_snap_m, kSnapSpreadFrames);
     for (int64_t b = 0; b < B; ++b) {
       auto& m = out[size_t(b)];
       m.motion.codes = codes[b];

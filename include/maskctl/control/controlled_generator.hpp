@@ -86,6 +86,15 @@ struct ControlSchedule {
   int skating_round_iterations = 200;
   double skating_round_weight = 60;
   int skating_round_checks = 8;  // refits (and keeps) after every iterations / checks
+  // The skeleton fit is an inverse-kinematics solve with fixed bones: where a placed target
+  // (JointObjective::targets, not a planned route) is within this distance (metres) of where the
+  // goals see its joint, the fit is given the target itself there, at the pins' weight, the
+  // displacement spread over the frames around it (control/snap_to_targets.hpp), so it closes the
+  // last distance the decoder could not. 0: the goals' view of the joint, as decoded. Chosen on
+  // val (bench/results/control_fit_snap_val.md, 16 clips): cross joints within tolerance 85.0% ->
+  // 97.5% (at 100% density 37.5% -> 87.5%), pelvis 98.8% -> 100%, fewer passes, the same skating
+  // and FID; 0.05 m put one cross motion 11 cm off.
+  double fit_snap_m = 0.02;
   // MaskControl's Logits Regularizer (METHOD.md 4) steers every unmasking step's logits toward the
   // objectives' joint targets (JointObjective::targets) where the generator has one
   // (model folder's control.ckpt); false: the base transformer alone (`--no-regularizer`).
