@@ -54,18 +54,19 @@ for j in joints:
         "r_precision_top3": col(lambda r: r["quality"]["r_precision_top3"]),
         "seconds_per_motion": col(lambda r: m(r)["seconds_per_motion"]),
         "decoder_passes": col(lambda r: m(r)["decoder_passes"]),
+        "wall_seconds_per_motion": col(lambda r: r.get("wall_seconds_per_motion", 0.0)),
     })
 json.dump({"command": cmd, "machine": machine, "seeds": seeds, "rows": rows}, open(out + ".json.tmp", "w"), indent=2)
 os.replace(out + ".json.tmp", out + ".json")
 f = lambda c, k=3: f"{c['mean']:.{k}f} ({c['min']:.{k}f}..{c['max']:.{k}f})"
 md = [f"# Joint control on the test split over seeds {', '.join(seeds)}", "", f"Command, per joint set J and seed S: `{cmd}`", "",
-      f"Machine: {machine}", "", "Mean over seeds (min..max over seeds); each seed's figures are the mean over the five densities.", "",
-      "| joints | Avg. err (cm) | Traj. err (0.2 m) | within tolerance | worst density within tolerance | foot skate (uncontrolled) | FID (uncontrolled) | R-precision top-3 | decoder passes | s/motion |",
-      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+      f"Machine: {machine}", "", "Mean over seeds (min..max over seeds); each seed's figures are the mean over the five densities. s/motion: a clip batch's own time over its motions; wall s/motion: the run's wall time over all its motions, with `--threads` clips at once.", "",
+      "| joints | Avg. err (cm) | Traj. err (0.2 m) | within tolerance | worst density within tolerance | foot skate (uncontrolled) | FID (uncontrolled) | R-precision top-3 | decoder passes | s/motion | wall s/motion |",
+      "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
 for r in rows:
     md.append(f"| {r['joints']} | {f(r['avg_err_cm'], 2)} | {f(r['traj_err_20cm'])} | {f(r['met_fraction'])} | {f(r['worst_density_met_fraction'])} | "
               f"{f(r['foot_skate'])} ({r['foot_skate_uncontrolled']['mean']:.3f}) | {f(r['fid'])} ({r['fid_uncontrolled']['mean']:.3f}) | "
-              f"{f(r['r_precision_top3'])} | {r['decoder_passes']['mean']:.0f} | {f(r['seconds_per_motion'], 2)} |")
+              f"{f(r['r_precision_top3'])} | {r['decoder_passes']['mean']:.0f} | {f(r['seconds_per_motion'], 2)} | {f(r['wall_seconds_per_motion'], 2)} |")
 open(out + ".md.tmp", "w").write("\n".join(md) + "\n")
 os.replace(out + ".md.tmp", out + ".md")
 print("\n".join(md))
