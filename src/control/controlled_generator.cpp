@@ -315,7 +315,8 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     }
   // Fits every row of `j` into `out` and returns the fitted joints.
   // Pinned joints enter the fit where the goals saw them (the rigid goal view), so a target met
-  // there is met by the fit too (HSI-1's head was 2-3 mm off otherwise); the rest as decoded.
+  // there is met by the fit too (HSI-1's head was 2-3 mm off otherwise); a placed target within
+  // fit_snap_m enters as itself (snap_to_targets); the rest as decoded.
   torch::Tensor last_raw;  // what fit_all last fitted
   const JointTargets placed = schedule.fit_snap_m > 0 ? control_targets(objectives, B, F, false) : JointTargets{};
   auto fit_all = [&](const torch::Tensor& raw, bool lock_feet = false) {
