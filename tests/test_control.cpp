@@ -250,7 +250,8 @@ TEST(ControlledGenerator, LogitsStageCountsItsPassesAndIsDeterministic) {
   opt.steps = 4;
   std::vector<model::GenerateRequest> reqs{{"a person runs", 24}, {"a person walks", 24}};
   JointTargets t{torch::zeros({2, 24, 22, 3}), torch::zeros({2, 24, 22}, torch::kBool)};
-  t.mask.select(2, 0).fill_(true);  // pelvis at the origin on every frame: not reachable by a random model
+  t.mask.select(2, 0).fill_(true);  // the pelvis 5 m up on every frame: out of any reach (the fit's
+  t.position.select(2, 0).select(2, 1).fill_(5.f);  // snap takes a target within 2 cm, so not the origin)
   ControlSchedule s;
   s.iterations_per_step = 3;
   s.final_iterations = 5;
