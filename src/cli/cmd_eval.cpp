@@ -52,6 +52,17 @@ std::string command_line(int argc, char** argv) {
 }
 
 
+// --workers, the same on `eval hsi` and `eval control`: samples at once, one thread each; -1 (not
+// given) follows --threads.
+void add_workers_option(CLI::App* c, int& workers, const char* what) {
+  c->add_option("--workers", workers, std::string(what) + " generated at once, one thread each (default: --threads; the figures do not depend on it)");
+}
+
+int resolve_workers(int given, const Globals& g, const char* command) {
+  if (given < -1 || given == 0) throw Error(std::string(command) + ": --workers must be >= 1");
+  return given > 0 ? given : g.threads;
+}
+
 // Every job-backed eval subcommand runs the same way: the runtime line, `prepare` (options that
 // need the parsed command line), the job, then the report.
 template <class Job>
@@ -86,7 +97,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--samples", o->job.samples, "samples per task")->capture_default_str();
   c->add_flag("--quick", o->quick, "4 samples per task (a quick look; CI runs 1 with --samples 1)");
   c->add_option("--seed", o->job.seed, "first seed (sample i uses seed + i)")->capture_default_str();
-  c->add_option("--workers", o->workers, "samples generated at once, one thread each (default: --threads; the figures do not depend on it)");
+  add_workers_option(c, o->workers, "samples");
   c->add_option("--tasks", o->job.tasks, "hsi1, hsi2, hsi2_literal, hsi3, scenes (comma-separated; default all)")->delimiter(',');
   add_body_options(c, o->job.body);
   c->add_flag("--foot-lock", o->job.foot_lock, "lock planted feet in every fit of both sides from the start (by default only the controlled output tries it, last, keeping it where the goals and a plausible body hold)");
@@ -102,8 +113,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
     if (o->quick) o->job.samples = 4;
-    if (o->workers < -1 || o->workers == 0) throw Error("eval hsi: --workers must be >= 1");
-    o->job.workers = o->workers > 0 ? o->workers : g.threads;
+    o->job.workers = resolve_workers(o->workers, g, "eval hsi");
     o->job.seed_offset = evaluation::split_seed_offset(o->split);
     if (o->specs.empty())
       for (const char* s : {"obstacle_course", "room", "narrow_gap", "low_ceiling", "waypoint_path"}) o->specs.push_back(shipped_path(std::string("objectives/") + s + ".yaml"));
@@ -201,7 +211,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   cc->add_option("--seed", cj->options.seed, "random seed")->capture_default_str();
   cc->add_option("--cfg", cj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   auto ctl_workers = std::make_shared<int>(-1);
-  cc->add_option("--workers", *ctl_workers, "clips generated at once, one thread each (default: --threads; the figures do not depend on it)");
+  add_workers_option(cc, *ctl_workers, "clips");
   cc->add_flag("--physical", cj->options.physical, "also optimise the physical goals: feet that do not skate, no self-collision (docs/goals.md)");
   cc->add_option("--evaluator", cj->evaluator, "text-motion evaluator for FID, R-precision and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
   cc->add_flag("--no-quality", cj->no_quality, "skip the evaluator's FID, R-precision and MM-Dist");
@@ -214,8 +224,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
     cj->options.progress = !g.quiet;
-    if (*ctl_workers < -1 || *ctl_workers == 0) throw Error("eval control: --workers must be >= 1");
-    cj->options.workers = *ctl_workers > 0 ? *ctl_workers : g.threads;
+    cj->options.workers = resolve_workers(*ctl_workers, g, "eval control");
     if (cj->model.empty()) cj->model = shipped_path("models/default");
     cj->options.schedule = resolve_schedule(cc, *ctl_sched);
     const char* note = "this project's model and data; not HumanML3D numbers";

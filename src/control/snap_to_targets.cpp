@@ -47,5 +47,4 @@ torch::Tensor snap_to_targets(const torch::Tensor& j, const JointTargets& t, dou
   return out;
 }
 
-
 }  // namespace maskctl::control

@@ -270,13 +270,12 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
   // Each outcome lands in its own slot and is accumulated in sample order.
   const int workers = std::max(1, std::min(thread_count(opt.workers), opt.samples));
   struct Outcome {
-    HsiTaskResult::Sample row;
-    std::string prompt;
+    HsiTaskResult::Sample row;  // its prompt, verdicts and acceleration are read from here
     JointPositions made, plain;
     control::GoalGeneration run;  // for the first sample's picture
     std::shared_ptr<const goals::CompiledGoals> goals;
-    bool goal_failed = false, implausible = false, implausible_plain = false, routed = false, fitted = false;
-    double bone = 0, bone_plain = 0, a = 0, a_plain = 0, penetration_cm = 0;
+    bool implausible_plain = false, routed = false, fitted = false;
+    double bone = 0, bone_plain = 0, a_plain = 0, penetration_cm = 0;
   };
   for (const auto& task : tasks) {
     Accumulator acc;
@@ -346,15 +345,12 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
         o.row.fit_worst = worst_at(*m.motion.fit);
         o.row.fit_worst_unconstrained = worst_at(*plain_motion[0].fit);
       }
-      o.prompt = prompt.text;
       o.made = j;
       o.plain = plain_joints;
       o.goals = sample.goals;
-      o.goal_failed = goal_failed;
-      o.implausible = implausible;
       o.implausible_plain = a_plain > opt.acceleration_limit;
       o.fitted = fitted;
-      o.bone = bone, o.bone_plain = bone_plain, o.a = a, o.a_plain = a_plain;
+      o.bone = bone, o.bone_plain = bone_plain, o.a_plain = a_plain;
       if (i == 0) o.run = std::move(run);
       bar.advance(1, task.name);
     }, [] { return model::ScopedThreadCap(1); });
@@ -374,19 +370,19 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       }
       acc.r.per_sample.push_back(o.row);
       acc.error += o.row.error;
-      acc.goal_failed += o.goal_failed ? 1 : 0;
-      acc.failed += o.goal_failed || o.implausible ? 1 : 0;
-      acc.implausible += o.implausible ? 1 : 0;
+      acc.goal_failed += o.row.goal_failed ? 1 : 0;
+      acc.failed += o.row.goal_failed || o.row.implausible ? 1 : 0;
+      acc.implausible += o.row.implausible ? 1 : 0;
       acc.implausible_plain += o.implausible_plain ? 1 : 0;
       acc.r.bone_change = std::max(acc.r.bone_change, o.bone);
       acc.r.bone_change_unconstrained = std::max(acc.r.bone_change_unconstrained, o.bone_plain);
-      acc.r.max_acceleration = std::max(acc.r.max_acceleration, o.a);
+      acc.r.max_acceleration = std::max(acc.r.max_acceleration, o.row.max_acceleration);
       acc.r.max_acceleration_unconstrained = std::max(acc.r.max_acceleration_unconstrained, o.a_plain);
       acc.r.self_penetration_cm = std::max(acc.r.self_penetration_cm, 100 * skeleton::max_self_penetration(o.made));
       acc.r.self_penetration_unconstrained_cm = std::max(acc.r.self_penetration_unconstrained_cm, 100 * skeleton::max_self_penetration(o.plain));
       acc.skate += o.row.foot_skate;
       acc.skate_plain += o.row.foot_skate_unconstrained;
-      if (opt.quality.evaluator) acc.made.push_back(o.made), acc.plain.push_back(o.plain), acc.texts.push_back(o.prompt);
+      if (opt.quality.evaluator) acc.made.push_back(o.made), acc.plain.push_back(o.plain), acc.texts.push_back(o.row.prompt);
       if (i == 0 && !opt.picture_prefix.empty()) acc.r.picture = draw_sample(opt.picture_prefix, task.name, *o.goals, o.made, o.run);
       ++acc.r.samples;
     }
