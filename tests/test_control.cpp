@@ -181,6 +181,11 @@ TEST(ControlledGenerator, FinalStageDrivesOneWaypointWithinToleranceAndStopsEarl
   EXPECT_GT(r.final_iterations, 0);
   EXPECT_LT(r.final_iterations, 400) << "should stop once met";
   EXPECT_EQ(r.decoder_passes, r.logits_iterations + r.final_iterations);
+  // Fitting is on (GenerateOptions::fit_skeleton): the output's fit at least, timed inside the final stage.
+  EXPECT_GE(r.skeleton_fits, 1);
+  EXPECT_GT(r.seconds_fit, 0);
+  EXPECT_LE(r.seconds_fit, r.seconds_final);
+  EXPECT_EQ(r.to_json().at("skeleton_fits").get<int>(), r.skeleton_fits);
   const float* q = out[0].motion.joints.at(12, 0);  // the written motion itself, not the report
   double d = std::sqrt(std::pow(q[0] - w.xyz[0], 2) + std::pow(q[1] - w.xyz[1], 2) + std::pow(q[2] - w.xyz[2], 2));
   EXPECT_LE(d, 0.01);
@@ -302,6 +307,7 @@ TEST(ControlledGenerator, FailingSamplesAreRetriedWithLogitsStepsAndKeepTheClose
   EXPECT_DOUBLE_EQ(out.report.objectives[0].error, std::min(first.report.objectives[0].error, second.report.objectives[0].error));
   EXPECT_EQ(out.report.logits_iterations, 3 * 2);
   EXPECT_EQ(out.report.decoder_passes, first.report.decoder_passes + second.report.decoder_passes);
+  EXPECT_EQ(out.report.skeleton_fits, first.report.skeleton_fits + second.report.skeleton_fits);
   EXPECT_NE(out.report.one_line().find("retried"), std::string::npos);
   // Within reach and within a generous tolerance: met by the first run, not retried.
   q.waypoint_tolerance = 10;

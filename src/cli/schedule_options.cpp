@@ -28,7 +28,7 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
   c->add_option("--skating-round-iterations", s.given.skating_round_iterations,
                 "embedding iterations of the skating round, where a sample's goals hold with a plausible body (default 200; 0: none)");
   c->add_option("--skating-round-checks", s.given.skating_round_checks,
-                "refit and keep the skating round's result this many times along its iterations (default 8)");
+                "refit and keep the skating round's result this many times along its iterations (default 2)");
   c->add_option("--skating-round-weight", s.given.skating_round_weight, "weight of the skating round's no-allowance skating prior (default 60)");
   c->add_option("--fit-snap", s.given.fit_snap_m,
                 "the skeleton fit takes a placed target itself where the joint is within this many metres of it (default 0.02; 0: off)");

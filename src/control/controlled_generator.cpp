@@ -67,7 +67,7 @@ std::string ControlReport::one_line() const {
   if (refinement_iterations) s << refinement_iterations << " joint refinement iterations, ";
   if (regularized) s << "Logits Regularizer, ";
   if (retried) s << "retried with logits steps, ";
-  s << seconds_unmasking << " s unmasking + " << seconds_final << " s final";
+  s << seconds_unmasking << " s unmasking + " << seconds_final << " s final (" << skeleton_fits << " skeleton fits: " << seconds_fit << " s)";
   return s.str();
 }
 
@@ -84,7 +84,9 @@ nlohmann::json ControlReport::to_json() const {
           {"regularizer", regularized},
           {"retried", retried},
           {"seconds_unmasking", seconds_unmasking},
-          {"seconds_final", seconds_final}};
+          {"seconds_final", seconds_final},
+          {"seconds_fit", seconds_fit},
+          {"skeleton_fits", skeleton_fits}};
 }
 
 ControlledGenerator::ControlledGenerator(model::Generator& generator) : g_(generator) {
@@ -319,7 +321,11 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   // fit_snap_m enters as itself (snap_to_targets); the rest as decoded.
   torch::Tensor last_raw;  // what fit_all last fitted
   const JointTargets placed = schedule.fit_snap_m > 0 ? control_targets(objectives, B, F, false) : JointTargets{};
+  double seconds_fit = 0;
+  int skeleton_fits = 0;
   auto fit_all = [&](const torch::Tensor& raw, bool lock_feet = false) {
+    const auto fit_start = Clock::now();
+    ++skeleton_fits;
     last_raw = raw;
     torch::Tensor j = pins.defined() ? torch::where(pins.unsqueeze(-1) > 0, goal_view(raw), raw) : raw;
     if (placed.mask.defined()) j = snap_to_targets(j, placed, schedule.fit_snap_m, kSnapSpreadFrames);
@@ -338,6 +344,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     torch::Tensor fitted = j.clone();
     for (int64_t b = 0; b < B; ++b)
       if (out[size_t(b)].motion.fit) fitted[b].copy_(features::joints_to_tensor(out[size_t(b)].motion.joints));
+    seconds_fit += std::chrono::duration<double>(Clock::now() - fit_start).count();
     return fitted;
   };
   torch::Tensor fitted = fit_all(joints);
@@ -465,6 +472,8 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   shared.regularized = regularized;
   shared.seconds_unmasking = std::chrono::duration<double>(t1 - t0).count();
   shared.seconds_final = std::chrono::duration<double>(t2 - t1).count();
+  shared.seconds_fit = seconds_fit;
+  shared.skeleton_fits = skeleton_fits;
   std::vector<ObjectiveValue> values;
   for (const auto& o : objectives) values.push_back(o.evaluate(joints));
   for (int64_t b = 0; b < B; ++b) {

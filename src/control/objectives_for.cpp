@@ -148,6 +148,8 @@ std::vector<ControlledMotion> generate_under_request(model::Generator& generator
     r.refinement_iterations = first.refinement_iterations + second.refinement_iterations;
     r.seconds_unmasking = first.seconds_unmasking + second.seconds_unmasking;
     r.seconds_final = first.seconds_final + second.seconds_final;
+    r.seconds_fit = first.seconds_fit + second.seconds_fit;
+    r.skeleton_fits = first.skeleton_fits + second.skeleton_fits;
   }
   return out;
 }

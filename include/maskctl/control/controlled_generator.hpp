@@ -85,7 +85,12 @@ struct ControlSchedule {
   // 100 more again. 0: none.
   int skating_round_iterations = 200;
   double skating_round_weight = 60;
-  int skating_round_checks = 8;  // refits (and keeps) after every iterations / checks
+  // Refits (and keeps) after every iterations / checks. 2, not 8, since 2026-12-21: on val the
+  // mean skating ratio under scene goals was the same (0.486x against 0.482x, no failure either
+  // way), joint control's feet skated 5% more (still below the uncontrolled motion's) at the same
+  // error, and six fewer skeleton fits made a sample a quarter faster
+  // (bench/results/hsi_skating_checks_val.md).
+  int skating_round_checks = 2;
   // The skeleton fit is an inverse-kinematics solve with fixed bones: where a placed target
   // (JointObjective::targets, not a planned route) is within this distance (metres) of where the
   // goals see its joint, the fit is given the target itself there, at the pins' weight, the
@@ -149,6 +154,8 @@ struct ControlReport {
   bool regularized = false;                         // the Logits Regularizer steered the unmasking
   bool retried = false;                             // generated again with logits steps (retry_iterations_per_step)
   double seconds_unmasking = 0, seconds_final = 0;
+  double seconds_fit = 0;  // of seconds_final: the skeleton fits (the rest: decoder passes, objectives, refinement)
+  int skeleton_fits = 0;   // fits of the whole batch in the final stage
   std::string one_line() const;                     // what `maskctl generate` prints
   nlohmann::json to_json() const;                   // the same, for the JSON summary
 };
