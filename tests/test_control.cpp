@@ -469,6 +469,33 @@ TEST(ControlledGenerator, SkatingRoundRunsWhereGoalsHoldAndKeepsOnlyLessSkating)
   EXPECT_EQ(unpolished.report.final_iterations, failing.report.final_iterations);
 }
 
+// Joint refinement (JointRefinementJob) runs again from the best motion only where a round was
+// kept: a rejected round would start from the same joints and, being deterministic, end the same.
+// A goal that fails whatever the joints do (no gradient, never met) leaves the refined joints
+// where they were; refitting a fitted motion lowers its residual for a few rounds (kept), then no
+// more, and the rounds stop by themselves well below a cap of 100 (which they all ran before:
+// 2 x 100 x 10 steps).
+TEST(ControlledGenerator, JointRefinementStopsAfterARoundNothingKept) {
+  TinyControl tc(3);
+  std::vector<model::GenerateRequest> reqs{{"a person walks", 20}};
+  JointObjective never = loss_objective(
+      "never", [](const torch::Tensor& j) { return j.select(2, 15).select(-1, 1).mean(1) * 0 + 1; },
+      [](const torch::Tensor& j) { return torch::zeros({j.size(0)}, torch::kBool); });
+  auto run = [&](int rounds) {
+    ControlSchedule s;
+    s.final_iterations = 3;
+    s.fit_rounds = 0;
+    s.skating_round_iterations = 0;
+    s.refinement.iterations = 10;
+    s.refinement.rounds = rounds;
+    return tc.cg.generate(reqs, tc.opt, s, {never})[0];
+  };
+  const auto uncapped = run(100);
+  ASSERT_FALSE(uncapped.report.all_met);
+  EXPECT_GE(uncapped.report.refinement_iterations, 2 * 10);  // both calls ran at least one round
+  EXPECT_LE(uncapped.report.refinement_iterations, 2 * 10 * 10) << uncapped.report.one_line();
+}
+
 // Goals see a rigid body (control/rigid_bones.hpp) while the body priors see the raw joints: an
 // objective that records what it is shown sees every bone at one length over frames with
 // rigid_goals, and the random model's wobbling bones without.

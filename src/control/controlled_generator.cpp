@@ -404,7 +404,15 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
       JointRefinementJob::Result r = schedule.refinement.Run(best_joints, rows, goals_only);
       refinement_iterations += r.iterations;
       // The fit rounds go on from the network's motion (`joints`), not the refined one.
-      keep_better(fit_all(r.joints), [&](int64_t b, const RoundScore& now) { return failing[size_t(b)] && !now.implausible; });
+      bool kept = false;
+      keep_where(fit_all(r.joints), [&](int64_t b, const RoundScore& now, const RoundScore& was) {
+        const bool take = failing[size_t(b)] && !now.implausible && now < was;
+        kept = kept || take;
+        return take;
+      });
+      // Nothing kept: the next round would start from the same joints and, being deterministic,
+      // end in the same rejected refit (on the main job's path it ran all three, 1,800 steps).
+      if (!kept) return;
     }
   };
   refine_failing();
