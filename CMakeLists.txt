@@ -101,7 +101,7 @@ if(MASKCTL_WITH_TORCH)
     src/features/recover.cpp src/features/recover_fused.cpp src/features/joint_tensor.cpp src/features/bone_lengths.cpp src/model/blas_info.cpp src/model/checkpoint.cpp src/model/tokenizer.cpp
     src/model/motion_data.cpp src/model/training.cpp src/model/train_tokenizer.cpp src/model/vocabulary.cpp
     src/model/transformer.cpp src/model/logits_regularizer.cpp src/model/token_data.cpp src/model/model_files.cpp src/model/train_transformer.cpp
-    src/model/maskgit.cpp src/model/generator.cpp
+    src/model/maskgit.cpp src/model/generator.cpp src/model/conv1d.cpp
     src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp
     src/control/joint_targets.cpp src/control/des.cpp src/control/train_regularizer.cpp src/control/objective.cpp src/control/controlled_generator.cpp
     src/control/ceres/lbfgs.cpp src/control/body_prior.cpp src/control/rigid_bones.cpp src/control/rigid_bones_fused.cpp src/control/joint_refinement.cpp src/control/objectives_for.cpp src/control/snap_to_targets.cpp src/model/joint_error_sums.cpp

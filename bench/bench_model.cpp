@@ -5,12 +5,15 @@
 // weights, only on the shapes.
 #include <benchmark/benchmark.h>
 
+#include <ATen/Context.h>
+
 #include <cstdlib>
 #include <filesystem>
 
 #include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/features/recover.hpp"
 #include "maskctl/goals/physical.hpp"
+#include "maskctl/model/conv1d.hpp"
 #include "maskctl/model/generator.hpp"
 #include "maskctl/model/runtime.hpp"
 
@@ -117,6 +120,29 @@ void BM_ControlPassParts(benchmark::State& st) {
 }
 BENCHMARK(BM_ControlPassParts)->ArgNames({"recover", "backward", "threads"})
     ->Args({0, 0, 1})->Args({0, 1, 1})->Args({1, 0, 1})->Args({1, 1, 1})->Args({1, 1, 2})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The decoder's dilated kernel at batch 1 (a control pass's shape) on each conv1d backend:
+// range(0) 0 = libtorch (its native im2col path at this size), 1 = oneDNN; range(1) frames.
+void BM_DilatedConv(benchmark::State& st) {
+  configure_runtime(1);
+  const auto backend = st.range(0) ? maskctl::model::ConvBackend::kMkldnn : maskctl::model::ConvBackend::kLibtorch;
+  if (backend == maskctl::model::ConvBackend::kMkldnn && !at::hasMKLDNN()) {
+    st.SkipWithError("libtorch without oneDNN");
+    return;
+  }
+  torch::manual_seed(1);
+  torch::nn::Conv1d conv(torch::nn::Conv1dOptions(128, 128, 3).padding(9).dilation(9));
+  for (auto& p : conv->parameters()) p.set_requires_grad(false);
+  const torch::Tensor x0 = torch::randn({1, 128, st.range(1)});
+  for (auto _ : st) {
+    torch::Tensor x = x0.clone().requires_grad_(true);
+    maskctl::model::conv1d(conv, x, backend).square().sum().backward();
+    benchmark::DoNotOptimize(x.grad().data_ptr<float>());
+  }
+  st.SetLabel(st.range(0) ? "mkldnn" : "libtorch");
+}
+BENCHMARK(BM_DilatedConv)->ArgNames({"mkldnn", "frames"})->Args({0, 49})->Args({1, 49})->Args({0, 98})->Args({1, 98})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The fused kernels against the libtorch graphs they replace: R, the re-boning to fixed lengths

@@ -18,7 +18,7 @@ maskctl_test(test_base
   test_dataset.cpp test_smpl_bvh.cpp test_skeleton_fit.cpp test_foot_lock.cpp test_self_collision.cpp test_rig_maps.cpp test_atomic.cpp test_metrics.cpp test_text_motion_metrics.cpp test_parallel_for.cpp test_util.cpp)
 
 if(MASKCTL_WITH_TORCH)
-  maskctl_test(test_torch test_recover.cpp test_model.cpp test_evaluator.cpp test_control.cpp test_body_prior.cpp test_logits_regularizer.cpp test_joint_refinement.cpp test_evaluation.cpp tiny_model.cpp test_util.cpp test_wordnet.cpp)
+  maskctl_test(test_torch test_recover.cpp test_conv1d.cpp test_model.cpp test_evaluator.cpp test_control.cpp test_body_prior.cpp test_logits_regularizer.cpp test_joint_refinement.cpp test_evaluation.cpp tiny_model.cpp test_util.cpp test_wordnet.cpp)
 endif()
 if(MASKCTL_WITH_GEOMETRY)
   maskctl_test(test_geometry test_scene.cpp test_sdf.cpp test_winding_number.cpp test_route_planner.cpp test_render.cpp)

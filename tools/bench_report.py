@@ -85,6 +85,11 @@ if all(v is not None for v in parts.values()):
     print(f"- One control pass at batch 1, weights frozen, 1 thread: the decoder's convolutions {parts[(0, 0)]:.2f} ms forward, "
           f"{parts[(0, 1)]:.2f} ms forward+backward; with R {parts[(1, 0)]:.2f} / {parts[(1, 1)]:.2f} ms"
           + (f"; forward+backward with R on 2 threads {two:.2f} ms ({parts[(1, 1)] / two:.2f}x one thread)." if two else "."))
+for frames in (49, 98):
+    lt, mk = ms(f"BM_DilatedConv/mkldnn:0/frames:{frames}/real_time"), ms(f"BM_DilatedConv/mkldnn:1/frames:{frames}/real_time")
+    if lt is not None and mk is not None:
+        print(f"- The decoder's dilated kernel (128 channels, dilation 9) at batch 1 and {frames} frames, forward+backward, 1 thread: "
+              f"oneDNN {mk:.3f} ms, libtorch's native path {lt:.3f} ms ({lt/mk:.2f}x; model/conv1d.hpp takes oneDNN there).")
 for name, what in (("BM_Recover", "R"), ("BM_RigidBones", "Re-boning to fixed lengths"), ("BM_SelfPenetration", "Self-penetration")):
     fused, ref = ms(f"{name}/libtorch:0/real_time"), ms(f"{name}/libtorch:1/real_time")
     if fused is not None and ref is not None:

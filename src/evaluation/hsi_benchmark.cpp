@@ -264,9 +264,9 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
   Embedded pooled;
   Progress bar("eval hsi", int64_t(tasks.size()) * opt.samples, opt.progress);
   // Samples are independent (each its own seed and generator), so `workers` of them run at once.
-  // Each runs on one thread, whatever --threads says: one sample's small ops gain nothing from a
-  // second (the decoder pass 0.83x, bench/results/model.md), two samples side by side use both
-  // cores (bench/results/hsi_workers.md), and the rounding, so every figure, stays the same.
+  // Each runs on one thread, whatever --threads says: one sample's small ops gain little from a
+  // second (the decoder pass 1.09x, bench/results/model.md), two samples side by side use both
+  // cores (1.9-2.0x, bench/results/hsi_workers.md), and the rounding, so every figure, stays the same.
   // Each outcome lands in its own slot and is accumulated in sample order.
   const int workers = std::max(1, std::min(thread_count(opt.workers), opt.samples));
   struct Outcome {

@@ -1,5 +1,7 @@
 #include "maskctl/model/tokenizer.hpp"
 
+#include "maskctl/model/conv1d.hpp"
+
 namespace maskctl::model {
 namespace nn = torch::nn;
 
@@ -32,7 +34,8 @@ ResBlockImpl::ResBlockImpl(int w, int d, double p) {
 }
 
 torch::Tensor ResBlockImpl::forward(const torch::Tensor& x) {
-  return x + drop(c2(torch::relu(c1(torch::relu(x)))));
+  // The dilated kernel through conv1d: at batch 1 (control's passes) oneDNN runs it faster.
+  return x + drop(c2(torch::relu(conv1d(c1, torch::relu(x)))));
 }
 
 Resnet1DImpl::Resnet1DImpl(int w, double p) {
