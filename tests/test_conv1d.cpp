@@ -4,6 +4,7 @@
 
 #include <ATen/Context.h>
 
+#include "maskctl/core/error.hpp"
 #include "maskctl/model/conv1d.hpp"
 #include "maskctl/model/tokenizer.hpp"
 
@@ -56,6 +57,8 @@ TEST(Conv1d, AutoTakesMkldnnOnlyForBatchOneDilatedFloatOnOneCpuThread) {
   EXPECT_EQ(conv1d_backend_for(dilated, two), ConvBackend::kLibtorch);  // libtorch already takes oneDNN above batch 1
   EXPECT_EQ(conv1d_backend_for(plain, one), ConvBackend::kLibtorch);    // native im2col is as fast undilated
   EXPECT_EQ(conv1d_backend_for(dilated, one.to(torch::kDouble)), ConvBackend::kLibtorch);
+  // Asked for by name where it cannot run: a clear error, not a silent fallback.
+  if (at::hasMKLDNN()) EXPECT_THROW(conv1d(dilated, one.to(torch::kDouble), ConvBackend::kMkldnn), maskctl::Error);
   torch::set_num_threads(2);
   EXPECT_EQ(conv1d_backend_for(dilated, one), ConvBackend::kLibtorch);  // measured on one thread only
   torch::set_num_threads(1);

@@ -1,7 +1,8 @@
 #pragma once
 // A 1-D convolution with a choice of backend. libtorch 1.13 runs a batch-1 CPU convolution of
 // fewer than 20,480 input values (128 channels x 160 frames) on its native im2col path, which
-// for dilated kernels is a fifth slower forward than oneDNN (mkldnn) on the same tensors; the
+// for dilated kernels is 1.4-1.5x slower than oneDNN (mkldnn) on the same tensors (BM_DilatedConv,
+// one thread, forward and backward); the
 // decoder's dilated residual blocks run at 49 and 98 frames, and control runs the decoder at
 // batch 1 hundreds of times a sample (bench/results/model.md, BM_ControlPassParts). Every
 // backend computes the same function and its gradients (test Conv1d.MkldnnMatchesLibtorch).
