@@ -49,6 +49,10 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
       failed += s.goal_failed || s.implausible, error += s.error;
       // Every failure says why, and a pass says nothing.
       EXPECT_EQ(s.why.empty(), !(s.goal_failed || s.implausible)) << t.name << ": " << s.why;
+      // The fits are counted (at least the output's) and their time is part of the sample's.
+      EXPECT_GE(s.skeleton_fits, 1) << t.name;
+      EXPECT_GT(s.seconds_fit, 0) << t.name;
+      EXPECT_LT(s.seconds_fit, s.seconds) << t.name;
     }
     EXPECT_DOUBLE_EQ(t.failure_rate, failed / 2.0) << t.name;
     EXPECT_NEAR(t.constraint_error, error / 2, 1e-12) << t.name;
@@ -111,7 +115,7 @@ TEST(HsiBenchmark, TwoWorkersReportWhatOneDoes) {
     EXPECT_EQ(b["workers"], 2);
     for (auto* j : {&a, &b}) {
       for (const char* k : {"seconds_per_sample", "wall_seconds_per_sample", "workers"}) j->erase(k);
-      for (auto& s : (*j)["per_sample"]) s.erase("seconds");
+      for (auto& s : (*j)["per_sample"]) s.erase("seconds"), s.erase("seconds_fit");
     }
     EXPECT_EQ(a, b) << one.tasks[t].name;
   }

@@ -338,6 +338,8 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       o.row = {go.seed, prompt.text, goal_failed, implausible, error, fit_max, fit_plain, a,
                eval::foot_skating_ratio(j), eval::foot_skating_ratio(plain_joints), seconds, double(m.report.decoder_passes)};
       o.row.why = why.str();
+      o.row.skeleton_fits = m.report.skeleton_fits;
+      o.row.seconds_fit = m.report.seconds_fit;
       if (fitted) {
         auto worst_at = [](const auto& f) { return std::string(smpl22::kNames[size_t(f.worst_joint)]) + "@" + std::to_string(f.worst_frame); };
         o.row.fit_residual_mean = m.motion.fit->mean_residual_m;
@@ -409,7 +411,8 @@ nlohmann::json HsiTaskResult::to_json() const {
                     {"constraint_error_m", s.error}, {"fit_residual_max_m", s.fit_residual_max},
                     {"fit_residual_max_unconstrained_m", s.fit_residual_max_unconstrained}, {"max_acceleration", s.max_acceleration},
                     {"foot_skate", s.foot_skate}, {"foot_skate_unconstrained", s.foot_skate_unconstrained}, {"seconds", s.seconds},
-                    {"decoder_passes", s.decoder_passes}, {"fit_residual_mean_m", s.fit_residual_mean},
+                    {"decoder_passes", s.decoder_passes}, {"skeleton_fits", s.skeleton_fits}, {"seconds_fit", s.seconds_fit},
+                    {"fit_residual_mean_m", s.fit_residual_mean},
                     {"fit_residual_mean_unconstrained_m", s.fit_residual_mean_unconstrained}, {"fit_worst", s.fit_worst},
                     {"fit_worst_unconstrained", s.fit_worst_unconstrained}, {"why", s.why}});
   return {{"task", name},

@@ -108,6 +108,8 @@ struct HsiTaskResult {
     double error = 0, fit_residual_max = 0, fit_residual_max_unconstrained = 0, max_acceleration = 0;
     double foot_skate = 0, foot_skate_unconstrained = 0, seconds = 0, decoder_passes = 0;
     double fit_residual_mean = 0, fit_residual_mean_unconstrained = 0;
+    int skeleton_fits = 0;    // of the controlled generation's final stage (ControlReport)
+    double seconds_fit = 0;   // what those fits took of `seconds`
     std::string fit_worst, fit_worst_unconstrained;  // where the fit's residual peaks: "joint@frame"
     std::string why;  // empty when it passed: the goals that failed, then the plausibility rule broken
   };
