@@ -372,11 +372,13 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   torch::Tensor best_latent = final_stage ? latent.detach().clone() : torch::Tensor();
   std::vector<uint8_t> best_from_latent(static_cast<size_t>(B), final_stage ? 1 : 0);
   // Each sample keeps `f` (just fitted into `out`, decoded from `from` where given) where
-  // `accept(b, its score, the best so far)`.
+  // `accept(b, its score, the best so far)`. Returns whether any sample kept it.
   auto keep_where = [&](const torch::Tensor& f, auto accept, const torch::Tensor& from = {}) {
     const std::vector<RoundScore> now = score(f);
+    bool kept = false;
     for (int64_t b = 0; b < B; ++b)
       if (accept(b, now[size_t(b)], best[size_t(b)])) {
+        kept = true;
         best[size_t(b)] = now[size_t(b)];
         best_out[size_t(b)] = out[size_t(b)];
         best_joints[b].copy_(f[b]);
@@ -384,10 +386,11 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
         best_from_latent[size_t(b)] = from.defined();
         if (from.defined()) best_latent[b].copy_(from[b]);
       }
+    return kept;
   };
   // ... where it scores better and `take` allows.
   auto keep_better = [&](const torch::Tensor& f, auto take, const torch::Tensor& from = {}) {
-    keep_where(f, [&](int64_t b, const RoundScore& now, const RoundScore& was) { return take(b, now) && now < was; }, from);
+    return keep_where(f, [&](int64_t b, const RoundScore& now, const RoundScore& was) { return take(b, now) && now < was; }, from);
   };
   // Goals the decoder could not reach: move the joints themselves, refit, keep what scores better
   // with a plausible body (a goal met by bending the body, such as HSI-2's head under a barrier
@@ -404,15 +407,9 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
       JointRefinementJob::Result r = schedule.refinement.Run(best_joints, rows, goals_only);
       refinement_iterations += r.iterations;
       // The fit rounds go on from the network's motion (`joints`), not the refined one.
-      bool kept = false;
-      keep_where(fit_all(r.joints), [&](int64_t b, const RoundScore& now, const RoundScore& was) {
-        const bool take = failing[size_t(b)] && !now.implausible && now < was;
-        kept = kept || take;
-        return take;
-      });
       // Nothing kept: the next round would start from the same joints and, being deterministic,
       // end in the same rejected refit (on the main job's path it ran all three, 1,800 steps).
-      if (!kept) return;
+      if (!keep_better(fit_all(r.joints), [&](int64_t b, const RoundScore& now) { return failing[size_t(b)] && !now.implausible; })) return;
     }
   };
   refine_failing();
