@@ -112,7 +112,7 @@ if(MASKCTL_WITH_TORCH)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_torch PUBLIC maskctl_base ${TORCH_LIBRARIES} PRIVATE Ceres::ceres)
   if(MASKCTL_WITH_GEOMETRY)
-    target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/objectives.cpp src/control/goal_objective.cpp
+    target_sources(maskctl_torch PRIVATE src/goals/scene_fields.cpp src/goals/capsule_clearance.cpp src/goals/objectives.cpp src/control/goal_objective.cpp
                                          src/control/route_objective.cpp src/control/goal_generation.cpp
                                          src/evaluation/hsi_benchmark.cpp)
     target_link_libraries(maskctl_torch PUBLIC maskctl_geometry)

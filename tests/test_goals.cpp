@@ -3,6 +3,7 @@
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/control/route_objective.hpp"
+#include "maskctl/goals/capsule_clearance.hpp"
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/goals/polygon_reference.hpp"
 #include "test_util.hpp"
@@ -164,6 +165,72 @@ TEST(Goals, ObstacleCeilingAndFloorWithAScene) {
   torch::Tensor mm = m.clone().requires_grad_(true);
   g.total_loss(mm).sum().backward();
   EXPECT_GT(mm.grad().abs().sum().item<float>(), 0.f);
+}
+
+// A pillar 0.4 x 2 x 0.4 m at x = 1 (faces at x = 0.8 and 1.2), nothing else.
+static CompiledGoals pillar_goals() {
+  auto dir = test::temp_dir("capsules");
+  write_text_atomically(dir / "s.yaml", "voxel: 0.02\nobjects:\n  - name: pillar\n    box: {size: [0.4, 2.0, 0.4]}\n    translate: [1.0, 1.0, 0.0]\n");
+  write_text_atomically(dir / "g.yaml", "scene: s.yaml\nlength: 4\ngoals:\n  - type: obstacle\n    capsules: true\n");
+  return compile_goals(dir / "g.yaml");
+}
+
+// By hand: every joint on the vertical line x = 0.5, z = 0, beside the pillar's face at x = 0.8,
+// so every capsule sample is 0.3 m from it and clears it by 0.3 m less its radius.
+TEST(Goals, CapsuleClearanceIsTheDistanceLessTheRadiusByHand) {
+  auto g = pillar_goals();
+  const auto& grid = g.scene()->obstacle_sdf;
+  torch::Tensor j = line_motion(3, 0.5f, 0.f, 0.3f, 0.f);
+  const auto radius = capsule_points(j).second;
+  ASSERT_EQ(radius.size(0), 105);
+  EXPECT_FLOAT_EQ(radius[0].item<float>(), 0.09f);  // pelvis - left hip
+  for (auto backend : {CapsuleClearanceBackend::kFused, CapsuleClearanceBackend::kLibtorch}) {
+    int64_t outside = -1;
+    torch::Tensor c = capsule_clearance(grid, j, &outside, backend);
+    ASSERT_EQ(c.sizes(), (std::vector<int64_t>{1, 3, 105}));
+    EXPECT_LT((c - (0.3 - radius)).abs().max().item<float>(), 2e-3f);
+    EXPECT_EQ(outside, 0);
+  }
+}
+
+// The fused op against the libtorch graph: values and joint gradients under a random upstream
+// gradient, in float and double, on bodies in and around the pillar, some limbs inside it past
+// its middle (where the escape turns the gradient toward the pelvis).
+TEST(Goals, CapsuleClearanceFusedMatchesTheLibtorchReference) {
+  auto g = pillar_goals();
+  const auto& grid = g.scene()->obstacle_sdf;
+  torch::manual_seed(5);
+  torch::Tensor base = line_motion(8, 0.45f, 0.f, 0.3f, 0.f);
+  // Frame by frame the body moves toward the pillar; joints scatter by up to 0.45 m in x and z.
+  base.select(3, 0).add_(torch::arange(8).view({1, 8, 1}) * 0.05f);
+  torch::Tensor j0 = base + 0.45 * (torch::rand(base.sizes()) - 0.5) * torch::tensor({2.f, 0.2f, 1.f});
+  j0.index_put_({torch::indexing::Slice(), torch::indexing::Slice(), 0}, base.select(2, 0));  // pelvis outside
+  j0.index_put_({0, 3, 21}, torch::tensor({1.15f, 1.0f, 0.0f}));  // the right wrist inside, nearer the far face
+  for (auto dtype : {torch::kFloat, torch::kDouble}) {
+    const torch::Tensor jd = j0.to(dtype);
+    const torch::Tensor up = torch::randn({1, 8, 105}, dtype);
+    auto run = [&](CapsuleClearanceBackend b) {
+      torch::Tensor j = jd.clone().requires_grad_(true);
+      int64_t outside = -1;
+      torch::Tensor c = capsule_clearance(grid, j, &outside, b);
+      (c * up).sum().backward();
+      return std::make_tuple(c.detach(), j.grad(), outside);
+    };
+    auto [cf, gf, of] = run(CapsuleClearanceBackend::kFused);
+    auto [cr, gr, orf] = run(CapsuleClearanceBackend::kLibtorch);
+    EXPECT_EQ(cf.scalar_type(), dtype);
+    EXPECT_GT((cr < 0).sum().item<int64_t>(), 5) << "some samples inside the pillar";
+    EXPECT_LT((cf - cr).abs().max().item<double>(), 1e-6);
+    EXPECT_LT((gf - gr).abs().max().item<double>(), 1e-5);
+    EXPECT_EQ(of, orf);
+  }
+  // The wrist inside, nearer the far face (x = 1.2): its field points on through the pillar (+x);
+  // the escape sends it back toward the pelvis (-x), in both backends.
+  for (auto backend : {CapsuleClearanceBackend::kFused, CapsuleClearanceBackend::kLibtorch}) {
+    torch::Tensor j = j0.clone().requires_grad_(true);
+    capsule_clearance(grid, j, nullptr, backend).select(2, 104).sum().backward();  // the last sample: the right wrist itself
+    EXPECT_NEAR(j.grad()[0][3][21][0].item<float>(), -1.f, 1e-3f);
+  }
 }
 
 static std::string spec_error(const std::string& yaml) {

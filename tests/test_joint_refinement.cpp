@@ -82,3 +82,27 @@ TEST(JointRefinement, ZeroIterationsOrNoRowsChangeNothingAndBadSettingsAreRefuse
   job.bone_weight = -1;
   EXPECT_NE(job.Validate(), "");
 }
+
+// A target's distance stays positive until it is exact, so the refinement stops once a placing
+// objective converges (ObjectiveValue::settled), not when its loss reaches 0: the obstacle
+// course's arrival ran the refinement to its cap of 600 steps after it had converged in 50.
+TEST(JointRefinement, StopsOnceAPlacedTargetHasConvergedThoughItsLossStaysPositive) {
+  const int T = 40;
+  torch::Tensor start = two_walks(T);
+  // The left wrist at frame 20, 3 cm higher than it is: within 1 cm (tolerance 2 cm, converged at half).
+  JointTargets targets{torch::zeros({2, T, 22, 3}), torch::zeros({2, T, 22}, torch::kBool)};
+  targets.position[0][20][kWrist] = start[0][20][kWrist] + torch::tensor({0.f, 0.03f, 0.f});
+  targets.mask[0][20][kWrist] = true;
+  const JointObjective reach = joint_control_objective(targets, 0.02);
+  JointRefinementJob job;
+  job.iterations = 2000;
+  const torch::Tensor rows = torch::tensor(std::vector<uint8_t>{1, 0}).to(torch::kBool);
+  JointRefinementJob::Result r = job.Run(start, rows, {reach});
+  const ObjectiveValue v = reach.evaluate(r.joints);
+  EXPECT_TRUE(v.converged[0].item<bool>());
+  EXPECT_GT(v.loss[0].item<double>(), 0.0);  // not exact, and it need not be
+  EXPECT_GT(r.iterations, 0);
+  EXPECT_LT(r.iterations, 200) << "ran on after the target converged";
+  // By hand: within half the tolerance of the target, having started 3 cm from it.
+  EXPECT_LE((r.joints[0][20][kWrist] - targets.position[0][20][kWrist]).norm().item<double>(), 0.01 + 1e-6);
+}

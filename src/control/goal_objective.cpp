@@ -11,7 +11,7 @@ std::vector<JointObjective> goal_objectives(std::shared_ptr<const goals::Compile
     o.weight = goal.weight;
     o.evaluate = [compiled, g](const torch::Tensor& j) {
       goals::GoalEval e = compiled->evaluate_one(*g, j);
-      return ObjectiveValue{e.loss, e.pass.detach(), e.error, e.worst, e.converged};
+      return ObjectiveValue{e.loss, e.pass.detach(), e.error, e.worst, e.converged, e.settled};
     };
     // Goals that put given joints at given places and frames pin them for the skeleton fit; the
     // others (obstacles, regions, ceilings) constrain the whole body and pin nothing.

@@ -31,10 +31,12 @@ JointRefinementJob::Result JointRefinementJob::Run(const torch::Tensor& joints, 
     torch::Tensor moved = start + delta;
     torch::Tensor all = base.index_copy(0, idx, moved);
     CombinedValue v = evaluate_all(goals, all);
-    // Not at convergence: the fit after this moves joints by millimetres, so the one-sided goals
-    // go on to their solve margin (loss 0) inside the bound.
+    // Not at convergence but once settled: the fit after this moves joints by millimetres, so the
+    // one-sided goals go on to their solve margin (loss 0) inside the bound. A waypoint's distance
+    // stays positive to the end: waiting for its loss to reach 0 ran the obstacle course's
+    // refinement to its cap, 600 steps, where it had converged in 50.
     const torch::Tensor goal_loss = v.loss.index_select(0, idx);
-    if (v.converged.index_select(0, idx).all().item<bool>() && (goal_loss <= 0).all().item<bool>()) break;
+    if (v.settled.index_select(0, idx).all().item<bool>()) break;
     // Each term sums over bones or joints and averages over samples and frames: one bone 1 cm
     // off on every frame costs bone_weight x 1e-4, however many others hold.
     auto per_frame = [](const torch::Tensor& sq) { return sq.sum({-1}).mean(); };

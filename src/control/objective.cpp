@@ -35,6 +35,7 @@ JointObjective joint_control_objective(JointTargets targets, double tolerance_m)
     v.error = joint_control_error(j, targets).max;
     v.met = v.error <= tolerance_m;
     v.converged = v.error <= 0.5 * tolerance_m;
+    v.settled = v.converged;  // a squared distance: positive until exact
     return v;
   };
   return o;
@@ -42,13 +43,16 @@ JointObjective joint_control_objective(JointTargets targets, double tolerance_m)
 
 CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints) {
   CombinedValue c{torch::zeros({joints.size(0)}, joints.options()), torch::ones({joints.size(0)}, torch::kBool),
-                  torch::ones({joints.size(0)}, torch::kBool), torch::ones({joints.size(0)}, torch::kBool)};
+                  torch::ones({joints.size(0)}, torch::kBool), torch::ones({joints.size(0)}, torch::kBool),
+                  torch::ones({joints.size(0)}, torch::kBool)};
   for (const auto& o : objectives) {
     ObjectiveValue v = o.evaluate(joints);
     c.loss = c.loss + o.weight * v.loss;
     // A regulariser does not decide whether the goals are met, but the optimiser does not stop
     // while one is violated (a body prior broken on the way to a goal must be repaired first).
-    c.converged = c.converged & (v.converged.defined() ? v.converged : v.met);
+    const torch::Tensor converged = v.converged.defined() ? v.converged : v.met;
+    c.converged = c.converged & converged;
+    c.settled = c.settled & (v.settled.defined() ? v.settled : converged & (v.loss.detach() <= 0));
     if (!o.regulariser) c.met = c.met & v.met;
     if (o.judges_plausibility) c.plausible = c.plausible & v.met;
   }

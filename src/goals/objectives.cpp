@@ -1,6 +1,7 @@
 #include "maskctl/goals/objectives.hpp"
 
 #include "maskctl/core/error.hpp"
+#include "maskctl/goals/capsule_clearance.hpp"
 #include "maskctl/goals/physical.hpp"
 #include "maskctl/goals/scene_fields.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
@@ -44,21 +45,6 @@ CompiledGoals compile_goal_request(const GoalRequest& r) {
   if (s.needs_scene() && !baked) throw Error("goals: --avoid and obstacle goals need a scene (--scene FILE or the spec's 'scene')");
   if (s.goals.empty()) throw Error("goals: nothing to optimise (give --goals, --avoid or --arrive)");
   return CompiledGoals(std::move(s), baked, r.loss);
-}
-
-std::pair<torch::Tensor, torch::Tensor> capsule_points(const torch::Tensor& joints) {
-  // Bones with radii (m): legs, torso, arms, head. Five samples per bone.
-  static const std::vector<std::tuple<int, int, float>> bones = {
-      {0, 1, 0.09f}, {0, 2, 0.09f}, {1, 4, 0.08f}, {2, 5, 0.08f}, {4, 7, 0.06f}, {5, 8, 0.06f}, {7, 10, 0.04f},
-      {8, 11, 0.04f}, {0, 3, 0.13f}, {3, 6, 0.13f}, {6, 9, 0.13f}, {9, 12, 0.06f}, {12, 15, 0.09f}, {9, 13, 0.06f},
-      {9, 14, 0.06f}, {13, 16, 0.05f}, {14, 17, 0.05f}, {16, 18, 0.045f}, {17, 19, 0.045f}, {18, 20, 0.04f}, {19, 21, 0.04f}};
-  std::vector<int64_t> a, b;
-  std::vector<float> t, r;
-  for (const auto& [i, j, rad] : bones)
-    for (float s : {0.f, 0.25f, 0.5f, 0.75f, 1.f}) a.push_back(i), b.push_back(j), t.push_back(s), r.push_back(rad);
-  torch::Tensor ia = torch::tensor(a), ib = torch::tensor(b), tt = torch::tensor(t).view({1, 1, -1, 1});
-  torch::Tensor pa = joints.index_select(2, ia), pb = joints.index_select(2, ib);
-  return {pa + (pb - pa) * tt, torch::tensor(r)};
 }
 
 torch::Tensor polygon_outside_distance(const std::vector<std::array<double, 2>>& poly, const torch::Tensor& pts) {
@@ -135,14 +121,9 @@ GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints)
       break;
     }
     case GoalType::kObstacle: {
-      torch::Tensor pts = P, radius;
-      if (g.capsules) {
-        auto [cp, rad] = capsule_points(sel);
-        pts = cp, radius = rad;
-      }
       // A limb inside a wall leaves toward the body (goals/scene_fields.hpp): the frame's pelvis.
-      torch::Tensor d = sdf_lookup_escaping_toward(scene_->obstacle_sdf, pts, sel.narrow(2, 0, 1), &r.outside_grid);
-      s = (radius.defined() ? radius + g.margin : torch::full({1}, g.margin)) - d;
+      s = g.margin - (g.capsules ? capsule_clearance(scene_->obstacle_sdf, sel, &r.outside_grid)
+                                 : sdf_lookup_escaping_toward(scene_->obstacle_sdf, P, sel.narrow(2, 0, 1), &r.outside_grid));
       deepest = true;
       break;
     }
@@ -208,6 +189,7 @@ GoalEval CompiledGoals::evaluate_one(const Goal& g, const torch::Tensor& joints)
   r.error = deepest ? r.worst : flat.mean(1).detach();
   r.pass = worst <= g.tolerance + kFloatTolerance;
   r.converged = worst <= std::min(g.tolerance, loss_.precision) + kFloatTolerance;
+  r.settled = one_sided ? r.converged & (r.loss.detach() <= 0) : r.converged;
   return r;
 }
 

@@ -22,6 +22,10 @@ struct ObjectiveValue {
   torch::Tensor error;  // [B], metres where the objective defines them (else the loss), for reports
   torch::Tensor worst;  // optional [B]: the largest violation, where `met` compares it and `error` is a mean
   torch::Tensor converged;  // optional [B] bool: precise enough for the optimiser to stop (default: met)
+  // optional [B] bool: converged with nothing left to gain, where the joint refinement stops
+  // (default: converged at zero loss). A bound's hinge reaches 0 at its solve margin; a distance
+  // to a target is positive until exact, so a placing objective is settled once converged.
+  torch::Tensor settled;
 };
 
 // One call yields loss, met and error together, because the optimiser needs all of them at each
@@ -80,6 +84,7 @@ struct CombinedValue {
   torch::Tensor met;   // [B] bool, every objective (regularisers aside) met
   torch::Tensor converged;  // [B] bool, every objective converged (regularisers: met)
   torch::Tensor plausible;  // [B] bool, every objective that judges plausibility met
+  torch::Tensor settled;    // [B] bool, every objective settled (evaluate_all only)
 };
 CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints);
 

@@ -43,6 +43,9 @@ struct GoalEval {
   torch::Tensor worst;  // [B], metres, detached: the largest violation, what `pass` compares
   torch::Tensor pass;   // [B], bool
   torch::Tensor converged;  // [B], bool: worst <= min(tolerance, precision), where the optimiser may stop
+  // [B], bool: converged with nothing left to gain: a bound past its solve margin (loss 0), a
+  // distance to a target (positive until exact) converged
+  torch::Tensor settled;
   double tolerance = 0;
   int64_t outside_grid = 0;  // SDF queries that fell outside the baked grid
 };
@@ -78,9 +81,6 @@ struct GoalRequest {
   GoalLossOptions loss;
 };
 CompiledGoals compile_goal_request(const GoalRequest& request);
-
-// Capsule sample points along the body's bones [B, F, S, 3] and their radii [S].
-std::pair<torch::Tensor, torch::Tensor> capsule_points(const torch::Tensor& joints);
 
 // Distance from points [..., 3] (xz) to the outside of a polygon; 0 inside.
 torch::Tensor polygon_outside_distance(const std::vector<std::array<double, 2>>& polygon, const torch::Tensor& points);

@@ -1,7 +1,7 @@
 #pragma once
 // Self-collision of an SMPL-22 body: the limbs, torso and head as capsules around their bones, and
 // how deep any two that are not neighbours in the skeleton sink into each other. The radii are
-// slimmer than the scene-collision capsules (goals/objectives.hpp capsule_points): they are
+// slimmer than the scene-collision capsules (goals/capsule_clearance.hpp capsule_points): they are
 // sized so that real capture (the Bandai Namco clips, tests/test_self_collision.cpp) stays within
 // about a centimetre, because a hand on a hip or knees together are contact, not a collision.
 #include <Eigen/Core>
