@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Runs a Google Benchmark target and writes bench/results/NAME.json (Google Benchmark's own JSON,
 # with the machine context) and NAME.md (the command, the machine, the table, ratios).
-#   tools/bench.sh NAME [BUILD_DIR] [-- extra benchmark flags]      NAME: sdf | model | skeleton
+#   tools/bench.sh NAME [BUILD_DIR] [-- extra benchmark flags]      NAME: sdf | model | skeleton | control
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
-name=${1:?usage: tools/bench.sh sdf|model|skeleton [BUILD_DIR]}
+name=${1:?usage: tools/bench.sh sdf|model|skeleton|control [BUILD_DIR]}
 build=${2:-$root/build}
 shift $(( $# >= 2 ? 2 : 1 ))
 [ "${1:-}" = "--" ] && shift

@@ -16,6 +16,7 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/runtime.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::control {
 using torch::indexing::Slice;
@@ -459,6 +460,41 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
         return polish[size_t(b)] && !now.goals_failed && !now.implausible && after[b].item<double>() < before[b].item<double>();
       }, x);
     }
+  }
+  // Samples whose best is the joint refinement's are not decoded, so the skating round cannot
+  // reach them: their joints take the round's prior through the refinement instead, beside the
+  // goals, and keep the refit where every goal still holds, the body stays plausible and the
+  // feet skate less. Refined samples on the obstacle course skated 1.4x the unconstrained motion.
+  std::vector<uint8_t> refined(static_cast<size_t>(B));
+  for (int64_t b = 0; b < B; ++b)
+    refined[size_t(b)] = !best_from_latent[size_t(b)] && !best[size_t(b)].goals_failed && !best[size_t(b)].implausible;
+  if (final_stage && opt.fit_skeleton && schedule.skating_round_iterations > 0 && schedule.refinement.iterations > 0 &&
+      std::count(refined.begin(), refined.end(), 1) > 0) {
+    JointObjective feet = skating_prior();
+    feet.weight = schedule.skating_round_weight;
+    // The feet stay at their heights (within 5 mm): moved freely, they rose above the contact
+    // height to stop counting as planted instead of stopping their slide (both feet 8 cm up on
+    // the obstacle course; 5.7 cm with every body prior added instead).
+    const torch::Tensor foot_idx = torch::tensor(std::vector<int64_t>{smpl22::kLeftAnkle, smpl22::kRightAnkle, smpl22::kLeftFoot, smpl22::kRightFoot});
+    const torch::Tensor heights = best_joints.index_select(2, foot_idx).select(-1, 1).detach();
+    JointObjective level = loss_objective("feet at their heights", [foot_idx, heights](const torch::Tensor& j) {
+      torch::Tensor v = torch::relu((j.index_select(2, foot_idx).select(-1, 1) - heights).abs() - 0.005).reshape({j.size(0), -1});
+      return v.mean(1) + v.amax(1);
+    });
+    level.regulariser = true;
+    level.weight = schedule.skating_round_weight;
+    std::vector<JointObjective> with_feet = goals_only;
+    with_feet.push_back(feet);
+    with_feet.push_back(level);
+    JointRefinementJob job = schedule.refinement;
+    job.iterations = schedule.skating_round_iterations;
+    const JointRefinementJob::Result r = job.Run(best_joints, torch::tensor(refined).to(torch::kBool), with_feet);
+    refinement_iterations += r.iterations;
+    const torch::Tensor polished = fit_all(r.joints);
+    const torch::Tensor before = feet.evaluate(best_joints).loss, after = feet.evaluate(polished).loss;
+    keep_where(polished, [&](int64_t b, const RoundScore& now, const RoundScore&) {
+      return refined[size_t(b)] && !now.goals_failed && !now.implausible && after[b].item<double>() < before[b].item<double>();
+    });
   }
   if (final_stage && opt.fit_skeleton && schedule.lock_feet_where_goals_hold && !opt.fit.foot_lock.enabled)
     // Not worse in goals or plausibility; a body already bent takes the lock only where it bends it no further.
