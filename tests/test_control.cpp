@@ -17,6 +17,7 @@
 #include "maskctl/control/joint_targets.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/control/body_prior.hpp"
+#include "maskctl/goals/physical_limits.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "tiny_model.hpp"
 
@@ -467,6 +468,46 @@ TEST(ControlledGenerator, SkatingRoundRunsWhereGoalsHoldAndKeepsOnlyLessSkating)
   auto failing = run(0, -1.0), unpolished = run(20, -1.0);
   ASSERT_FALSE(failing.report.all_met);
   EXPECT_EQ(unpolished.report.final_iterations, failing.report.final_iterations);
+}
+
+// A refined motion (its joints moved, not decoded) cannot take the skating round: its feet are
+// refined against sliding instead, each held within 5 mm of its height (lifted out of contact they
+// would no longer count as planted), and it keeps that only where every goal still holds and the
+// feet skate less. Here the decoder gets one pass, so the goals are met by the refinement alone.
+TEST(ControlledGenerator, RefinedMotionsFeetStopSlidingAtTheirHeights) {
+  TinyControl tc(6);
+  std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};
+  const torch::Tensor feet_joints = torch::tensor({7, 8, 10, 11});
+  JointObjective feet_low = loss_objective(
+      "feet low", [=](const torch::Tensor& j) { return torch::relu(j.index_select(2, feet_joints).select(-1, 1) - 0.02).mean({1, 2}); },
+      [=](const torch::Tensor& j) { return j.index_select(2, feet_joints).select(-1, 1).mean({1, 2}) <= 0.04; });
+  auto free = tc.unconstrained(reqs);
+  const float* p0 = free.joints.at(0, 0);
+  const std::vector<Waypoint> travel{{0, 0, {p0[0], p0[1], p0[2]}}, {0, 29, {p0[0] + 0.5f, p0[1], p0[2]}}};
+  auto run = [&](int skating) {
+    ControlSchedule s;
+    s.final_iterations = 1;
+    s.fit_rounds = 0;
+    s.retry_iterations_per_step = 0;
+    s.skating_round_iterations = skating;
+    s.rigid_goals = false;
+    return tc.cg.generate(reqs, tc.opt, s, {joint_control_objective(targets_from_waypoints(travel, 30), 0.1), feet_low})[0];
+  };
+  const JointObjective skate = skating_prior();
+  auto joints = [](const ControlledMotion& m) { return features::joints_to_tensor(m.motion.joints).unsqueeze(0); };
+  auto plain = run(0), polished = run(100);
+  ASSERT_TRUE(plain.report.all_met) << plain.report.one_line();
+  ASSERT_GT(plain.report.refinement_iterations, 0);
+  const double before = skate.evaluate(joints(plain)).loss.item<double>();
+  ASSERT_GT(before, 0);  // the feet slide: the step has work
+  EXPECT_GT(polished.report.refinement_iterations, plain.report.refinement_iterations) << "the feet step ran";
+  EXPECT_TRUE(polished.report.all_met) << polished.report.one_line();
+  EXPECT_LT(skate.evaluate(joints(polished)).loss.item<double>(), before);
+  // Not by lifting them: the feet stay at their heights (the 5 mm band, and the refit's few
+  // millimetres), so as many foot-frames stay in contact.
+  const torch::Tensor y0 = joints(plain).index_select(2, feet_joints).select(-1, 1), y1 = joints(polished).index_select(2, feet_joints).select(-1, 1);
+  EXPECT_LT((y1 - y0).abs().mean().item<double>(), 0.005);
+  EXPECT_GE((y1 < goals::physical::kContactHeight).sum().item<int64_t>(), (y0 < goals::physical::kContactHeight).sum().item<int64_t>() - 2);
 }
 
 // Joint refinement (JointRefinementJob) runs again from the best motion only where a round was

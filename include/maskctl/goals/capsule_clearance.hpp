@@ -5,7 +5,7 @@
 // An obstacle goal with `capsules: true` runs it on every control pass: over a 196-frame motion,
 // 20,580 lookups, where the libtorch graph around the lookup (points, escape, radii and their
 // backward) cost twice the lookup itself (bench_control, BM_PassObjectives; BM_CapsuleClearance).
-// Every backend computes the same function and gradient (test GoalLayer.CapsuleClearance*).
+// Every backend computes the same function and gradient (tests Goals.CapsuleClearance*).
 #include <torch/torch.h>
 
 #include "maskctl/scene/signed_distance_grid.hpp"
