@@ -140,6 +140,27 @@ TEST(BodyPrior, FeetSkateNoMoreThanInTheReferenceByHand) {
   EXPECT_NEAR(none.loss.item<float>(), (4 * 0.5f / 20 + 0.5f) / 20, 1e-5);
 }
 
+// Feet keep their heights within the band, up or down; other joints are free. By hand: one foot
+// 1.5 cm up on one frame of 10 is 1 cm beyond a 5 mm band: error 0.01, loss = mean + max of the
+// excess over the 10 x 4 foot entries = 0.01 / 40 + 0.01.
+TEST(BodyPrior, FeetKeepTheirHeightsWithinTheBandByHand) {
+  const torch::Tensor ref = rest_body(10);
+  const JointObjective level = foot_height_prior(ref, 0.005);
+  EXPECT_TRUE(level.regulariser);
+  torch::Tensor j = ref.clone();
+  j.select(2, 0).select(-1, 1).add_(0.3);                       // the pelvis rises: not a foot
+  j[0][4][smpl22::kRightAnkle][1] = ref[0][4][smpl22::kRightAnkle][1] - 0.004;  // inside the band
+  EXPECT_TRUE(level.evaluate(j).met.item<bool>());
+  EXPECT_FLOAT_EQ(level.evaluate(j).loss.item<float>(), 0.f);
+  j[0][6][smpl22::kLeftFoot][1] = ref[0][6][smpl22::kLeftFoot][1] + 0.015;
+  const ObjectiveValue v = level.evaluate(j);
+  EXPECT_FALSE(v.met.item<bool>());
+  EXPECT_NEAR(v.error.item<float>(), 0.01f, 1e-6f);
+  EXPECT_NEAR(v.loss.item<float>(), 0.01f / 40 + 0.01f, 1e-6f);
+  j[0][6][smpl22::kLeftFoot][1] = ref[0][6][smpl22::kLeftFoot][1] - 0.015;  // as far down: the same
+  EXPECT_NEAR(level.evaluate(j).error.item<float>(), 0.01f, 1e-6f);
+}
+
 TEST(BodyPrior, LimbsSinkNoDeeperThanInTheReferenceByHand) {
   // A body with 0.3 m bones whose arms hang 0.3 m in front of it (+z): no two checked capsules touch.
   const int T = 3;

@@ -117,6 +117,26 @@ JointObjective ground_prior(const torch::Tensor& reference, double slack) {
   return o;
 }
 
+JointObjective foot_height_prior(const torch::Tensor& reference, double band) {
+  const torch::Tensor feet = foot_joints();
+  const torch::Tensor heights = reference.detach().index_select(2, feet).select(-1, 1);
+  JointObjective o;
+  o.name = "body: feet at their heights";
+  o.regulariser = true;
+  o.body = true;
+  o.evaluate = [feet, heights, band](const torch::Tensor& j) {
+    const torch::Tensor excess = (j.index_select(2, feet).select(-1, 1) - to_frames(heights, j.size(1))).abs() - band;
+    ObjectiveValue v;
+    v.loss = hinge_mean_max(excess);
+    torch::NoGradGuard ng;
+    v.error = torch::relu(excess).reshape({j.size(0), -1}).amax(1);
+    v.worst = v.error;
+    v.met = v.error <= 0;
+    return v;
+  };
+  return o;
+}
+
 namespace {
 
 // A prior held to the reference motion: `excess` [B, ...] > 0 where the motion goes beyond what

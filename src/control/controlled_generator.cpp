@@ -16,7 +16,6 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/model/runtime.hpp"
-#include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl::control {
 using torch::indexing::Slice;
@@ -475,13 +474,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     // The feet stay at their heights (within 5 mm): moved freely, they rose above the contact
     // height to stop counting as planted instead of stopping their slide (both feet 8 cm up on
     // the obstacle course; 5.7 cm with every body prior added instead).
-    const torch::Tensor foot_idx = torch::tensor(std::vector<int64_t>{smpl22::kLeftAnkle, smpl22::kRightAnkle, smpl22::kLeftFoot, smpl22::kRightFoot});
-    const torch::Tensor heights = best_joints.index_select(2, foot_idx).select(-1, 1).detach();
-    JointObjective level = loss_objective("feet at their heights", [foot_idx, heights](const torch::Tensor& j) {
-      torch::Tensor v = torch::relu((j.index_select(2, foot_idx).select(-1, 1) - heights).abs() - 0.005).reshape({j.size(0), -1});
-      return v.mean(1) + v.amax(1);
-    });
-    level.regulariser = true;
+    JointObjective level = foot_height_prior(best_joints);
     level.weight = schedule.skating_round_weight;
     std::vector<JointObjective> with_feet = goals_only;
     with_feet.push_back(feet);

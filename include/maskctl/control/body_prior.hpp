@@ -37,6 +37,13 @@ JointObjective acceleration_prior(double limit);
 // above that, m. Heights are y (a flat floor).
 JointObjective ground_prior(const torch::Tensor& reference, double slack = 0.01);
 
+// Every foot joint (ankles, toes) of every frame stays within `band` metres of its height in the
+// reference motion, up or down. Where the joints themselves move against a skating prior (the
+// joint refinement of ControlledGenerator), it keeps the feet from rising above the contact height
+// to stop counting as planted instead of stopping their slide. Loss and error in metres (the
+// largest excess); met at no excess.
+JointObjective foot_height_prior(const torch::Tensor& reference, double band = 0.005);
+
 // Feet do not skate more than in the reference motion (the unconstrained one): per step and foot
 // (ankles and feet), goals::physical::foot_skating_violation (a point below kContactHeight sliding
 // faster than kSkateSpeed; > 0 skates) may not exceed the reference's at the same step. A goal
