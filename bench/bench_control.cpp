@@ -12,6 +12,7 @@
 #include <string>
 
 #include "maskctl/control/objectives_for.hpp"
+#include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/control/route_objective.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/capsule_clearance.hpp"
@@ -89,6 +90,20 @@ void BM_CapsuleClearance(benchmark::State& st) {
   st.SetLabel(st.range(0) ? "libtorch" : "fused");
 }
 BENCHMARK(BM_CapsuleClearance)->ArgNames({"libtorch"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The rigid goal view alone (control/rigid_bones.hpp: the median bone lengths, then the joints
+// re-boned to them), forward and backward on the room's unconstrained motion: controlled
+// generation re-bones once for the goals and once in each of the rigidity and acceleration priors.
+void BM_RigidView(benchmark::State& st) {
+  model::configure_runtime(1);
+  static const SpecObjectives s = build("room");
+  for (auto _ : st) {
+    torch::Tensor j = s.joints.clone().requires_grad_(true);
+    control::with_bone_lengths(j, control::median_bone_lengths(j)).sum().backward();
+    benchmark::DoNotOptimize(j.grad().data_ptr<float>());
+  }
+}
+BENCHMARK(BM_RigidView)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -618,6 +618,9 @@ TEST(ControlledGenerator, TheShippedWalkKeepsALockedFitWhereTheGoalStillHolds) {
   auto run = [&](bool lock) {
     ControlSchedule s;
     s.lock_feet_where_goals_hold = lock;
+    // The lock's own effect: the skating round before it leaves this walk's feet sliding on one
+    // frame in 79 either way.
+    s.skating_round_iterations = 0;
     return cg.generate(reqs, opt, s, {joint_control_objective(targets_from_waypoints({w}, 80), 0.05)})[0];
   };
   const auto plain = run(false), locked = run(true);

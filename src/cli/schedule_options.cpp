@@ -26,9 +26,11 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
                 "accelerations; skating, ground and self-collision stay at 1x)")
       ->check(CLI::IsMember({"every", "plausibility"}));
   c->add_option("--skating-round-iterations", s.given.skating_round_iterations,
-                "embedding iterations of the skating round, where a sample's goals hold with a plausible body (default 200; 0: none)");
+                "embedding iterations of the skating round, where a sample's goals hold with a plausible body (default 100; 0: none)");
   c->add_option("--skating-round-checks", s.given.skating_round_checks,
-                "refit and keep the skating round's result this many times along its iterations (default 2)");
+                "refit and keep the skating round's result this many times along its iterations (default 1)");
+  c->add_option("--skating-round-lr-ratio", s.given.skating_round_lr_ratio,
+                "the skating round's learning rate, x --final-lr (default 0.5)");
   c->add_option("--skating-round-weight", s.given.skating_round_weight, "weight of the skating round's no-allowance skating prior (default 60)");
   c->add_option("--fit-snap", s.given.fit_snap_m,
                 "the skeleton fit takes a placed target itself where the joint is within this many metres of it (default 0.02; 0: off)");
@@ -61,6 +63,7 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (s.fit_round_scaling == "every") sched.fit_round_scaling = control::FitRoundScaling::kEveryBodyPrior;
   if (c->count("--skating-round-iterations")) sched.skating_round_iterations = s.given.skating_round_iterations;
   if (c->count("--skating-round-checks")) sched.skating_round_checks = s.given.skating_round_checks;
+  if (c->count("--skating-round-lr-ratio")) sched.skating_round_lr_ratio = s.given.skating_round_lr_ratio;
   if (c->count("--skating-round-weight")) sched.skating_round_weight = s.given.skating_round_weight;
   if (c->count("--refine-iterations")) sched.refinement.iterations = s.given.refinement.iterations;
   if (c->count("--fit-snap")) sched.fit_snap_m = s.given.fit_snap_m;

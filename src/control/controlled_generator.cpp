@@ -45,6 +45,7 @@ std::string ControlSchedule::Validate() const {
   if (skating_round_iterations < 0 || skating_round_iterations > 100000) return "skating round iterations must be in 0..100000";
   if (!(skating_round_weight >= 0 && std::isfinite(skating_round_weight))) return "the skating round's weight must be >= 0";
   if (skating_round_checks < 1 || skating_round_checks > 1000) return "the skating round's checks must be in 1..1000";
+  if (!(skating_round_lr_ratio > 0 && skating_round_lr_ratio <= 1)) return "the skating round's learning-rate ratio must be in (0, 1]";
   if (!(fit_snap_m >= 0 && std::isfinite(fit_snap_m))) return "the fit's snap distance must be >= 0 metres";
   if (auto why = refinement.Validate(); !why.empty()) return why;
   return "";
@@ -447,7 +448,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     const int checks = std::max(1, std::min(schedule.skating_round_checks, schedule.skating_round_iterations));
     for (int c = 0; c < checks; ++c) {
       const int n = schedule.skating_round_iterations * (c + 1) / checks - schedule.skating_round_iterations * c / checks;
-      final_iterations += optimise(x, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, n, objectives, decode, begun,
+      final_iterations += optimise(x, schedule.final_lr * schedule.skating_round_lr_ratio, schedule, n, objectives, decode, begun,
                                    [&](const torch::Tensor& e) {
                                      const torch::Tensor raw = decode(e);
                                      const CombinedValue v = evaluate_all(goals_only, goal_view(raw) + shift), w = evaluate_all(body, raw);

@@ -72,25 +72,24 @@ struct ControlSchedule {
   // into an obstacle or bend a leg is not taken.
   bool lock_feet_where_goals_hold = true;
   // Before that, where a sample meets every goal with a plausible body, its embeddings are
-  // optimised `skating_round_iterations` more (at final_lr x fit_round_lr_ratio) with a skating
-  // prior that allows nothing (control::skating_prior() without a reference) added at
+  // optimised `skating_round_iterations` more (at final_lr x skating_round_lr_ratio, its own cosine)
+  // with a skating prior that allows nothing (control::skating_prior() without a reference) added at
   // `skating_round_weight`, the goals held as the fit moved them and every body prior as before;
   // the sample keeps the refit only where its goals still hold, its body stays plausible and its
   // feet skate less (that prior's loss on the fitted joints), checked `skating_round_checks` times
   // along the way. A goal never pays for it: on the val split the same prior in every stage failed
-  // 4 of 144 samples against 1. Chosen on val (bench/results/hsi_skating_val.md, 8 samples a task):
-  // controlled foot skating falls on all six scene tasks (narrow gap 0.34 -> 0.17, room 0.60 ->
-  // 0.50, the main job 0.65 -> 0.60) with no new failure, for 100 more decoder passes; 200
-  // iterations with 8 checks take it further (narrow gap 0.11, room 0.43, the main job 0.54), for
-  // 100 more again. 0: none.
-  int skating_round_iterations = 200;
+  // 4 of 144 samples against 1 (bench/results/hsi_skating_val.md). 0: none.
+  // 100 iterations at half the final learning rate, refitted once, since 2026-12-22 (200 at a quarter,
+  // refitted twice, before): on val under scene goals, 100 fewer decoder passes a sample, and feet skate
+  // less on all six tasks (0.41x the unconstrained motion's on average, against 0.50x), no failure
+  // either way; a learning rate of 1x in 50 iterations, or 0.67x in 75, skated more on the route
+  // tasks (bench/results/hsi_skating_lr_val.md).
+  int skating_round_iterations = 100;
   double skating_round_weight = 60;
-  // Refits (and keeps) after every iterations / checks. 2, not 8, since 2026-12-21: on val the
-  // mean skating ratio under scene goals was the same (0.486x against 0.482x, no failure either
-  // way), joint control's feet skated 5% more (still below the uncontrolled motion's) at the same
-  // error, and six fewer skeleton fits made a sample a quarter faster
-  // (bench/results/hsi_skating_checks_val.md).
-  int skating_round_checks = 2;
+  double skating_round_lr_ratio = 0.5;
+  // Refits (and keeps) after every iterations / checks: each check is one skeleton fit
+  // (bench/results/hsi_skating_checks_val.md, bench/results/hsi_skating_lr_val.md).
+  int skating_round_checks = 1;
   // The skeleton fit is an inverse-kinematics solve with fixed bones: where a placed target
   // (JointObjective::targets, not a planned route) is within this distance (metres) of where the
   // goals see its joint, the fit is given the target itself there, at the pins' weight, the
