@@ -5,6 +5,8 @@
 // weights, only on the shapes.
 #include <benchmark/benchmark.h>
 
+#include "maskctl/control/des.hpp"
+
 #include <ATen/Context.h>
 
 #include <cstdlib>
@@ -95,7 +97,8 @@ BENCHMARK(BM_Decoder)->ArgNames({"batch", "backward"})->Args({1, 0})->Args({1, 1
 
 // One control pass split in its parts, at batch 1 with the weights frozen as controlled
 // generation freezes them (no weight gradients): range(0) 0 = the decoder's convolutions alone,
-// 1 = + denormalise and R (recover_joints); range(1) 1 = forward and backward; range(2) threads.
+// 1 = + denormalise and R (recover_joints), 2 = control::decode_joints (what control runs: only the
+// 67 channels R reads decoded, then R); range(1) 1 = forward and backward; range(2) threads.
 void BM_ControlPassParts(benchmark::State& st) {
   configure_runtime(int(st.range(2)));
   const bool with_recover = st.range(0) != 0, backward = st.range(1) != 0;
@@ -103,6 +106,7 @@ void BM_ControlPassParts(benchmark::State& st) {
   for (auto& p : tok.model->parameters()) p.set_requires_grad(false);
   torch::Tensor z0 = torch::randn({1, tok.model->config().code_dim, 49});
   auto run = [&](const torch::Tensor& z) {
+    if (st.range(0) == 2) return maskctl::control::decode_joints(tok, z.transpose(1, 2));
     torch::Tensor f = tok.model->decode_latent(z);
     return with_recover ? maskctl::features::recover_joints(tok.norm.denormalise(f)) : f;
   };
@@ -119,7 +123,8 @@ void BM_ControlPassParts(benchmark::State& st) {
   for (auto& p : tok.model->parameters()) p.set_requires_grad(true);
 }
 BENCHMARK(BM_ControlPassParts)->ArgNames({"recover", "backward", "threads"})
-    ->Args({0, 0, 1})->Args({0, 1, 1})->Args({1, 0, 1})->Args({1, 1, 1})->Args({1, 1, 2})
+    ->Args({0, 0, 1})->Args({0, 1, 1})->Args({1, 0, 1})->Args({1, 1, 1})->Args({2, 0, 1})->Args({2, 1, 1})->Args({1, 1, 2})
+    ->Args({2, 1, 2})
     ->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The decoder's dilated kernel at batch 1 (a control pass's shape) on each conv1d backend:

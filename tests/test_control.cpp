@@ -19,6 +19,7 @@
 #include "maskctl/control/body_prior.hpp"
 #include "maskctl/goals/physical_limits.hpp"
 #include "maskctl/features/joint_tensor.hpp"
+#include "maskctl/features/recover.hpp"
 #include "tiny_model.hpp"
 
 using namespace maskctl;
@@ -42,6 +43,34 @@ TEST(Des, GumbelNoiseHasTheGumbelMeanAndIsSeeded) {
   EXPECT_TRUE(torch::equal(ga, gb));
   EXPECT_NEAR(ga.mean().item<double>(), 0.5772156649, 0.01);  // Euler-Mascheroni constant
   EXPECT_TRUE(torch::isfinite(ga).all().item<bool>());
+}
+
+// decode_joints decodes only the 67 channels R reads: the same joints and the same gradients as
+// the whole 263-channel decode followed by R.
+TEST(Des, DecodingOnlyWhatRReadsMatchesTheWholeDecode) {
+  auto g = test::tiny_generator();
+  torch::manual_seed(5);
+  const int64_t D = g.tokenizer.model->config().code_dim;
+  const torch::Tensor weights = torch::randn({2, 20, 22, 3});
+  auto run = [&](bool whole, torch::Tensor& grad) {
+    torch::Tensor e = torch::randn({2, 5, D}, torch::TensorOptions().dtype(torch::kFloat)).mul_(0.5);
+    e = e.detach().clone().requires_grad_(true);
+    const torch::Tensor j = whole ? features::recover_joints(g.tokenizer.norm.denormalise(g.tokenizer.model->decode_latent(e.transpose(1, 2))))
+                                  : decode_joints(g.tokenizer, e);
+    (j * weights).sum().backward();
+    grad = e.grad().clone();
+    return j.detach();
+  };
+  torch::Tensor g_whole, g_part;
+  torch::manual_seed(6);
+  const torch::Tensor whole = run(true, g_whole);
+  torch::manual_seed(6);
+  const torch::Tensor part = run(false, g_part);
+  ASSERT_EQ(part.sizes(), whole.sizes());
+  EXPECT_LT((part - whole).abs().max().item<double>(), 1e-5);
+  EXPECT_LT((g_part - g_whole).abs().max().item<double>(), 1e-4 * std::max(1.0, g_whole.abs().max().item<double>()));
+  EXPECT_GT(g_whole.abs().max().item<double>(), 0.0);
+  EXPECT_THROW(g.tokenizer.model->decode_latent_channels(torch::zeros({1, D, 5}), 264), Error);
 }
 
 // The whole chain logits -> Gumbel-softmax -> codebook expectation -> decoder -> de-normalise -> R,

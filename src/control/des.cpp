@@ -20,8 +20,9 @@ torch::Tensor expected_embedding(const torch::Tensor& logits, const torch::Tenso
 }
 
 torch::Tensor decode_joints(model::LoadedTokenizer& tokenizer, const torch::Tensor& latent) {
-  torch::Tensor feat = tokenizer.model->decode_latent(latent.transpose(1, 2));
-  return features::recover_joints(tokenizer.norm.denormalise(feat));
+  constexpr int64_t C = features::kRecoverChannels;  // only what R reads is decoded
+  const torch::Tensor feat = tokenizer.model->decode_latent_channels(latent.transpose(1, 2), C);
+  return features::recover_joints(feat * tokenizer.norm.std.narrow(0, 0, C) + tokenizer.norm.mean.narrow(0, 0, C));
 }
 
 }  // namespace maskctl::control

@@ -1,5 +1,6 @@
 #include "maskctl/model/tokenizer.hpp"
 
+#include "maskctl/core/error.hpp"
 #include "maskctl/model/conv1d.hpp"
 
 namespace maskctl::model {
@@ -143,6 +144,18 @@ TokenizerImpl::TokenizerImpl(const TokenizerConfig& c) : cfg_(c) {
 torch::Tensor TokenizerImpl::encode_latent(const torch::Tensor& x) { return encoder->forward(x.permute({0, 2, 1})); }
 
 torch::Tensor TokenizerImpl::decode_latent(const torch::Tensor& z) { return decoder->forward(z).permute({0, 2, 1}); }
+
+torch::Tensor TokenizerImpl::decode_latent_channels(const torch::Tensor& z, int64_t channels) {
+  auto last = decoder->ptr<nn::Conv1dImpl>(decoder->size() - 1);  // the output layer (the constructor's)
+  if (channels < 1 || channels > last->options.out_channels())
+    throw Error("decode_latent_channels: " + std::to_string(channels) + " channels asked of a decoder with " +
+                std::to_string(last->options.out_channels()));
+  torch::Tensor h = z;
+  for (auto it = decoder->begin(); it + 1 != decoder->end(); ++it) h = it->forward<torch::Tensor>(h);
+  const auto& o = last->options;
+  auto fo = nn::functional::Conv1dFuncOptions().stride(o.stride()).padding(o.padding()).dilation(o.dilation()).groups(o.groups());
+  return nn::functional::conv1d(h, last->weight.narrow(0, 0, channels), fo.bias(last->bias.narrow(0, 0, channels))).permute({0, 2, 1});
+}
 
 TokenizerImpl::Out TokenizerImpl::forward(const torch::Tensor& x) {
   auto q = quantizer->forward(encode_latent(x));

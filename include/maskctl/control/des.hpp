@@ -17,7 +17,8 @@ torch::Tensor gumbel_like(const torch::Tensor& like, at::Generator& gen);
 torch::Tensor expected_embedding(const torch::Tensor& logits, const torch::Tensor& codebook, double tau,
                                  const torch::Tensor& gumbel, const torch::Tensor& pad);
 
-// Latent code vectors [B, N, D] (a sum over quantizer layers) -> joints [B, 4N, 22, 3].
+// Latent code vectors [B, N, D] (a sum over quantizer layers) -> joints [B, 4N, 22, 3]: the same
+// as recover_joints(denormalise(decode_latent(latent^T))), decoding only the channels R reads.
 torch::Tensor decode_joints(model::LoadedTokenizer& tokenizer, const torch::Tensor& latent);
 
 }  // namespace maskctl::control

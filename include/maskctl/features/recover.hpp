@@ -12,6 +12,9 @@ namespace maskctl::features {
 // recover_cpu.hpp is the plain-data one.
 enum class RecoverBackend { kFused, kLibtorch };
 
+// The channels R reads: [0, kRecoverChannels), the root and the joints' positions (humanml3d.hpp).
+inline constexpr int kRecoverChannels = 67;
+
 // features [B,T,263] (or [T,263]) -> joints [B,T,22,3] (or [T,22,3]).
 torch::Tensor recover_joints(const torch::Tensor& features, RecoverBackend backend = RecoverBackend::kFused);
 

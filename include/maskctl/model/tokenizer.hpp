@@ -69,6 +69,11 @@ class TokenizerImpl : public torch::nn::Module {
   explicit TokenizerImpl(const TokenizerConfig& c);
   torch::Tensor encode_latent(const torch::Tensor& x);   // [B, T, 263] -> [B, D, T/4]
   torch::Tensor decode_latent(const torch::Tensor& z);   // [B, D, N] -> [B, 4N, 263]
+  // The first `channels` feature channels alone: [B, D, N] -> [B, 4N, channels], equal to
+  // decode_latent(z).narrow(2, 0, channels). Control decodes only what R reads (channels 0..66,
+  // features/recover.hpp) hundreds of times a sample; the output layer's 263 rows were a quarter
+  // of the decoder's arithmetic, forward and backward.
+  torch::Tensor decode_latent_channels(const torch::Tensor& z, int64_t channels);
   struct Out {
     torch::Tensor recon, codes, commit;
     double perplexity0;
