@@ -10,9 +10,11 @@ namespace maskctl::control {
 
 namespace {
 
-torch::Tensor hinge_mean_max(const torch::Tensor& excess) {
+torch::Tensor hinge_mean_max(const torch::Tensor& excess, torch::Tensor* largest = nullptr) {
   torch::Tensor v = torch::relu(excess).reshape({excess.size(0), -1});
-  return v.mean(1) + v.amax(1);
+  torch::Tensor worst = v.amax(1);
+  if (largest) *largest = worst.detach();  // the largest excess, for reports: no second pass over it
+  return v.mean(1) + worst;
 }
 
 torch::Tensor median_over_frames(const torch::Tensor& len) {
@@ -47,12 +49,16 @@ ObjectiveValue trivially_met(const torch::Tensor& j) {
   return v;
 }
 
+// The largest relative change of any bone from its median over frames: len [B, T, 21] -> [B].
+torch::Tensor length_change_of(const torch::Tensor& len) {
+  return (len / median_over_frames(len) - 1).abs().reshape({len.size(0), -1}).amax(1);
+}
+
 }  // namespace
 
 torch::Tensor bone_length_change(const torch::Tensor& joints) {
   torch::NoGradGuard ng;
-  torch::Tensor len = bone_lengths(joints);
-  return (len / median_over_frames(len) - 1).abs().reshape({len.size(0), -1}).amax(1);
+  return length_change_of(bone_lengths(joints));
 }
 
 JointObjective bone_length_prior(double tolerance, const torch::Tensor& reference) {
@@ -85,12 +91,13 @@ JointObjective bone_length_prior(double tolerance, const torch::Tensor& referenc
     const bool begun = start->median.defined() && start->median.size(0) == j.size(0);
     torch::Tensor ref = begun ? start->median : median_over_frames(len.detach());
     torch::Tensor allowed = begun ? to_frames(start->allowed, j.size(1)) : torch::full({1}, tolerance);
+    const torch::Tensor excess = (len / ref - 1).abs() - allowed;
     ObjectiveValue v;
-    v.loss = hinge_mean_max((len / ref - 1).abs() - allowed);
-    torch::NoGradGuard ng;
-    v.error = bone_length_change(j);
+    v.loss = hinge_mean_max(excess);
+    torch::NoGradGuard ng;  // what is reported and compared reuses the lengths and excess computed above
+    v.error = length_change_of(len.detach());
     v.worst = v.error;
-    v.met = ((len / ref - 1).abs() - allowed).reshape({j.size(0), -1}).amax(1) <= 0.005;  // half the benchmark's 1% slack
+    v.met = excess.detach().reshape({j.size(0), -1}).amax(1) <= 0.005;  // half the benchmark's 1% slack
     return v;
   };
   return o;
@@ -107,9 +114,8 @@ JointObjective ground_prior(const torch::Tensor& reference, double slack) {
   o.evaluate = [lowest, bound](const torch::Tensor& j) {
     torch::Tensor rise = lowest(j) - to_frames(bound, j.size(1));
     ObjectiveValue v;
-    v.loss = hinge_mean_max(rise);
+    v.loss = hinge_mean_max(rise, &v.error);
     torch::NoGradGuard ng;
-    v.error = torch::relu(rise).amax(1);
     v.worst = v.error;
     v.met = v.error <= 1e-4;
     return v;
@@ -127,9 +133,8 @@ JointObjective foot_height_prior(const torch::Tensor& reference, double band) {
   o.evaluate = [feet, heights, band](const torch::Tensor& j) {
     const torch::Tensor excess = (j.index_select(2, feet).select(-1, 1) - to_frames(heights, j.size(1))).abs() - band;
     ObjectiveValue v;
-    v.loss = hinge_mean_max(excess);
+    v.loss = hinge_mean_max(excess, &v.error);
     torch::NoGradGuard ng;
-    v.error = torch::relu(excess).reshape({j.size(0), -1}).amax(1);
     v.worst = v.error;
     v.met = v.error <= 0;
     return v;
@@ -144,9 +149,8 @@ namespace {
 // met within 1 mm (or 1 mm/s).
 ObjectiveValue excess_beyond_reference(const torch::Tensor& excess, double loss_divisor) {
   ObjectiveValue v;
-  v.loss = hinge_mean_max(excess) / loss_divisor;
+  v.loss = hinge_mean_max(excess, &v.error) / loss_divisor;
   torch::NoGradGuard ng;
-  v.error = torch::relu(excess).reshape({excess.size(0), -1}).amax(1);
   v.worst = v.error;
   v.met = v.error <= 1e-3;
   return v;
