@@ -85,6 +85,10 @@ if all(v is not None for v in parts.values()):
     print(f"- One control pass at batch 1, weights frozen, 1 thread: the decoder's convolutions {parts[(0, 0)]:.2f} ms forward, "
           f"{parts[(0, 1)]:.2f} ms forward+backward; with R {parts[(1, 0)]:.2f} / {parts[(1, 1)]:.2f} ms"
           + (f"; forward+backward with R on 2 threads {two:.2f} ms ({parts[(1, 1)] / two:.2f}x one thread)." if two else "."))
+only = {b: ms(f"BM_ControlPassParts/recover:2/backward:{b}/threads:1/real_time") for b in (0, 1)}
+if parts[(1, 1)] is not None and all(v is not None for v in only.values()):
+    print(f"- The same pass as control runs it (control::decode_joints: only the 67 channels R reads decoded, then R), 1 thread: "
+          f"{only[0]:.2f} ms forward, {only[1]:.2f} ms forward+backward ({parts[(1, 1)] / only[1]:.2f}x faster than the whole decode + R).")
 for frames in (49, 98):
     lt, mk = ms(f"BM_DilatedConv/mkldnn:0/frames:{frames}/real_time"), ms(f"BM_DilatedConv/mkldnn:1/frames:{frames}/real_time")
     if lt is not None and mk is not None:
