@@ -65,15 +65,22 @@ void BM_PassObjectives(benchmark::State& st, const std::string& stem, int which)
     return;
   }
   std::vector<control::JointObjective> list = s.objectives;
-  if (which >= 0) list = {s.objectives[size_t(which)]};
+  if (which >= 0) list = {s.objectives[size_t(which)]};  // -1: every objective on the same joints; -2: as a pass
   for (auto& o : list)
     if (o.begin) o.begin(s.joints);
+  std::vector<control::JointObjective> goals, body;
+  for (const auto& o : list) (o.body ? body : goals).push_back(o);
   for (auto _ : st) {
     torch::Tensor j = s.joints.clone().requires_grad_(true);
-    control::evaluate_all(list, j).loss.sum().backward();
+    if (which == -2) {  // as a pass runs them: the rigid view built once, the goals on it, the priors on the raw joints beside it
+      const torch::Tensor rigid = control::with_bone_lengths(j, control::median_bone_lengths(j));
+      (control::evaluate_all(goals, rigid).loss + control::evaluate_all(body, j, rigid).loss).sum().backward();
+    } else {
+      control::evaluate_all(list, j).loss.sum().backward();
+    }
     benchmark::DoNotOptimize(j.grad().data_ptr<float>());
   }
-  st.SetLabel(which < 0 ? "all" : list[0].name);
+  st.SetLabel(which == -2 ? "a pass: rigid view + all" : which < 0 ? "all" : list[0].name);
 }
 
 // The capsule obstacle's clearance alone on the room's scene, each backend (range(0) 0 = fused,
@@ -111,8 +118,8 @@ int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   for (const std::string stem : {"room", "narrow_gap", "waypoint_path"}) {
     const size_t n = build(stem).objectives.size();
-    for (int i = -1; i < int(n); ++i)
-      benchmark::RegisterBenchmark(("BM_PassObjectives/" + stem + "/" + (i < 0 ? std::string("all") : std::to_string(i))).c_str(),
+    for (int i = -2; i < int(n); ++i)
+      benchmark::RegisterBenchmark(("BM_PassObjectives/" + stem + "/" + (i == -2 ? std::string("pass") : i < 0 ? std::string("all") : std::to_string(i))).c_str(),
                                    [stem, i](benchmark::State& st) { BM_PassObjectives(st, stem, i); })
           ->Unit(benchmark::kMillisecond)
           ->UseRealTime();

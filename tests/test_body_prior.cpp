@@ -318,6 +318,31 @@ TEST(BodyPrior, RigidityHoldsEachJointToTheReferencesDistanceFromARigidBodyByHan
 
 // The snap by hand: one joint, 30 frames at the origin; targets at frames 10 (0.01 m along x) and
 // 14 (0.01 m along z), and one at frame 25 farther than the radius. Spread 3: weights 1 - s/4.
+// Controlled generation hands the accelerations and rigidity priors the rigid view it built for the
+// goals (JointObjective::evaluate_rigid); on a wobbling, stretching body that must be what each
+// prior computes on its own, loss, error, met and gradient.
+TEST(BodyPrior, ThePriorsThatReboneTakeAGivenRigidViewAsTheirOwn) {
+  torch::manual_seed(7);
+  const torch::Tensor base = rest_body(12) + 0.03 * torch::randn({1, 12, 22, 3});
+  const torch::Tensor reference = rest_body(12) + 0.01 * torch::randn({1, 12, 22, 3});
+  for (const JointObjective& o : {acceleration_prior(0.02), rigidity_prior(reference, 0.0)}) {
+    ASSERT_TRUE(o.evaluate_rigid) << o.name;
+    torch::Tensor a = base.clone().requires_grad_(true), b = base.clone().requires_grad_(true);
+    const ObjectiveValue own = o.evaluate(a);
+    const ObjectiveValue given = o.evaluate_rigid(b, with_bone_lengths(b, median_bone_lengths(b)));
+    EXPECT_GT(own.loss.item<double>(), 0.0) << o.name;  // the test needs a violation to compare
+    EXPECT_NEAR(given.loss.item<double>(), own.loss.item<double>(), 1e-6) << o.name;
+    EXPECT_NEAR(given.error.item<double>(), own.error.item<double>(), 1e-6) << o.name;
+    EXPECT_EQ(given.met.item<bool>(), own.met.item<bool>()) << o.name;
+    own.loss.sum().backward();
+    given.loss.sum().backward();
+    EXPECT_LT((a.grad() - b.grad()).abs().max().item<double>(), 1e-5) << o.name;
+    // evaluate_all takes the given view where an objective has the entry point, the rest as before.
+    const CombinedValue all = evaluate_all({o, ground_prior(reference, 0.01)}, base, with_bone_lengths(base, median_bone_lengths(base)));
+    EXPECT_NEAR(all.loss.item<double>(), evaluate_all({o, ground_prior(reference, 0.01)}, base).loss.item<double>(), 1e-6) << o.name;
+  }
+}
+
 TEST(SnapToTargets, KeyframesTakeTheTargetAndTheirNeighboursATriangleOfIt) {
   const int F = 30, W = 3;
   torch::Tensor j = torch::zeros({1, F, 22, 3});

@@ -191,9 +191,17 @@ JointObjective self_collision_prior(const torch::Tensor& reference, double slack
   return o;
 }
 
-torch::Tensor rigid_body_residual(const torch::Tensor& joints) {
-  const torch::Tensor d = joints - with_bone_lengths(joints, median_bone_lengths(joints));
+namespace {
+
+torch::Tensor distance_to_rigid(const torch::Tensor& joints, const torch::Tensor& rigid) {
+  const torch::Tensor d = joints - rigid;
   return torch::sqrt((d * d).sum(-1) + 1e-12);
+}
+
+}  // namespace
+
+torch::Tensor rigid_body_residual(const torch::Tensor& joints) {
+  return distance_to_rigid(joints, with_bone_lengths(joints, median_bone_lengths(joints)));
 }
 
 JointObjective rigidity_prior(const torch::Tensor& reference, double slack) {
@@ -203,7 +211,10 @@ JointObjective rigidity_prior(const torch::Tensor& reference, double slack) {
   o.regulariser = true;
   o.body = true;
   o.repairs_body = true;
-  o.evaluate = [allowed](const torch::Tensor& j) { return excess_beyond_reference(rigid_body_residual(j) - allowed, 1.0); };
+  o.evaluate_rigid = [allowed](const torch::Tensor& j, const torch::Tensor& rigid) {
+    return excess_beyond_reference(distance_to_rigid(j, rigid) - allowed, 1.0);
+  };
+  o.evaluate = [rigid = o.evaluate_rigid](const torch::Tensor& j) { return rigid(j, with_bone_lengths(j, median_bone_lengths(j))); };
   return o;
 }
 
@@ -214,9 +225,9 @@ JointObjective acceleration_prior(double limit) {
   o.body = true;
   o.repairs_body = true;
   o.judges_plausibility = true;
-  o.evaluate = [limit](const torch::Tensor& j) {
+  o.evaluate_rigid = [limit](const torch::Tensor& j, const torch::Tensor& rigid) {
     if (j.size(1) < 3) return trivially_met(j);
-    torch::Tensor mag = accelerations(with_bone_lengths(j, median_bone_lengths(j)));
+    torch::Tensor mag = accelerations(rigid);
     ObjectiveValue v;
     v.loss = hinge_mean_max(mag - limit);
     torch::NoGradGuard ng;
@@ -225,6 +236,7 @@ JointObjective acceleration_prior(double limit) {
     v.met = v.error <= limit + 1e-4;
     return v;
   };
+  o.evaluate = [rigid = o.evaluate_rigid](const torch::Tensor& j) { return rigid(j, with_bone_lengths(j, median_bone_lengths(j))); };
   return o;
 }
 

@@ -210,25 +210,31 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   std::vector<JointObjective> goals_only, scaled, unscaled;
   const bool all_scaled = schedule.fit_round_scaling == FitRoundScaling::kEveryBodyPrior;
   for (const auto& o : objectives) (!o.body ? goals_only : (all_scaled || o.repairs_body) ? scaled : unscaled).push_back(o);
+  const bool goals_see_rigid = schedule.rigid_goals && opt.fit_skeleton;
   auto goal_view = [&](const torch::Tensor& raw) {
-    if (!schedule.rigid_goals || !opt.fit_skeleton) return raw;  // raw outputs are judged raw
+    if (!goals_see_rigid) return raw;  // raw outputs are judged raw
     return with_bone_lengths(raw, median_bone_lengths(raw));
   };
   // The goals on `seen` (the goal view of the raw joints, or that moved by the fit), the body
   // priors on `raw` at `body_scale` x their weight.
-  auto evaluate_split = [&](const torch::Tensor& seen, const torch::Tensor& raw, double body_scale) {
+  // `rigid`: the rigid view of `raw` where the goals see it (built once a pass, shared with the
+  // priors that re-bone; JointObjective::evaluate_rigid), else undefined.
+  auto evaluate_split = [&](const torch::Tensor& seen, const torch::Tensor& raw, double body_scale, const torch::Tensor& rigid) {
     CombinedValue v = evaluate_all(goals_only, seen);
     if (scaled.empty() && unscaled.empty()) return v;
-    CombinedValue w = evaluate_all(scaled, raw);
+    CombinedValue w = evaluate_all(scaled, raw, rigid);
     if (!unscaled.empty()) {
-      const CombinedValue u = evaluate_all(unscaled, raw);
+      const CombinedValue u = evaluate_all(unscaled, raw, rigid);
       w = CombinedValue{body_scale * w.loss + u.loss, w.met, w.converged & u.converged, w.plausible & u.plausible};
     } else {
       w.loss = body_scale * w.loss;
     }
     return CombinedValue{v.loss + w.loss, v.met, v.converged & w.converged, w.plausible};
   };
-  auto evaluate_raw = [&](const torch::Tensor& raw) { return evaluate_split(goal_view(raw), raw, 1.0); };
+  auto evaluate_raw = [&](const torch::Tensor& raw) {
+    const torch::Tensor seen = goal_view(raw);
+    return evaluate_split(seen, raw, 1.0, goals_see_rigid ? seen : torch::Tensor());
+  };
   int logits_iterations = 0;
   bool begun = false;  // the objectives' begin hooks ran
   torch::Tensor soft;  // the last step's optimised distribution over the codes, Gumbel-perturbed
@@ -423,7 +429,8 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     final_iterations += optimise(latent, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, schedule.fit_round_iterations, objectives,
                                  decode, begun, [&](const torch::Tensor& e) {
                                    const torch::Tensor raw = decode(e);
-                                   return evaluate_split(goal_view(raw) + shift, raw, body_scale);
+                                   const torch::Tensor seen = goal_view(raw);
+                                   return evaluate_split(seen + shift, raw, body_scale, goals_see_rigid ? seen : torch::Tensor());
                                  });
     joints = decode(latent).detach().contiguous();
     fitted = fit_all(joints);
@@ -451,7 +458,9 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
       final_iterations += optimise(x, schedule.final_lr * schedule.skating_round_lr_ratio, schedule, n, objectives, decode, begun,
                                    [&](const torch::Tensor& e) {
                                      const torch::Tensor raw = decode(e);
-                                     const CombinedValue v = evaluate_all(goals_only, goal_view(raw) + shift), w = evaluate_all(body, raw);
+                                     const torch::Tensor seen = goal_view(raw);
+                                     const CombinedValue v = evaluate_all(goals_only, seen + shift),
+                                                         w = evaluate_all(body, raw, goals_see_rigid ? seen : torch::Tensor());
                                      return CombinedValue{v.loss + w.loss, v.met, v.converged & w.converged, w.plausible};
                                    });
       const torch::Tensor polished = fit_all(decode(x).detach().contiguous());

@@ -41,12 +41,12 @@ JointObjective joint_control_objective(JointTargets targets, double tolerance_m)
   return o;
 }
 
-CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints) {
+CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints, const torch::Tensor& rigid) {
   CombinedValue c{torch::zeros({joints.size(0)}, joints.options()), torch::ones({joints.size(0)}, torch::kBool),
                   torch::ones({joints.size(0)}, torch::kBool), torch::ones({joints.size(0)}, torch::kBool),
                   torch::ones({joints.size(0)}, torch::kBool)};
   for (const auto& o : objectives) {
-    ObjectiveValue v = o.evaluate(joints);
+    ObjectiveValue v = rigid.defined() && o.evaluate_rigid ? o.evaluate_rigid(joints, rigid) : o.evaluate(joints);
     c.loss = c.loss + o.weight * v.loss;
     // A regulariser does not decide whether the goals are met, but the optimiser does not stop
     // while one is violated (a body prior broken on the way to a goal must be repaired first).

@@ -33,6 +33,11 @@ struct ObjectiveValue {
 struct JointObjective {
   std::string name;
   std::function<ObjectiveValue(const torch::Tensor& joints)> evaluate;
+  // Optional: the same evaluation, handed also `rigid`, the joints re-boned to their median bone
+  // lengths (with_bone_lengths(joints, median_bone_lengths(joints)), control/rigid_bones.hpp), by a
+  // caller that has it already. Controlled generation builds that view once a pass for the goals;
+  // the priors that need it too (accelerations, rigidity) take it instead of re-boning again.
+  std::function<ObjectiveValue(const torch::Tensor& joints, const torch::Tensor& rigid)> evaluate_rigid;
   double weight = 1.0;
   // A regulariser (a body prior such as fixed bone lengths, the planned route) adds its loss and
   // keeps the optimiser going while it is not met, but does not decide whether the goals are met;
@@ -86,6 +91,7 @@ struct CombinedValue {
   torch::Tensor plausible;  // [B] bool, every objective that judges plausibility met
   torch::Tensor settled;    // [B] bool, every objective settled (evaluate_all only)
 };
-CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints);
+// `rigid`, where given, is the rigid view of `joints` (see JointObjective::evaluate_rigid).
+CombinedValue evaluate_all(const std::vector<JointObjective>& objectives, const torch::Tensor& joints, const torch::Tensor& rigid = {});
 
 }  // namespace maskctl::control
