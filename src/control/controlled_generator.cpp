@@ -182,7 +182,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   // One sample's hundreds of batch-1 passes run on one intra-op thread: a second thread makes a pass
   // slower, not faster (BM_ControlPassParts threads:2), the decoder's dilated kernels take oneDNN
   // only on one (model/conv1d.hpp), and beside other work on the cores the threads' waits for each
-  // other made a `generate --goals` stage 40x slower. The skeleton fits keep their own threads.
+  // other made a `generate --goals` stage 45x slower. The skeleton fits keep their own threads.
   model::ScopedThreadCap cap(reqs.size() == 1 || int(reqs.size()) <= opt.single_thread_max_batch ? 1 : 0);
   auto t0 = Clock::now();
   auto& M = g_.masked.model;
