@@ -73,7 +73,7 @@ void BM_PassObjectives(benchmark::State& st, const std::string& stem, int which)
   for (auto _ : st) {
     torch::Tensor j = s.joints.clone().requires_grad_(true);
     if (which == -2) {  // as a pass runs them: the rigid view built once, the goals on it, the priors on the raw joints beside it
-      const torch::Tensor rigid = control::with_bone_lengths(j, control::median_bone_lengths(j));
+      const torch::Tensor rigid = control::rigid_view(j);
       (control::evaluate_all(goals, rigid).loss + control::evaluate_all(body, j, rigid).loss).sum().backward();
     } else {
       control::evaluate_all(list, j).loss.sum().backward();
@@ -106,7 +106,7 @@ void BM_RigidView(benchmark::State& st) {
   static const SpecObjectives s = build("room");
   for (auto _ : st) {
     torch::Tensor j = s.joints.clone().requires_grad_(true);
-    control::with_bone_lengths(j, control::median_bone_lengths(j)).sum().backward();
+    control::rigid_view(j).sum().backward();
     benchmark::DoNotOptimize(j.grad().data_ptr<float>());
   }
 }

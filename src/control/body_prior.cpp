@@ -1,5 +1,6 @@
 #include "maskctl/control/body_prior.hpp"
 
+#include <functional>
 #include <memory>
 
 #include "maskctl/control/rigid_bones.hpp"
@@ -198,10 +199,16 @@ torch::Tensor distance_to_rigid(const torch::Tensor& joints, const torch::Tensor
   return torch::sqrt((d * d).sum(-1) + 1e-12);
 }
 
+// JointObjective::evaluate for a prior that has evaluate_rigid: the view built from the joints.
+std::function<ObjectiveValue(const torch::Tensor&)> on_own_rigid_view(
+    std::function<ObjectiveValue(const torch::Tensor&, const torch::Tensor&)> evaluate_rigid) {
+  return [evaluate_rigid = std::move(evaluate_rigid)](const torch::Tensor& j) { return evaluate_rigid(j, rigid_view(j)); };
+}
+
 }  // namespace
 
 torch::Tensor rigid_body_residual(const torch::Tensor& joints) {
-  return distance_to_rigid(joints, with_bone_lengths(joints, median_bone_lengths(joints)));
+  return distance_to_rigid(joints, rigid_view(joints));
 }
 
 JointObjective rigidity_prior(const torch::Tensor& reference, double slack) {
@@ -214,7 +221,7 @@ JointObjective rigidity_prior(const torch::Tensor& reference, double slack) {
   o.evaluate_rigid = [allowed](const torch::Tensor& j, const torch::Tensor& rigid) {
     return excess_beyond_reference(distance_to_rigid(j, rigid) - allowed, 1.0);
   };
-  o.evaluate = [rigid = o.evaluate_rigid](const torch::Tensor& j) { return rigid(j, with_bone_lengths(j, median_bone_lengths(j))); };
+  o.evaluate = on_own_rigid_view(o.evaluate_rigid);
   return o;
 }
 
@@ -236,7 +243,7 @@ JointObjective acceleration_prior(double limit) {
     v.met = v.error <= limit + 1e-4;
     return v;
   };
-  o.evaluate = [rigid = o.evaluate_rigid](const torch::Tensor& j) { return rigid(j, with_bone_lengths(j, median_bone_lengths(j))); };
+  o.evaluate = on_own_rigid_view(o.evaluate_rigid);
   return o;
 }
 

@@ -217,28 +217,27 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   const bool goals_see_rigid = schedule.rigid_goals && opt.fit_skeleton;
   auto goal_view = [&](const torch::Tensor& raw) {
     if (!goals_see_rigid) return raw;  // raw outputs are judged raw
-    return with_bone_lengths(raw, median_bone_lengths(raw));
+    return rigid_view(raw);
   };
-  // The goals on `seen` (the goal view of the raw joints, or that moved by the fit), the body
-  // priors on `raw` at `body_scale` x their weight.
-  // `rigid`: the rigid view of `raw` where the goals see it (built once a pass, shared with the
-  // priors that re-bone; JointObjective::evaluate_rigid), else undefined.
-  auto evaluate_split = [&](const torch::Tensor& seen, const torch::Tensor& raw, double body_scale, const torch::Tensor& rigid) {
-    CombinedValue v = evaluate_all(goals_only, seen);
+  // The rigid view of `raw` where the goals see it (built once a pass, shared with the priors that
+  // re-bone: JointObjective::evaluate_rigid), else undefined.
+  auto rigid_of = [&](const torch::Tensor& seen) { return goals_see_rigid ? seen : torch::Tensor(); };
+  // The goals on the goal view of the raw joints, moved by `shift` (the fit's displacement) where
+  // given; the body priors on `raw` at `body_scale` x their weight.
+  auto evaluate_split = [&](const torch::Tensor& raw, const torch::Tensor& shift, double body_scale) {
+    const torch::Tensor seen = goal_view(raw);
+    CombinedValue v = evaluate_all(goals_only, shift.defined() ? seen + shift : seen);
     if (scaled.empty() && unscaled.empty()) return v;
-    CombinedValue w = evaluate_all(scaled, raw, rigid);
+    CombinedValue w = evaluate_all(scaled, raw, rigid_of(seen));
     if (!unscaled.empty()) {
-      const CombinedValue u = evaluate_all(unscaled, raw, rigid);
+      const CombinedValue u = evaluate_all(unscaled, raw, rigid_of(seen));
       w = CombinedValue{body_scale * w.loss + u.loss, w.met, w.converged & u.converged, w.plausible & u.plausible};
     } else {
       w.loss = body_scale * w.loss;
     }
     return CombinedValue{v.loss + w.loss, v.met, v.converged & w.converged, w.plausible};
   };
-  auto evaluate_raw = [&](const torch::Tensor& raw) {
-    const torch::Tensor seen = goal_view(raw);
-    return evaluate_split(seen, raw, 1.0, goals_see_rigid ? seen : torch::Tensor());
-  };
+  auto evaluate_raw = [&](const torch::Tensor& raw) { return evaluate_split(raw, torch::Tensor(), 1.0); };
   int logits_iterations = 0;
   bool begun = false;  // the objectives' begin hooks ran
   torch::Tensor soft;  // the last step's optimised distribution over the codes, Gumbel-perturbed
@@ -432,9 +431,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     const torch::Tensor shift = fitted - goal_view(joints);
     final_iterations += optimise(latent, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, schedule.fit_round_iterations, objectives,
                                  decode, begun, [&](const torch::Tensor& e) {
-                                   const torch::Tensor raw = decode(e);
-                                   const torch::Tensor seen = goal_view(raw);
-                                   return evaluate_split(seen + shift, raw, body_scale, goals_see_rigid ? seen : torch::Tensor());
+                                   return evaluate_split(decode(e), shift, body_scale);
                                  });
     joints = decode(latent).detach().contiguous();
     fitted = fit_all(joints);
@@ -464,7 +461,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
                                      const torch::Tensor raw = decode(e);
                                      const torch::Tensor seen = goal_view(raw);
                                      const CombinedValue v = evaluate_all(goals_only, seen + shift),
-                                                         w = evaluate_all(body, raw, goals_see_rigid ? seen : torch::Tensor());
+                                                         w = evaluate_all(body, raw, rigid_of(seen));
                                      return CombinedValue{v.loss + w.loss, v.met, v.converged & w.converged, w.plausible};
                                    });
       const torch::Tensor polished = fit_all(decode(x).detach().contiguous());

@@ -40,4 +40,6 @@ torch::Tensor median_bone_lengths(const torch::Tensor& joints) {
   return std::get<0>(bone_lengths(joints.detach()).median(1));
 }
 
+torch::Tensor rigid_view(const torch::Tensor& joints) { return with_bone_lengths(joints, median_bone_lengths(joints)); }
+
 }  // namespace maskctl::control

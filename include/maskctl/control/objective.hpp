@@ -33,9 +33,8 @@ struct ObjectiveValue {
 struct JointObjective {
   std::string name;
   std::function<ObjectiveValue(const torch::Tensor& joints)> evaluate;
-  // Optional: the same evaluation, handed also `rigid`, the joints re-boned to their median bone
-  // lengths (with_bone_lengths(joints, median_bone_lengths(joints)), control/rigid_bones.hpp), by a
-  // caller that has it already. Controlled generation builds that view once a pass for the goals;
+  // Optional: the same evaluation, handed also `rigid`, rigid_view(joints) (the joints re-boned to
+  // their median bone lengths, control/rigid_bones.hpp), by a caller that has it already. Controlled generation builds that view once a pass for the goals;
   // the priors that need it too (accelerations, rigidity) take it instead of re-boning again.
   std::function<ObjectiveValue(const torch::Tensor& joints, const torch::Tensor& rigid)> evaluate_rigid;
   double weight = 1.0;

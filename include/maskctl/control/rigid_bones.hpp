@@ -24,4 +24,9 @@ torch::Tensor with_bone_lengths(const torch::Tensor& joints, const torch::Tensor
 // Each bone's median length over frames, detached: joints [B, T, 22, 3] -> [B, 21].
 torch::Tensor median_bone_lengths(const torch::Tensor& joints);
 
+// The rigid view of a motion: joints re-boned to their own median lengths,
+// with_bone_lengths(joints, median_bone_lengths(joints)), what the goals see and what the
+// rigidity and acceleration priors measure against.
+torch::Tensor rigid_view(const torch::Tensor& joints);
+
 }  // namespace maskctl::control
