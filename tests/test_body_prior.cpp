@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <array>
+#include <functional>
+#include <vector>
 
 #include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/rigid_bones.hpp"
@@ -340,6 +342,58 @@ TEST(BodyPrior, ThePriorsThatReboneTakeAGivenRigidViewAsTheirOwn) {
     // evaluate_all takes the given view where an objective has the entry point, the rest as before.
     const CombinedValue all = evaluate_all({o, ground_prior(reference, 0.01)}, base, with_bone_lengths(base, median_bone_lengths(base)));
     EXPECT_NEAR(all.loss.item<double>(), evaluate_all({o, ground_prior(reference, 0.01)}, base).loss.item<double>(), 1e-6) << o.name;
+  }
+}
+
+// Each fused prior against the libtorch graph it replaces (loss, error, met, and the gradient
+// under random per-sample weights), in double on a walking, wobbling body of two samples whose
+// feet slide near the floor, so that every hinge has entries on both sides; its gradient against
+// central differences of its own loss; and in float, as controlled generation runs it.
+TEST(BodyPriorFused, EachPriorMatchesTheLibtorchReferenceAndFiniteDifferences) {
+  torch::manual_seed(11);
+  const int T = 14;
+  torch::Tensor walk = rest_body(T).repeat({2, 1, 1, 1}).to(torch::kDouble);
+  walk.select(-1, 1) -= 0.78;  // ankles and toes 2 cm above the floor, below the contact height
+  walk.select(-1, 0) += 0.04 * torch::arange(T, torch::kDouble).view({1, T, 1});  // 0.8 m/s forward
+  const torch::Tensor j0 = walk + 0.02 * torch::randn({2, T, 22, 3}, torch::kDouble);
+  // The reference slides at 0.6 m/s: its allowance is smaller than the motion's violation.
+  torch::Tensor reference = walk + 0.01 * torch::randn({2, T, 22, 3}, torch::kDouble);
+  reference.select(-1, 0) -= 0.01 * torch::arange(T, torch::kDouble).view({1, T, 1});
+  const torch::Tensor weights = torch::tensor({0.7, 1.3}, torch::kDouble);
+  using B = BodyPriorBackend;
+  const std::vector<std::function<JointObjective(B)>> priors = {
+      [&](B b) { return bone_length_prior(0.02, reference, b); },
+      [&](B b) { return bone_length_prior(0.02, {}, b); },
+      [&](B b) { return acceleration_prior(0.03, b); },
+      [&](B b) { return skating_prior(reference, b); },
+      [&](B b) { return skating_prior({}, b); },
+      [&](B b) { return rigidity_prior(reference, 0.0, b); },
+  };
+  for (const auto& make : priors) {
+    const JointObjective fused = make(B::kFused), graph = make(B::kLibtorch);
+    auto run = [&](const JointObjective& o, const torch::Tensor& at) {
+      torch::Tensor j = at.clone().requires_grad_(true);
+      const ObjectiveValue v = o.evaluate(j);
+      (v.loss * weights).sum().backward();
+      return std::make_pair(v, j.grad());
+    };
+    const auto [f, fg] = run(fused, j0);
+    const auto [r, rg] = run(graph, j0);
+    ASSERT_GT(r.loss.min().item<double>(), 0.0) << fused.name;  // every sample has an excess to compare
+    // 1e-9: without a start the reference's tolerance is a float tensor (0.02 to 5e-10).
+    EXPECT_LT((f.loss - r.loss).abs().max().item<double>(), 1e-9) << fused.name;
+    EXPECT_LT((f.error - r.error).abs().max().item<double>(), 1e-9) << fused.name;
+    EXPECT_TRUE(torch::equal(f.met, r.met)) << fused.name;
+    EXPECT_LT((fg - rg).abs().max().item<double>(), 1e-10) << fused.name;
+    auto value = [&](const torch::Tensor& j) { return (fused.evaluate(j).loss * weights).sum().item<double>(); };
+    const double h = 1e-7;
+    for (int64_t flat : {3, 100, 250, 777, 1040, 1500, 1801}) {
+      torch::Tensor a = j0.clone(), b = j0.clone();
+      a.view(-1)[flat] += h, b.view(-1)[flat] -= h;
+      EXPECT_NEAR(fg.view(-1)[flat].item<double>(), (value(a) - value(b)) / (2 * h), 1e-5) << fused.name << " " << flat;
+    }
+    const torch::Tensor jf = j0.to(torch::kFloat);
+    EXPECT_LT((fused.evaluate(jf).loss - graph.evaluate(jf).loss).abs().max().item<float>(), 1e-5f) << fused.name;
   }
 }
 

@@ -3,6 +3,7 @@
 #include <functional>
 #include <memory>
 
+#include "body_prior_fused.hpp"
 #include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/goals/physical.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
@@ -62,7 +63,7 @@ torch::Tensor bone_length_change(const torch::Tensor& joints) {
   return length_change_of(bone_lengths(joints));
 }
 
-JointObjective bone_length_prior(double tolerance, const torch::Tensor& reference) {
+JointObjective bone_length_prior(double tolerance, const torch::Tensor& reference, BodyPriorBackend backend) {
   struct Start {
     torch::Tensor median;   // [B, 1, 21]
     torch::Tensor allowed;  // [B, T, 21]
@@ -87,13 +88,28 @@ JointObjective bone_length_prior(double tolerance, const torch::Tensor& referenc
   };
   if (reference.defined()) hold_to(reference);
   else o.begin = hold_to;
-  o.evaluate = [start, tolerance](const torch::Tensor& j) {
-    torch::Tensor len = bone_lengths(j);
+  o.evaluate = [start, tolerance, backend](const torch::Tensor& j) {
     const bool begun = start->median.defined() && start->median.size(0) == j.size(0);
+    ObjectiveValue v;
+    if (backend == BodyPriorBackend::kFused && j.device().is_cpu()) {
+      torch::Tensor ref = start->median, allowed;
+      if (begun) {
+        allowed = to_frames(start->allowed, j.size(1));
+      } else {
+        torch::NoGradGuard ng;
+        ref = median_over_frames(bone_lengths(j.detach()));
+        allowed = torch::full({j.size(0), j.size(1), smpl22::kJoints - 1}, tolerance, j.options());
+      }
+      const detail::FusedPrior f = detail::bone_hinge_fused(j, ref, allowed);
+      v.loss = f.loss;
+      v.error = v.worst = f.extra;
+      v.met = f.largest <= 0.005;
+      return v;
+    }
+    torch::Tensor len = bone_lengths(j);
     torch::Tensor ref = begun ? start->median : median_over_frames(len.detach());
     torch::Tensor allowed = begun ? to_frames(start->allowed, j.size(1)) : torch::full({1}, tolerance);
     const torch::Tensor excess = (len / ref - 1).abs() - allowed;
-    ObjectiveValue v;
     v.loss = hinge_mean_max(excess);
     torch::NoGradGuard ng;  // what is reported and compared reuses the lengths and excess computed above
     v.error = length_change_of(len.detach());
@@ -157,9 +173,18 @@ ObjectiveValue excess_beyond_reference(const torch::Tensor& excess, double loss_
   return v;
 }
 
+// The same from a fused kernel's loss and largest excess.
+ObjectiveValue fused_excess_beyond_reference(const detail::FusedPrior& f) {
+  ObjectiveValue v;
+  v.loss = f.loss;
+  v.error = v.worst = f.largest;
+  v.met = v.error <= 1e-3;
+  return v;
+}
+
 }  // namespace
 
-JointObjective skating_prior(const torch::Tensor& reference) {
+JointObjective skating_prior(const torch::Tensor& reference, BodyPriorBackend backend) {
   namespace ph = goals::physical;
   const torch::Tensor feet = foot_joints();
   auto violation = [feet](const torch::Tensor& j) {
@@ -171,8 +196,12 @@ JointObjective skating_prior(const torch::Tensor& reference) {
   o.name = "body: feet that do not skate";
   o.regulariser = true;
   o.body = true;
-  o.evaluate = [violation, allowed](const torch::Tensor& j) {
+  o.evaluate = [violation, allowed, backend](const torch::Tensor& j) {
     if (j.size(1) < 2) return trivially_met(j);
+    if (backend == BodyPriorBackend::kFused && j.device().is_cpu())
+      return fused_excess_beyond_reference(
+          detail::skating_hinge_fused(j, allowed.defined() ? to_frames(allowed, j.size(1) - 1) : torch::Tensor(), ph::kSkateSpeed,
+                                      ph::kContactHeight, kMotionFps, kMotionFps));
     return excess_beyond_reference(allowed.defined() ? violation(j) - to_frames(allowed, j.size(1) - 1) : violation(j), kMotionFps);
   };
   return o;
@@ -211,29 +240,38 @@ torch::Tensor rigid_body_residual(const torch::Tensor& joints) {
   return distance_to_rigid(joints, rigid_view(joints));
 }
 
-JointObjective rigidity_prior(const torch::Tensor& reference, double slack) {
+JointObjective rigidity_prior(const torch::Tensor& reference, double slack, BodyPriorBackend backend) {
   const torch::Tensor allowed = std::get<0>(rigid_body_residual(reference.detach()).max(1, true)) + slack;  // [B, 1, 22]
   JointObjective o;
   o.name = "body: rigidity";
   o.regulariser = true;
   o.body = true;
   o.repairs_body = true;
-  o.evaluate_rigid = [allowed](const torch::Tensor& j, const torch::Tensor& rigid) {
+  o.evaluate_rigid = [allowed, backend](const torch::Tensor& j, const torch::Tensor& rigid) {
+    if (backend == BodyPriorBackend::kFused && j.device().is_cpu()) return fused_excess_beyond_reference(detail::rigidity_hinge_fused(j, rigid, allowed));
     return excess_beyond_reference(distance_to_rigid(j, rigid) - allowed, 1.0);
   };
   o.evaluate = on_own_rigid_view(o.evaluate_rigid);
   return o;
 }
 
-JointObjective acceleration_prior(double limit) {
+JointObjective acceleration_prior(double limit, BodyPriorBackend backend) {
   JointObjective o;
   o.name = "body: acceleration";
   o.regulariser = true;
   o.body = true;
   o.repairs_body = true;
   o.judges_plausibility = true;
-  o.evaluate_rigid = [limit](const torch::Tensor& j, const torch::Tensor& rigid) {
+  o.evaluate_rigid = [limit, backend](const torch::Tensor& j, const torch::Tensor& rigid) {
     if (j.size(1) < 3) return trivially_met(j);
+    if (backend == BodyPriorBackend::kFused && j.device().is_cpu()) {
+      const detail::FusedPrior f = detail::acceleration_hinge_fused(rigid, limit);
+      ObjectiveValue v;
+      v.loss = f.loss;
+      v.error = v.worst = f.extra;
+      v.met = v.error <= limit + 1e-4;
+      return v;
+    }
     torch::Tensor mag = accelerations(rigid);
     ObjectiveValue v;
     v.loss = hinge_mean_max(mag - limit);

@@ -12,6 +12,14 @@ namespace maskctl::control {
 
 using features::bone_lengths;
 
+// Which implementation computes a prior's loss. kFused: the whole loss, from the joints to the mean
+// + max of its hinge, as one autograd node with a plain C++ forward and backward
+// (control/body_prior_fused.cpp); the default, since controlled generation runs the priors at every
+// decoder pass, and as libtorch graphs the bone-length, acceleration, skating and rigidity priors
+// were 15-25 small ops each way, 0.22-0.27 ms a pass apiece. kLibtorch: those graphs, the
+// reference the fused kernels are held to (tests/test_body_prior.cpp, BodyPriorFused.*).
+enum class BodyPriorBackend { kFused, kLibtorch };
+
 // Largest relative change of any bone from its own (lower) median over frames, per sample [B]
 // (0.05 = 5%); eval::max_bone_length_change is the same on plain data.
 torch::Tensor bone_length_change(const torch::Tensor& joints);
@@ -20,7 +28,8 @@ torch::Tensor bone_length_change(const torch::Tensor& joints);
 // same frame) of its starting median length; the excess pays mean + max. Error: bone_length_change of the current joints.
 // `reference` [B, T, 22, 3] (optional): hold to that motion instead of the starting one (the
 // unconstrained motion of the same prompt and seed, what the benchmark judges plausibility by).
-JointObjective bone_length_prior(double tolerance = 0.02, const torch::Tensor& reference = {});
+JointObjective bone_length_prior(double tolerance = 0.02, const torch::Tensor& reference = {},
+                                 BodyPriorBackend backend = BodyPriorBackend::kFused);
 
 // Joint accelerations |j[t+1] - 2 j[t] + j[t-1]| (m/frame^2 at 20 fps) above `limit` pay mean +
 // max of the excess; met within 1e-4 of it. They are taken on the joints re-boned to their median
@@ -29,7 +38,7 @@ JointObjective bone_length_prior(double tolerance = 0.02, const torch::Tensor& r
 // The bound is the data's alone, not the unconstrained motion's where that is higher, since the
 // benchmark judges by it (val, bench/results/hsi_acceleration_val.md). Error: the largest.
 // Its output is judged on the fitted joints too (JointObjective::judges_plausibility).
-JointObjective acceleration_prior(double limit);
+JointObjective acceleration_prior(double limit, BodyPriorBackend backend = BodyPriorBackend::kFused);
 
 // The lowest foot joint (ankles, toes) of each frame stays within `slack` metres of the
 // reference motion's (the unconstrained one) or lower: a goal that can be met by lifting the feet
@@ -52,7 +61,7 @@ JointObjective foot_height_prior(const torch::Tensor& reference, double band = 0
 // are y (a flat floor). Without a reference every skating step pays (no allowance): a walk slowed
 // to a route's pace is out of step with the unconstrained one, so its allowance lands on random
 // frames (bench/results/hsi_skating_val.md).
-JointObjective skating_prior(const torch::Tensor& reference = {});
+JointObjective skating_prior(const torch::Tensor& reference = {}, BodyPriorBackend backend = BodyPriorBackend::kFused);
 
 // Limbs sink into each other no deeper than in the reference motion (the unconstrained one) at the
 // same frame, plus `slack` metres: goals::physical::self_penetration per capsule pair. A goal that
@@ -67,7 +76,8 @@ JointObjective self_collision_prior(const torch::Tensor& reference, double slack
 // residual `eval hsi` judges bodies by, in a form gradients reach; the bone-length prior holds each
 // bone alone, and a chain of bones each within it can still carry a wrist 5 cm away. Loss and error
 // in metres (the largest excess).
-JointObjective rigidity_prior(const torch::Tensor& reference, double slack = 0.0);
+JointObjective rigidity_prior(const torch::Tensor& reference, double slack = 0.0,
+                              BodyPriorBackend backend = BodyPriorBackend::kFused);
 
 // Each joint's distance from its rigid re-boning, [B, T, 22] (metres).
 torch::Tensor rigid_body_residual(const torch::Tensor& joints);
