@@ -455,6 +455,38 @@ TEST(ControlledGenerator, BodyRoundsRepairABentBodyAndNeverKeepAWorseOne) {
   EXPECT_EQ(plausible.report.final_iterations, once.report.final_iterations);
 }
 
+// The joint refinement tried right after the final stage stops at its own cap
+// (ControlSchedule::first_refinement_iterations); the one after the fit rounds runs to the full
+// count. A waypoint 10 m off is out of any refinement's reach, so neither settles early.
+TEST(ControlledGenerator, TheFirstRefinementStopsAtItsOwnCap) {
+  TinyControl tc(6);
+  std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};
+  auto free = tc.unconstrained(reqs);
+  const float* p = free.joints.at(15, 0);
+  Waypoint far{0, 15, {p[0] + 10.f, p[1], p[2]}};
+  auto run = [&](int first) {
+    ControlSchedule s;
+    s.final_iterations = 20;
+    s.fit_rounds = 0;
+    s.skating_round_iterations = 0;
+    s.refinement.iterations = 60;
+    s.refinement.rounds = 1;
+    s.first_refinement_iterations = first;
+    return tc.cg.generate(reqs, tc.opt, s, {joint_control_objective(targets_from_waypoints({far}, 30), 0.01)})[0];
+  };
+  const auto capped = run(25), none = run(0), whole = run(1000);
+  EXPECT_FALSE(capped.report.all_met);
+  EXPECT_EQ(none.report.refinement_iterations, 60);
+  EXPECT_EQ(capped.report.refinement_iterations, 25 + 60);
+  EXPECT_EQ(whole.report.refinement_iterations, 60 + 60);  // never more than the refinement's own count
+  ControlSchedule bad;
+  bad.first_refinement_iterations = -1;
+  EXPECT_NE(bad.Validate(), "");
+  bad = ControlSchedule{};
+  bad.fit_round_failing_lr_ratio = 0;
+  EXPECT_NE(bad.Validate(), "");
+}
+
 // The skating round (ControlSchedule::skating_round_iterations) runs only where every goal holds
 // with a plausible body, and what it keeps meets the goals with feet that skate no more (the
 // no-allowance skating prior's loss, computed here on the written joints).

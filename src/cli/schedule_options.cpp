@@ -20,6 +20,8 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
   c->add_option("--fit-rounds", s.given.fit_rounds,
                 "rounds of re-optimisation where the skeleton fit undoes a goal or the body is bent (default 6; 0: none)");
   c->add_option("--fit-round-iterations", s.given.fit_round_iterations, "embedding iterations per fit round (default 50)");
+  c->add_option("--fit-round-failing-lr-ratio", s.given.fit_round_failing_lr_ratio,
+                "the fit rounds' learning rate while a goal still fails, x --final-lr (default 0.5; once the goals hold: 0.25)");
   c->add_option("--fit-round-body-scale", s.given.fit_round_body_scale, "weight of the body priors in the fit rounds once the goals hold, x their own (default 10)");
   c->add_option("--fit-round-scaling", s.fit_round_scaling,
                 "which body priors weigh --fit-round-body-scale x in the fit rounds: every (default) or plausibility (bones, rigidity, "
@@ -34,6 +36,8 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
   c->add_option("--skating-round-weight", s.given.skating_round_weight, "weight of the skating round's no-allowance skating prior (default 60)");
   c->add_option("--fit-snap", s.given.fit_snap_m,
                 "the skeleton fit takes a placed target itself where the joint is within this many metres of it (default 0.02; 0: off)");
+  c->add_option("--first-refine-iterations", s.given.first_refinement_iterations,
+                "joint refinement steps tried right after the final stage, before any fit round (default 150; 0: none there)");
   c->add_option("--refine-iterations", s.given.refinement.iterations,
                 "joint refinement steps where goals still fail after the fit rounds (default 600; 0: none)");
   c->add_flag("--no-goal-foot-lock", s.no_goal_foot_lock,
@@ -58,6 +62,7 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (c->count("--lr-end-ratio")) sched.lr_end_ratio = s.given.lr_end_ratio;
   if (c->count("--fit-rounds")) sched.fit_rounds = s.given.fit_rounds;
   if (c->count("--fit-round-iterations")) sched.fit_round_iterations = s.given.fit_round_iterations;
+  if (c->count("--fit-round-failing-lr-ratio")) sched.fit_round_failing_lr_ratio = s.given.fit_round_failing_lr_ratio;
   if (c->count("--fit-round-body-scale")) sched.fit_round_body_scale = s.given.fit_round_body_scale;
   if (s.fit_round_scaling == "plausibility") sched.fit_round_scaling = control::FitRoundScaling::kPlausibilityPriors;
   if (s.fit_round_scaling == "every") sched.fit_round_scaling = control::FitRoundScaling::kEveryBodyPrior;
@@ -66,6 +71,7 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (c->count("--skating-round-lr-ratio")) sched.skating_round_lr_ratio = s.given.skating_round_lr_ratio;
   if (c->count("--skating-round-weight")) sched.skating_round_weight = s.given.skating_round_weight;
   if (c->count("--refine-iterations")) sched.refinement.iterations = s.given.refinement.iterations;
+  if (c->count("--first-refine-iterations")) sched.first_refinement_iterations = s.given.first_refinement_iterations;
   if (c->count("--fit-snap")) sched.fit_snap_m = s.given.fit_snap_m;
   if (s.no_rigid_goals) sched.rigid_goals = false;
   if (s.no_goal_foot_lock) sched.lock_feet_where_goals_hold = false;

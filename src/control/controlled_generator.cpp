@@ -40,7 +40,8 @@ std::string ControlSchedule::Validate() const {
   if (!(lr_end_ratio > 0 && lr_end_ratio <= 1)) return "the learning-rate end ratio must be in (0, 1]";
   if (fit_rounds < 0 || fit_rounds > 100 || fit_round_iterations < 0 || fit_round_iterations > 100000)
     return "fit rounds must be in 0..100 and their iterations in 0..100000";
-  if (!(fit_round_lr_ratio > 0 && fit_round_lr_ratio <= 1)) return "the fit rounds' learning-rate ratio must be in (0, 1]";
+  if (!(fit_round_lr_ratio > 0 && fit_round_lr_ratio <= 1) || !(fit_round_failing_lr_ratio > 0 && fit_round_failing_lr_ratio <= 1))
+    return "the fit rounds' learning-rate ratios must be in (0, 1]";
   if (!(fit_round_body_scale >= 1 && fit_round_body_scale <= 1000)) return "the fit rounds' body scale must be in 1..1000";
   if (skating_round_iterations < 0 || skating_round_iterations > 100000) return "skating round iterations must be in 0..100000";
   if (!(skating_round_weight >= 0 && std::isfinite(skating_round_weight))) return "the skating round's weight must be >= 0";
@@ -48,6 +49,7 @@ std::string ControlSchedule::Validate() const {
   if (!(skating_round_lr_ratio > 0 && skating_round_lr_ratio <= 1)) return "the skating round's learning-rate ratio must be in (0, 1]";
   if (!(fit_snap_m >= 0 && std::isfinite(fit_snap_m))) return "the fit's snap distance must be >= 0 metres";
   if (auto why = refinement.Validate(); !why.empty()) return why;
+  if (first_refinement_iterations < 0 || first_refinement_iterations > 100000) return "the first joint refinement's iterations must be in 0..100000";
   return "";
 }
 
@@ -408,13 +410,15 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   // Tried first right after the final stage (where it meets the goals, no fit round is needed),
   // and again after the fit rounds, from their best.
   int refinement_iterations = 0;
-  auto refine_failing = [&] {
-    for (int round = 0; final_stage && opt.fit_skeleton && schedule.refinement.iterations > 0 && round < schedule.refinement.rounds; ++round) {
+  auto refine_failing = [&](int iterations) {
+    JointRefinementJob job = schedule.refinement;
+    job.iterations = iterations;
+    for (int round = 0; final_stage && opt.fit_skeleton && job.iterations > 0 && round < job.rounds; ++round) {
       std::vector<uint8_t> failing(static_cast<size_t>(B));
       for (int64_t b = 0; b < B; ++b) failing[size_t(b)] = best[size_t(b)].goals_failed;
       const torch::Tensor rows = torch::tensor(failing).to(torch::kBool);
       if (!rows.any().item<bool>()) return;
-      JointRefinementJob::Result r = schedule.refinement.Run(best_joints, rows, goals_only);
+      JointRefinementJob::Result r = job.Run(best_joints, rows, goals_only);
       refinement_iterations += r.iterations;
       // The fit rounds go on from the network's motion (`joints`), not the refined one.
       // Nothing kept: the next round would start from the same joints and, being deterministic,
@@ -422,14 +426,15 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
       if (!keep_better(fit_all(r.joints), [&](int64_t b, const RoundScore& now) { return failing[size_t(b)] && !now.implausible; })) return;
     }
   };
-  refine_failing();
+  refine_failing(std::min(schedule.refinement.iterations, schedule.first_refinement_iterations));
   for (int round = 0; final_stage && opt.fit_skeleton && round < schedule.fit_rounds; ++round) {
     const bool goals_hold = std::none_of(best.begin(), best.end(), [](const RoundScore& r) { return r.goals_failed; });
     if (goals_hold && std::none_of(best.begin(), best.end(), [](const RoundScore& r) { return r.implausible; })) break;
     const double body_scale = goals_hold ? schedule.fit_round_body_scale : 1.0;
     // Body priors see the raw joints; the goals their goal view moved by the fit's displacement.
     const torch::Tensor shift = fitted - goal_view(joints);
-    final_iterations += optimise(latent, schedule.final_lr * schedule.fit_round_lr_ratio, schedule, schedule.fit_round_iterations, objectives,
+    const double lr_ratio = goals_hold ? schedule.fit_round_lr_ratio : schedule.fit_round_failing_lr_ratio;
+    final_iterations += optimise(latent, schedule.final_lr * lr_ratio, schedule, schedule.fit_round_iterations, objectives,
                                  decode, begun, [&](const torch::Tensor& e) {
                                    return evaluate_split(decode(e), shift, body_scale);
                                  });
@@ -437,7 +442,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     fitted = fit_all(joints);
     keep_better(fitted, [](int64_t, const RoundScore&) { return true; }, latent);
   }
-  refine_failing();
+  refine_failing(schedule.refinement.iterations);
   // The skating round (ControlSchedule::skating_round_iterations), from each sample's best.
   std::vector<uint8_t> polish(static_cast<size_t>(B));
   for (int64_t b = 0; b < B; ++b)

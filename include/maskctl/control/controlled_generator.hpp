@@ -59,11 +59,21 @@ struct ControlSchedule {
   int fit_rounds = 6;
   int fit_round_iterations = 50;
   double fit_round_lr_ratio = 0.25;
+  // ... and while a goal still fails (the body at 1x): a goal the fit undid takes larger steps to
+  // win back than a body does to settle. On the val split the main job's path, which the fit
+  // pushes past its tolerance on about one sample in four, took 288 -> 275 passes and its feet
+  // skated 0.259 -> 0.211 at 0.5; at 1.0 the obstacle course needed more passes (206 -> 225).
+  double fit_round_failing_lr_ratio = 0.5;
   double fit_round_body_scale = 10;
   FitRoundScaling fit_round_scaling = FitRoundScaling::kEveryBodyPrior;
   // Then, where a sample's goals still fail, its joints move directly (control/joint_refinement.hpp)
   // and are fitted again; kept only where that scores better.
   JointRefinementJob refinement;
+  // The refinement is tried first right after the final stage (where it meets the goals, no fit
+  // round is needed), there for at most this many steps: a goal it settles (an arrival past an
+  // obstacle) settles in about 50, and a trajectory over every frame, which never settles, ran
+  // all 600 there for a body the fit then rejected (the main job's path: 0.5 s of a 2.8 s sample).
+  int first_refinement_iterations = 150;
   // Last, where the fit ran without the foot lock (skeleton/foot_lock.hpp), each sample is fitted
   // again with it from its best raw joints and keeps the locked fit where that still meets every
   // goal its unlocked fit met and its body stays as plausible (the lock's edit counts in the fit
