@@ -104,7 +104,7 @@ if(MASKCTL_WITH_TORCH)
     src/model/maskgit.cpp src/model/generator.cpp src/model/conv1d.cpp
     src/model/training_loop.cpp src/model/evaluator.cpp src/model/train_evaluator.cpp
     src/control/joint_targets.cpp src/control/des.cpp src/control/train_regularizer.cpp src/control/objective.cpp src/control/controlled_generator.cpp
-    src/control/ceres/lbfgs.cpp src/control/body_prior.cpp src/control/body_prior_fused.cpp src/control/rigid_bones.cpp src/control/rigid_bones_fused.cpp src/control/joint_refinement.cpp src/control/objectives_for.cpp src/control/snap_to_targets.cpp src/model/joint_error_sums.cpp
+    src/control/ceres/lbfgs.cpp src/control/body_prior.cpp src/control/body_prior_fused.cpp src/control/rigid_bones.cpp src/control/rigid_bones_fused.cpp src/control/joint_refinement.cpp src/control/objectives_for.cpp src/control/retry_failing.cpp src/control/snap_to_targets.cpp src/model/joint_error_sums.cpp
     src/goals/physical.cpp src/goals/physical_fused.cpp
     src/evaluation/clip_sampler.cpp src/evaluation/tokenizer_reconstruction.cpp src/evaluation/generation_quality.cpp
     src/evaluation/text_motion.cpp src/evaluation/joint_control.cpp src/evaluation/learnt_quality.cpp)

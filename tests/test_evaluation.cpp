@@ -215,6 +215,7 @@ TEST(JointControl, ControlBringsThePelvisCloserThanTheUncontrolledMotion) {
   o.clips.count = 2;
   o.densities = {"2", "100%"};
   o.schedule.final_iterations = 200;
+  o.schedule.retry_iterations_per_step = 0;  // FailingRowsAreRetriedWithLogitsStepsAsGenerateDoes
   o.progress = false;
   auto r = evaluate_joint_control(g, d, o);
   ASSERT_EQ(r.rows.size(), 2u);
@@ -235,6 +236,30 @@ TEST(JointControl, ControlBringsThePelvisCloserThanTheUncontrolledMotion) {
   }
   EXPECT_NEAR(r.mean.controlled.avg, (r.rows[0].controlled.avg + r.rows[1].controlled.avg) / 2, 1e-12);
   EXPECT_NE(r.to_markdown("c", "m").find("| 100% | 2 |"), std::string::npos);
+}
+
+// Rows whose targets fail are generated again with logits steps, as `generate` retries them
+// (control/retry_failing.hpp): with a tolerance no row meets, every clip's passes grow by at least
+// the retry's logits iterations (10 unmasking steps x retry_iterations_per_step).
+TEST(JointControl, FailingRowsAreRetriedWithLogitsStepsAsGenerateDoes) {
+  model::MotionData d = tiny_dataset(3);
+  model::Generator g = test::tiny_generator();
+  JointControlOptions o;
+  o.clips.count = 2;
+  o.densities = {"100%"};
+  o.tolerance = 0;  // within floating-point precision: no row of a tiny model meets it
+  o.schedule.final_iterations = 10;
+  o.schedule.fit_rounds = 0;
+  o.schedule.skating_round_iterations = 0;
+  o.schedule.refinement.iterations = 0;
+  o.progress = false;
+  o.schedule.retry_iterations_per_step = 0;
+  const auto once = evaluate_joint_control(g, d, o);
+  o.schedule.retry_iterations_per_step = 3;
+  const auto retried = evaluate_joint_control(g, d, o);
+  ASSERT_EQ(once.rows.size(), 1u);
+  EXPECT_EQ(once.rows[0].met_fraction, 0.0);
+  EXPECT_GE(retried.rows[0].decoder_passes, once.rows[0].decoder_passes + 10 * 3);
 }
 
 // Clips on two workers score what they score on one: the targets are drawn first, in clip order.

@@ -7,6 +7,7 @@
 #include "maskctl/core/error.hpp"
 #ifdef MASKCTL_HAVE_GEOMETRY
 #include "maskctl/control/goal_objective.hpp"
+#include "maskctl/control/retry_failing.hpp"
 #include "maskctl/control/route_objective.hpp"
 #endif
 
@@ -102,16 +103,6 @@ ObjectiveRequest rows_of(const ObjectiveRequest& q, const std::vector<int64_t>& 
   return s;
 }
 
-// How far a motion is from its goals, lower first: goals failed, an implausible body, then the
-// sum of the failed goals' errors.
-std::tuple<int, int, double> shortfall(const ControlReport& r) {
-  int failed = 0;
-  double error = 0;
-  for (const auto& o : r.objectives)
-    if (!o.regulariser && !o.met) ++failed, error += o.error;
-  return {failed, r.plausible ? 0 : 1, error};
-}
-
 }  // namespace
 
 std::vector<ControlledMotion> generate_under_request(model::Generator& generator, const std::vector<model::GenerateRequest>& reqs,
@@ -123,34 +114,9 @@ std::vector<ControlledMotion> generate_under_request(model::Generator& generator
   if (!request.body.enabled || !request.body.skating) schedule.skating_round_iterations = 0;
   request.frames = reqs[0].frames;
   request.batch = int(reqs.size());
-  std::vector<ControlledMotion> out = ControlledGenerator(generator).generate(reqs, opt, schedule, objectives_for(request));
-  if (schedule.retry_iterations_per_step <= schedule.iterations_per_step) return out;
-  std::vector<int64_t> rows;
-  for (size_t b = 0; b < out.size(); ++b)
-    if (!out[b].report.all_met || !out[b].report.plausible) rows.push_back(int64_t(b));
-  if (rows.empty()) return out;
-  ControlSchedule retry = schedule;
-  retry.iterations_per_step = schedule.retry_iterations_per_step;
-  retry.retry_iterations_per_step = 0;
-  std::vector<model::GenerateRequest> again_reqs;
-  for (int64_t r : rows) again_reqs.push_back(reqs[size_t(r)]);
-  std::vector<ControlledMotion> again = ControlledGenerator(generator).generate(again_reqs, opt, retry, objectives_for(rows_of(request, rows)));
-  for (size_t i = 0; i < rows.size(); ++i) {
-    ControlledMotion& kept = out[size_t(rows[i])];
-    const ControlReport first = kept.report, second = again[i].report;
-    if (shortfall(second) < shortfall(first)) kept = std::move(again[i]);
-    // The sample cost both runs, whichever it keeps.
-    ControlReport& r = kept.report;
-    r.retried = true;
-    r.logits_iterations = first.logits_iterations + second.logits_iterations;
-    r.final_iterations = first.final_iterations + second.final_iterations;
-    r.decoder_passes = first.decoder_passes + second.decoder_passes;
-    r.refinement_iterations = first.refinement_iterations + second.refinement_iterations;
-    r.seconds_unmasking = first.seconds_unmasking + second.seconds_unmasking;
-    r.seconds_final = first.seconds_final + second.seconds_final;
-    r.seconds_fit = first.seconds_fit + second.seconds_fit;
-    r.skeleton_fits = first.skeleton_fits + second.skeleton_fits;
-  }
+  ControlledGenerator controlled(generator);
+  std::vector<ControlledMotion> out = controlled.generate(reqs, opt, schedule, objectives_for(request));
+  retry_failing(controlled, reqs, opt, schedule, [&](const std::vector<int64_t>& rows) { return objectives_for(rows_of(request, rows)); }, out);
   return out;
 }
 

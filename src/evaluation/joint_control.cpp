@@ -11,6 +11,7 @@
 
 #include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/joint_targets.hpp"
+#include "maskctl/control/retry_failing.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/parallel_for.hpp"
 #include "maskctl/core/progress.hpp"
@@ -176,6 +177,7 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     torch::Tensor gt;
     std::vector<control::ControlledMotion> uncontrolled, out;
     double seconds = 0;
+    int passes = 0;  // decoder passes of the batch and of its retry
   };
   std::vector<Clip> clips(samples.size());
   for (size_t k = 0; k < samples.size(); ++k) {
@@ -215,19 +217,29 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     c.uncontrolled = cg.generate({{prompt, F}}, opt, schedule, {});
     std::vector<model::GenerateRequest> reqs(D, {prompt, F});
     auto t0 = std::chrono::steady_clock::now();
-    std::vector<control::JointObjective> objectives{control::joint_control_objective(targets, options.tolerance)};
+    auto objectives_of = [&](const control::JointTargets& t) {
+      std::vector<control::JointObjective> objectives{control::joint_control_objective(t, options.tolerance)};
 #ifdef MASKCTL_HAVE_GEOMETRY
-    if (options.physical) {
-      goals::GoalRequest physical;
-      physical.prompt = prompt;
-      physical.length = F;
-      physical.quick.physical = true;
-      for (auto& o : control::goal_objectives(std::make_shared<goals::CompiledGoals>(goals::compile_goal_request(physical))))
-        objectives.push_back(std::move(o));
-      objectives.push_back(control::ground_prior(features::joints_to_tensor(c.uncontrolled[0].motion.joints).unsqueeze(0)));
-    }
+      if (options.physical) {
+        goals::GoalRequest physical;
+        physical.prompt = prompt;
+        physical.length = F;
+        physical.quick.physical = true;
+        for (auto& o : control::goal_objectives(std::make_shared<goals::CompiledGoals>(goals::compile_goal_request(physical))))
+          objectives.push_back(std::move(o));
+        objectives.push_back(control::ground_prior(features::joints_to_tensor(c.uncontrolled[0].motion.joints).unsqueeze(0)));
+      }
 #endif
-    c.out = cg.generate(reqs, opt, schedule, objectives);
+      return objectives;
+    };
+    c.out = cg.generate(reqs, opt, schedule, objectives_of(targets));
+    c.passes = c.out[0].report.decoder_passes;  // the batch's, shared by every row
+    // Rows whose targets still fail get MaskControl's logits steps, as `generate` gives them
+    // (control/retry_failing.hpp); their batch's passes add to the clip's.
+    c.passes += control::retry_failing(cg, reqs, opt, schedule, [&](const std::vector<int64_t>& rows) {
+      const torch::Tensor idx = torch::tensor(rows);
+      return objectives_of({targets.position.index_select(0, idx), targets.mask.index_select(0, idx)});
+    }, c.out);
     c.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     bar.advance(1, prompt.substr(0, 40));
   }, [] { return model::ScopedThreadCap(1); });
@@ -242,7 +254,7 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     pen_free += skeleton::max_self_penetration(uncontrolled[0].motion.joints);
     pen_gt += skeleton::max_self_penetration(features::joints_from_tensor(gt));
     seconds += c.seconds / double(D);
-    passes += out[0].report.decoder_passes;  // the batch's, shared by every row
+    passes += c.passes;
     for (size_t r = 0; r < D; ++r) {
       const std::vector<double> dist = distances(out[r].motion.joints, gt, c.sel[r]);
       auto e = eval::control_errors(dist);
@@ -381,6 +393,7 @@ ControlAblation evaluate_control_ablation(model::Generator& gen, const model::Mo
   no_reg.schedule.regularizer = false;
   no_opt.schedule.iterations_per_step = 0;
   no_opt.schedule.final_iterations = 0;
+  no_opt.schedule.retry_iterations_per_step = 0;  // no optimisation: no logits steps either
   full.schedule.regularizer = true;
   for (auto [name, o] : {std::pair{"without the regularizer", &no_reg}, {"without the optimisation", &no_opt}, {"full", &full}})
     a.arms.push_back({name, evaluate_joint_control(gen, d, *o)});
