@@ -11,6 +11,7 @@
 #include <memory>
 #include <string>
 
+#include "maskctl/control/body_prior.hpp"
 #include "maskctl/control/objectives_for.hpp"
 #include "maskctl/control/rigid_bones.hpp"
 #include "maskctl/control/route_objective.hpp"
@@ -111,6 +112,26 @@ void BM_RigidView(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_RigidView)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The four body priors with a fused backend (control/body_prior.hpp: bone lengths, accelerations,
+// skating, rigidity), each backend (range(0) 0 = fused, 1 = libtorch), forward and backward on the
+// room's unconstrained motion, held to itself, with the rigid view built once as a pass builds it.
+void BM_BodyPriors(benchmark::State& st) {
+  model::configure_runtime(1);
+  static const SpecObjectives s = build("room");
+  const auto backend = st.range(0) == 0 ? control::BodyPriorBackend::kFused : control::BodyPriorBackend::kLibtorch;
+  const torch::Tensor& ref = s.joints;
+  std::vector<control::JointObjective> priors = {control::bone_length_prior(0.02, ref, backend),
+                                                 control::acceleration_prior(control::kDataAcceleration999, backend),
+                                                 control::skating_prior(ref, backend), control::rigidity_prior(ref, 0.0, backend)};
+  for (auto _ : st) {
+    torch::Tensor j = s.joints.clone().requires_grad_(true);
+    control::evaluate_all(priors, j, control::rigid_view(j)).loss.sum().backward();
+    benchmark::DoNotOptimize(j.grad().data_ptr<float>());
+  }
+  st.SetLabel(st.range(0) == 0 ? "fused" : "libtorch");
+}
+BENCHMARK(BM_BodyPriors)->ArgNames({"libtorch"})->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 

@@ -99,3 +99,7 @@ for name, what in (("BM_Recover", "R"), ("BM_RigidBones", "Re-boning to fixed le
     if fused is not None and ref is not None:
         print(f"- {what}, one 196-frame motion, forward+backward, 1 thread: fused kernel {fused:.3f} ms, libtorch graph {ref:.3f} ms "
               f"({ref/fused:.0f}x).")
+fused, ref = ms("BM_BodyPriors/libtorch:0/real_time"), ms("BM_BodyPriors/libtorch:1/real_time")
+if fused is not None and ref is not None:
+    print(f"- The bone-length, acceleration, skating and rigidity priors on the room's 160-frame motion, forward+backward, 1 thread: "
+          f"fused kernels {fused:.3f} ms, libtorch graphs {ref:.3f} ms ({ref/fused:.1f}x).")
