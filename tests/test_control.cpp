@@ -428,12 +428,21 @@ TEST(ControlledGenerator, GoalsAreJudgedOnTheFittedMotionAndTheRoundsCount) {
   EXPECT_EQ(out[0].report.decoder_passes, out[0].report.logits_iterations + out[0].report.final_iterations);
 }
 
+namespace {
+
+// A pelvis waypoint at frame 15 of `free`, `dx` m along x from where that motion puts the pelvis.
+Waypoint beside(const model::GeneratedMotion& free, float dx) {
+  const float* p = free.joints.at(15, 0);
+  return Waypoint{0, 15, {p[0] + dx, p[1], p[2]}};
+}
+
+}  // namespace
+
 TEST(ControlledGenerator, BodyRoundsRepairABentBodyAndNeverKeepAWorseOne) {
   TinyControl tc(6);
   std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};
   auto free = tc.unconstrained(reqs);
-  const float* p = free.joints.at(15, 0);
-  Waypoint w{0, 15, {p[0] + 0.05f, p[1], p[2]}};
+  const Waypoint w = beside(free, 0.05f);
   auto run = [&](int rounds, double limit) {
     ControlSchedule s;
     s.final_iterations = 300;
@@ -461,9 +470,7 @@ TEST(ControlledGenerator, BodyRoundsRepairABentBodyAndNeverKeepAWorseOne) {
 TEST(ControlledGenerator, TheFirstRefinementStopsAtItsOwnCap) {
   TinyControl tc(6);
   std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};
-  auto free = tc.unconstrained(reqs);
-  const float* p = free.joints.at(15, 0);
-  Waypoint far{0, 15, {p[0] + 10.f, p[1], p[2]}};
+  const Waypoint far = beside(tc.unconstrained(reqs), 10.f);
   auto run = [&](int first) {
     ControlSchedule s;
     s.final_iterations = 20;
