@@ -240,7 +240,7 @@ TEST(JointControl, ControlBringsThePelvisCloserThanTheUncontrolledMotion) {
 
 // Rows whose targets fail are generated again with logits steps, as `generate` retries them
 // (control/retry_failing.hpp): with a tolerance no row meets, every clip's passes grow by at least
-// the retry's logits iterations (10 unmasking steps x retry_iterations_per_step).
+// the retry's logits iterations (10 unmasking steps x retry_iterations_per_step) and its own final stage.
 TEST(JointControl, FailingRowsAreRetriedWithLogitsStepsAsGenerateDoes) {
   model::MotionData d = tiny_dataset(3);
   model::Generator g = test::tiny_generator();
@@ -256,10 +256,11 @@ TEST(JointControl, FailingRowsAreRetriedWithLogitsStepsAsGenerateDoes) {
   o.schedule.retry_iterations_per_step = 0;
   const auto once = evaluate_joint_control(g, d, o);
   o.schedule.retry_iterations_per_step = 3;
+  o.schedule.retry_final_iterations = 25;  // the retry's own final stage, 25 embedding iterations after its logits steps
   const auto retried = evaluate_joint_control(g, d, o);
   ASSERT_EQ(once.rows.size(), 1u);
   EXPECT_EQ(once.rows[0].met_fraction, 0.0);
-  EXPECT_GE(retried.rows[0].decoder_passes, once.rows[0].decoder_passes + 10 * 3);
+  EXPECT_GE(retried.rows[0].decoder_passes, once.rows[0].decoder_passes + 10 * 3 + 25);
 }
 
 // Clips on two workers score what they score on one: the targets are drawn first, in clip order.

@@ -10,6 +10,8 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
       ->capture_default_str();
   c->add_option("--iterations-per-step", s.given.iterations_per_step, "logits iterations per unmasking step (overrides --schedule)");
   c->add_option("--final-iterations", s.given.final_iterations, "embedding iterations (overrides --schedule)");
+  c->add_option("--retry-final-iterations", s.given.retry_final_iterations,
+                "embedding iterations of the retry's final stage, after its logits steps (default 600, the paper's; 0: --final-iterations)");
   c->add_option("--retry-iterations-per-step", s.given.retry_iterations_per_step,
                 "samples whose goals fail are generated again with this many logits iterations per unmasking step, keeping the closer "
                 "run (default 100 with --schedule fast; 0: no retry)");
@@ -56,6 +58,7 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (c->count("--iterations-per-step")) sched.iterations_per_step = s.given.iterations_per_step;
   if (c->count("--final-iterations")) sched.final_iterations = s.given.final_iterations;
   if (c->count("--retry-iterations-per-step")) sched.retry_iterations_per_step = s.given.retry_iterations_per_step;
+  if (c->count("--retry-final-iterations")) sched.retry_final_iterations = s.given.retry_final_iterations;
   if (c->count("--lr")) sched.lr = s.given.lr;
   if (c->count("--final-lr")) sched.final_lr = s.given.final_lr;
   if (c->count("--tau")) sched.tau = s.given.tau;

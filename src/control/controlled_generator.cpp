@@ -34,6 +34,7 @@ ControlSchedule ControlSchedule::reference() {
 std::string ControlSchedule::Validate() const {
   if (iterations_per_step < 0 || iterations_per_step > 100000) return "iterations per step must be in 0..100000";
   if (retry_iterations_per_step < 0 || retry_iterations_per_step > 100000) return "retry iterations per step must be in 0..100000";
+  if (retry_final_iterations < 0 || retry_final_iterations > 100000) return "the retry's final iterations must be in 0..100000";
   if (final_iterations < 0 || final_iterations > 100000) return "final iterations must be in 0..100000";
   if (!(lr > 0 && std::isfinite(lr)) || !(final_lr > 0 && std::isfinite(final_lr))) return "learning rates must be positive";
   if (!(tau > 0 && std::isfinite(tau))) return "tau must be positive";

@@ -28,6 +28,7 @@ int retry_failing(ControlledGenerator& generator, const std::vector<model::Gener
   ControlSchedule retry = schedule;
   retry.iterations_per_step = schedule.retry_iterations_per_step;
   retry.retry_iterations_per_step = 0;
+  if (schedule.retry_final_iterations > 0) retry.final_iterations = schedule.retry_final_iterations;
   std::vector<model::GenerateRequest> again_reqs;
   for (int64_t r : rows) again_reqs.push_back(reqs[size_t(r)]);
   std::vector<ControlledMotion> again = generator.generate(again_reqs, opt, retry, objectives_of_rows(rows));

@@ -131,6 +131,12 @@ struct ControlSchedule {
   // Implausible bodies were added at final_lr 0.4: one test sample of the main job's 16 met its
   // goals with a right wrist 13.5 cm off its fit and jerking at 0.259 m/frame^2.
   int retry_iterations_per_step = 100;
+  // The retry's final stage: embedding iterations after its logits steps (0: final_iterations).
+  // The paper's 600: on val (cross joint control, 16 clips, seeds 1-3) dense walking targets the
+  // retry's logits steps had steered near were left 0.14-0.37 cm off on average at 100% density
+  // by 150 iterations; with 600, 100% density within tolerance 0.938 / 0.688 / 0.812 -> 1.000 /
+  // 0.938 / 0.812 and all densities 0.946 -> 0.984, for 7-14% more passes. Only retried samples pay.
+  int retry_final_iterations = 600;
   // The paper's schedule: 10 steps x 100 + 600 = 1,600 decoder passes per motion.
   static ControlSchedule reference();
   // maskctl's default: embeddings only, at most 150 decoder passes, at a higher, decaying learning
