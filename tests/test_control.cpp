@@ -324,8 +324,10 @@ TEST(ControlledGenerator, FailingSamplesAreRetriedWithLogitsStepsAndKeepTheClose
   EXPECT_EQ(ControlSchedule::fast().retry_iterations_per_step, 100);  // the default, chosen on val
   ControlSchedule logits = fast;
   logits.iterations_per_step = 2;
+  logits.final_iterations = 9;  // the retry's own final stage (ControlSchedule::retry_final_iterations)
   ControlSchedule retrying = fast;
   retrying.retry_iterations_per_step = 2;
+  retrying.retry_final_iterations = 9;
   const auto first = generate_under_request(tc.g, reqs, tc.opt, fast, q)[0];
   const auto second = generate_under_request(tc.g, reqs, tc.opt, logits, q)[0];
   const auto out = generate_under_request(tc.g, reqs, tc.opt, retrying, q)[0];
