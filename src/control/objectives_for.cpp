@@ -1,13 +1,12 @@
 #include "maskctl/control/objectives_for.hpp"
 
 #include <algorithm>
-#include <tuple>
 
 #include "maskctl/control/body_prior.hpp"
+#include "maskctl/control/retry_failing.hpp"
 #include "maskctl/core/error.hpp"
 #ifdef MASKCTL_HAVE_GEOMETRY
 #include "maskctl/control/goal_objective.hpp"
-#include "maskctl/control/retry_failing.hpp"
 #include "maskctl/control/route_objective.hpp"
 #endif
 
