@@ -92,6 +92,39 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
   EXPECT_THROW(evaluation::run_hsi_benchmark(gen, prompts, {}, o), Error);
 }
 
+// The pelvis rule judges both sides by the same figure: with a bound below every motion's
+// vertical speed, every sample and its unconstrained motion are implausible and say why; with one
+// above, the rule rejects nothing, and the speed it read is the same either way.
+TEST(HsiBenchmark, ThePelvisVerticalSpeedRuleRejectsBothSidesAlike) {
+  auto gen = test::tiny_generator();
+  evaluation::HsiOptions o;
+  o.samples = 2;
+  o.schedule.final_iterations = 3;
+  o.schedule.fit_round_iterations = 3;
+  o.schedule.retry_iterations_per_step = 0;
+  o.progress = false;
+  o.tasks = {"hsi3"};
+  o.acceleration_limit = 1e9;  // only the pelvis rule and the fit's can reject
+  std::vector<evaluation::HsiPrompt> prompts{{"a person walks forward", 40}};
+  o.pelvis_vertical_speed_limit = 1e-9;
+  const auto strict = evaluation::run_hsi_benchmark(gen, prompts, {}, o).tasks.at(0);
+  o.pelvis_vertical_speed_limit = 1e9;
+  const auto loose = evaluation::run_hsi_benchmark(gen, prompts, {}, o).tasks.at(0);
+  EXPECT_DOUBLE_EQ(strict.implausible_rate, 1.0);
+  EXPECT_DOUBLE_EQ(strict.implausible_rate_unconstrained, 1.0);
+  EXPECT_DOUBLE_EQ(strict.failure_rate, 1.0);
+  EXPECT_DOUBLE_EQ(loose.implausible_rate_unconstrained, 0.0);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_NE(strict.per_sample[i].why.find("pelvis vertical speed"), std::string::npos) << strict.per_sample[i].why;
+    EXPECT_EQ(loose.per_sample[i].why.find("pelvis vertical speed"), std::string::npos) << loose.per_sample[i].why;
+    EXPECT_GT(strict.per_sample[i].pelvis_vertical_speed, 0);
+    EXPECT_DOUBLE_EQ(strict.per_sample[i].pelvis_vertical_speed, loose.per_sample[i].pelvis_vertical_speed);
+  }
+  EXPECT_GT(strict.pelvis_vertical_speed_unconstrained, 0);
+  o.pelvis_vertical_speed_limit = 0;
+  EXPECT_THROW(evaluation::run_hsi_benchmark(gen, prompts, {}, o), Error);
+}
+
 // Samples on two workers are the samples of one: each has its own seed and generator, and the
 // report accumulates them in sample order.
 TEST(HsiBenchmark, TwoWorkersReportWhatOneDoes) {

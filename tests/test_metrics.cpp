@@ -1,11 +1,13 @@
 // Motion metrics against hand computations and closed forms.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/eval/control_metrics.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/goals/physical_limits.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 using namespace maskctl;
@@ -52,6 +54,37 @@ TEST(MaxAcceleration, SecondDifferenceOfAParabola) {
   auto j = still(10);
   for (int t = 0; t < 10; ++t) j.at(t, smpl22::kHead)[0] = 0.01f * t * t;  // second difference 0.02
   EXPECT_NEAR(eval::max_acceleration(j), 0.02, 1e-6);
+}
+
+TEST(VerticalSpeed, LargestStepOfOneJointsHeightAndItsQuantile) {
+  auto j = still(6);
+  const float y[6] = {0.9f, 0.88f, 0.80f, 0.85f, 0.85f, 0.86f};  // steps 0.02, 0.08, 0.05, 0, 0.01
+  for (int t = 0; t < 6; ++t) j.at(t, smpl22::kPelvis)[1] = y[t], j.at(t, smpl22::kPelvis)[0] = 0.3f * t;  // x moves: not counted
+  EXPECT_NEAR(eval::max_vertical_speed(j, smpl22::kPelvis), 0.08, 1e-6);
+  EXPECT_NEAR(eval::max_vertical_speed(j, smpl22::kHead), 0.0, 1e-9);
+  // Nearest rank over the 5 steps {0, 0.01, 0.02, 0.05, 0.08}: q 0.5 -> the 3rd, q 1 -> the largest.
+  EXPECT_NEAR(eval::vertical_speed_quantile({j}, smpl22::kPelvis, 0.5), 0.02, 1e-6);
+  EXPECT_NEAR(eval::vertical_speed_quantile({j}, smpl22::kPelvis, 1.0), 0.08, 1e-6);
+  EXPECT_THROW(eval::max_vertical_speed(j, 22), Error);
+  EXPECT_THROW(eval::vertical_speed_quantile({j}, 0, 1.5), Error);
+}
+
+// HSI-2's broken passes (bench/results/hsi2.md): a 0.6 m squat-and-rise of the whole body over 12
+// frames. A cosine dip of depth d over N frames peaks at acceleration 2 pi^2 d / N^2 = 0.082 and speed
+// pi d / N = 0.157 m/frame: the data's acceleration bound (0.133) lets it through, its pelvis bound
+// (0.057) does not.
+TEST(VerticalSpeed, NamesTheSquatAndRiseThatAccelerationMisses) {
+  auto j = still(40);
+  const double pi = std::acos(-1.0), d = 0.6;
+  const int N = 12;
+  for (int t = 0; t < 40; ++t) {
+    const double dip = (t >= 10 && t <= 10 + N) ? 0.5 * d * (1 - std::cos(2 * pi * (t - 10) / N)) : 0.0;
+    for (int k = 0; k < 22; ++k) j.at(t, k)[1] -= float(dip);
+  }
+  EXPECT_LT(eval::max_acceleration(j), goals::physical::kDataAccelerationPerFrame999);
+  EXPECT_NEAR(eval::max_acceleration(j), 2 * pi * pi * d / (N * N), 0.01);
+  EXPECT_NEAR(eval::max_vertical_speed(j, smpl22::kPelvis), pi * d / N, 0.01);
+  EXPECT_GT(eval::max_vertical_speed(j, smpl22::kPelvis), goals::physical::kDataPelvisVerticalSpeedPerFrame999);
 }
 
 TEST(KineticFeatures, ConstantVelocityHasKnownEnergyAndNoAcceleration) {

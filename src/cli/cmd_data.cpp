@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
 #include "maskctl/skeleton/self_collision.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
 #include "maskctl/data/build_dataset.hpp"
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
@@ -60,7 +61,30 @@ void add_data(CLI::App& app, Globals& g) {
       std::cout << "joint acceleration over the train split's originals: 99th percentile " << eval::acceleration_quantile(train, 0.99)
                 << ", 99.9th " << eval::acceleration_quantile(train, 0.999) << " m/frame^2\n"
                 << "joint speed over the train split's originals: 99th percentile " << eval::speed_quantile(train, 0.99) << ", 99.9th "
-                << eval::speed_quantile(train, 0.999) << " m/frame\n";
+                << eval::speed_quantile(train, 0.999) << " m/frame\n"
+                << "pelvis vertical speed over the train split's originals: 99th percentile "
+                << eval::vertical_speed_quantile(train, smpl22::kPelvis, 0.99) << ", 99.9th "
+                << eval::vertical_speed_quantile(train, smpl22::kPelvis, 0.999) << ", max "
+                << eval::vertical_speed_quantile(train, smpl22::kPelvis, 1.0) << " m/frame\n";
+    std::vector<JointPositions> held_out;
+    for (const auto& k : clips)
+      if (k.split == data::Split::kTest && !k.mirrored) {
+        JointPositions j = JointPositions::zeros(k.frames, 22);
+        j.xyz = k.joints;
+        held_out.push_back(std::move(j));
+      }
+    if (!train.empty() && !held_out.empty()) {
+      // How often the HSI benchmark's plausibility rules (evaluation/hsi_benchmark.hpp) would
+      // reject real capture: the rate a generated motion's rejections should be read against.
+      const double a999 = eval::acceleration_quantile(train, 0.999), v999 = eval::vertical_speed_quantile(train, smpl22::kPelvis, 0.999);
+      int over_a = 0, over_v = 0;
+      for (const auto& j : held_out) {
+        over_a += eval::max_acceleration(j) > a999 ? 1 : 0;
+        over_v += eval::max_vertical_speed(j, smpl22::kPelvis) > v999 ? 1 : 0;
+      }
+      std::cout << "test clips (originals, " << held_out.size() << ") above the train 99.9th percentile: acceleration "
+                << 100.0 * over_a / double(held_out.size()) << "%, pelvis vertical speed " << 100.0 * over_v / double(held_out.size()) << "%\n";
+    }
     if (!train.empty()) {
       // The self-collision capsules' calibration (skeleton/self_collision.hpp): real bodies touch,
       // they do not sink into themselves.

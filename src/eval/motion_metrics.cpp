@@ -77,6 +77,24 @@ double speed_quantile(const std::vector<JointPositions>& motions, double q) {
   return nearest_rank(v, q);
 }
 
+double max_vertical_speed(const JointPositions& j, int joint) {
+  if (joint < 0 || joint >= j.joints) throw Error("vertical speed: joint " + std::to_string(joint) + " out of range");
+  double worst = 0;
+  for (int t = 0; t + 1 < j.frames; ++t) worst = std::max(worst, double(std::abs(j.at(t + 1, joint)[1] - j.at(t, joint)[1])));
+  return worst;
+}
+
+double vertical_speed_quantile(const std::vector<JointPositions>& motions, int joint, double q) {
+  if (!(q >= 0 && q <= 1)) throw Error("vertical speed quantile: q must be in [0, 1]");
+  std::vector<float> v;
+  for (const auto& j : motions) {
+    if (joint < 0 || joint >= j.joints) throw Error("vertical speed quantile: joint " + std::to_string(joint) + " out of range");
+    for (int t = 0; t + 1 < j.frames; ++t) v.push_back(std::abs(j.at(t + 1, joint)[1] - j.at(t, joint)[1]));
+  }
+  if (v.empty()) throw Error("vertical speed quantile: no motion of 2 frames or more");
+  return nearest_rank(v, q);
+}
+
 double max_bone_length_change(const JointPositions& j) {
   require_22(j, "bone length change");
   double worst = 0;

@@ -28,7 +28,8 @@ namespace maskctl::evaluation {
 std::string HsiOptions::Validate() const {
   if (samples < 1 || samples > 100000) return "samples per task must be in 1..100000";
   if (workers < 0) return "workers must be >= 0 (0: one per core)";
-  if (!(acceleration_limit > 0) || !(bone_slack >= 0) || !(fit_slack >= 0)) return "acceleration limit > 0, bone slack and fit slack >= 0 expected";
+  if (!(acceleration_limit > 0) || !(pelvis_vertical_speed_limit > 0) || !(bone_slack >= 0) || !(fit_slack >= 0))
+    return "acceleration and pelvis vertical speed limits > 0, bone slack and fit slack >= 0 expected";
   for (const auto& t : tasks)
     if (t != "hsi1" && t != "hsi2" && t != "hsi2_literal" && t != "hsi3" && t != "scenes")
       return "unknown task '" + t + "' (hsi1, hsi2, hsi2_literal, hsi3, scenes)";
@@ -275,7 +276,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
     control::GoalGeneration run;  // for the first sample's picture
     std::shared_ptr<const goals::CompiledGoals> goals;
     bool implausible_plain = false, routed = false, fitted = false;
-    double bone = 0, bone_plain = 0, a_plain = 0, penetration_cm = 0;
+    double bone = 0, bone_plain = 0, a_plain = 0, v_plain = 0, penetration_cm = 0;
   };
   for (const auto& task : tasks) {
     Accumulator acc;
@@ -323,7 +324,8 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       const double a = eval::max_acceleration(j), a_plain = eval::max_acceleration(plain_joints);
       const bool fitted = m.motion.fit && plain_motion[0].fit;
       const double fit_max = fitted ? m.motion.fit->max_residual_m : 0, fit_plain = fitted ? plain_motion[0].fit->max_residual_m : 0;
-      const bool implausible = a > opt.acceleration_limit || (fitted ? fit_max > fit_plain + opt.fit_slack : bone > bone_plain + opt.bone_slack);
+      const double v = eval::max_vertical_speed(j, smpl22::kPelvis), v_plain = eval::max_vertical_speed(plain_joints, smpl22::kPelvis);
+      const bool implausible = a > opt.acceleration_limit || v > opt.pelvis_vertical_speed_limit || (fitted ? fit_max > fit_plain + opt.fit_slack : bone > bone_plain + opt.bone_slack);
       const double error = sample.error(j);
       std::ostringstream why;
       why.precision(3);
@@ -331,6 +333,8 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
         if (!r.regulariser && !r.met) why << (why.tellp() > 0 ? ", " : "goals failed: ") << r.name << " (worst " << r.worst << ")";
       if (sample.failed && sample.failed(j)) why << (why.tellp() > 0 ? "; " : "") << "the protocol's failure rule";
       if (a > opt.acceleration_limit) why << (why.tellp() > 0 ? "; " : "") << "acceleration " << a << " > " << opt.acceleration_limit << " m/frame^2";
+      if (v > opt.pelvis_vertical_speed_limit)
+        why << (why.tellp() > 0 ? "; " : "") << "pelvis vertical speed " << v << " > " << opt.pelvis_vertical_speed_limit << " m/frame";
       if (fitted && fit_max > fit_plain + opt.fit_slack)
         why << (why.tellp() > 0 ? "; " : "") << "fit residual " << 100 * fit_max << " cm > " << 100 * fit_plain << " + " << 100 * opt.fit_slack << " cm";
       if (!fitted && bone > bone_plain + opt.bone_slack)
@@ -338,6 +342,7 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       o.row = {go.seed, prompt.text, goal_failed, implausible, error, fit_max, fit_plain, a,
                eval::foot_skating_ratio(j), eval::foot_skating_ratio(plain_joints), seconds, double(m.report.decoder_passes)};
       o.row.why = why.str();
+      o.row.pelvis_vertical_speed = v;
       o.row.skeleton_fits = m.report.skeleton_fits;
       o.row.seconds_fit = m.report.seconds_fit;
       if (fitted) {
@@ -350,7 +355,8 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       o.made = j;
       o.plain = plain_joints;
       o.goals = sample.goals;
-      o.implausible_plain = a_plain > opt.acceleration_limit;
+      o.implausible_plain = a_plain > opt.acceleration_limit || v_plain > opt.pelvis_vertical_speed_limit;
+      o.v_plain = v_plain;
       o.fitted = fitted;
       o.bone = bone, o.bone_plain = bone_plain, o.a_plain = a_plain;
       if (i == 0) o.run = std::move(run);
@@ -380,6 +386,8 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       acc.r.bone_change_unconstrained = std::max(acc.r.bone_change_unconstrained, o.bone_plain);
       acc.r.max_acceleration = std::max(acc.r.max_acceleration, o.row.max_acceleration);
       acc.r.max_acceleration_unconstrained = std::max(acc.r.max_acceleration_unconstrained, o.a_plain);
+      acc.r.pelvis_vertical_speed = std::max(acc.r.pelvis_vertical_speed, o.row.pelvis_vertical_speed);
+      acc.r.pelvis_vertical_speed_unconstrained = std::max(acc.r.pelvis_vertical_speed_unconstrained, o.v_plain);
       acc.r.self_penetration_cm = std::max(acc.r.self_penetration_cm, 100 * skeleton::max_self_penetration(o.made));
       acc.r.self_penetration_unconstrained_cm = std::max(acc.r.self_penetration_unconstrained_cm, 100 * skeleton::max_self_penetration(o.plain));
       acc.skate += o.row.foot_skate;
@@ -410,6 +418,7 @@ nlohmann::json HsiTaskResult::to_json() const {
     rows.push_back({{"seed", s.seed}, {"prompt", s.prompt}, {"goal_failed", s.goal_failed}, {"implausible", s.implausible},
                     {"constraint_error_m", s.error}, {"fit_residual_max_m", s.fit_residual_max},
                     {"fit_residual_max_unconstrained_m", s.fit_residual_max_unconstrained}, {"max_acceleration", s.max_acceleration},
+                    {"pelvis_vertical_speed", s.pelvis_vertical_speed},
                     {"foot_skate", s.foot_skate}, {"foot_skate_unconstrained", s.foot_skate_unconstrained}, {"seconds", s.seconds},
                     {"decoder_passes", s.decoder_passes}, {"skeleton_fits", s.skeleton_fits}, {"seconds_fit", s.seconds_fit},
                     {"fit_residual_mean_m", s.fit_residual_mean},
@@ -432,6 +441,8 @@ nlohmann::json HsiTaskResult::to_json() const {
           {"fit_residual_mean_unconstrained_m", fit_residual_mean_unconstrained},
           {"max_acceleration", max_acceleration},
           {"max_acceleration_unconstrained", max_acceleration_unconstrained},
+          {"pelvis_vertical_speed", pelvis_vertical_speed},
+          {"pelvis_vertical_speed_unconstrained", pelvis_vertical_speed_unconstrained},
           {"foot_skate", foot_skate},
           {"foot_skate_unconstrained", foot_skate_unconstrained},
           {"self_penetration_cm", self_penetration_cm},
@@ -463,23 +474,25 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
   o << std::fixed;
   o << "# HSI benchmark (METHOD.md 6.4) and scene tasks\n\nCommand: `" << command << "`\n\nMachine: " << machine << "\n\n"
     << "This project's model and data (Bandai Namco Research Motion), not HumanML3D numbers. A sample fails when a goal fails "
-       "or its body is implausible: an acceleration above the data's 99.9th percentile, or a skeleton-fit residual more than 1 cm "
+       "or its body is implausible: an acceleration above the data's 99.9th percentile, the pelvis rising or sinking faster than "
+       "the data's 99.9th percentile (0.057 m/frame: a squat-and-rise within a few frames), or a skeleton-fit residual more than 1 cm "
        "above the unconstrained motion's of the same prompt and seed (every output is fitted to a fixed skeleton, so bones keep "
-       "their length; a residual is where the network bent a bone and the skeleton could not follow). The same acceleration rule "
+       "their length; a residual is where the network bent a bone and the skeleton could not follow). The same acceleration and pelvis rules "
        "on the unconstrained motions says how much of it is the base model's. Goals are judged on the fitted motion, which is "
        "what `generate` writes.\n\n"
     << "| task | samples | constraint err (m) | failure | goal failure | implausible (unconstrained) | deepest penetration (cm) "
-       "| fit residual max, cm (unconstr.) | max accel (unconstr.) | foot skate (unconstr.) | self-penetration, cm (unconstr.) | s / sample | wall s / sample (workers) | passes |\n"
-    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+       "| fit residual max, cm (unconstr.) | max accel (unconstr.) | pelvis vertical speed (unconstr.) | foot skate (unconstr.) | self-penetration, cm (unconstr.) | s / sample | wall s / sample (workers) | passes |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const auto& r : tasks) {
     if (r.samples == 0) {
-      o << "| " << r.name << " | 0 | " << (r.notes.empty() ? "" : r.notes[0]) << " | | | | | | | | | | | |\n";
+      o << "| " << r.name << " | 0 | " << (r.notes.empty() ? "" : r.notes[0]) << " | | | | | | | | | | | | |\n";
       continue;
     }
     o << "| " << r.name << " | " << r.samples << " | " << std::setprecision(4) << r.constraint_error << " | " << std::setprecision(2)
       << 100 * r.failure_rate << "% | " << 100 * r.goal_failure_rate << "% | " << 100 * r.implausible_rate << "% ("
       << 100 * r.implausible_rate_unconstrained << "%) | " << r.deepest_penetration_cm << " | " << std::setprecision(1) << 100 * r.fit_residual_max
       << " (" << 100 * r.fit_residual_max_unconstrained << ") | " << std::setprecision(3) << r.max_acceleration << " (" << r.max_acceleration_unconstrained << ") | "
+      << r.pelvis_vertical_speed << " (" << r.pelvis_vertical_speed_unconstrained << ") | "
       << r.foot_skate << " (" << r.foot_skate_unconstrained << ") | " << std::setprecision(1) << r.self_penetration_cm << " ("
       << r.self_penetration_unconstrained_cm << ") | " << std::setprecision(2) << r.seconds_per_sample << " | "
       << r.wall_seconds_per_sample << " (" << r.workers << ") | " << std::setprecision(0) << r.decoder_passes << " |\n";

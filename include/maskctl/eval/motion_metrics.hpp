@@ -23,6 +23,14 @@ double acceleration_quantile(const std::vector<JointPositions>& motions, double 
 // The q-quantile of every joint's speed ||x[t+1] - x[t]|| (metres per frame), as above.
 double speed_quantile(const std::vector<JointPositions>& motions, double q);
 
+// Largest |y[t+1] - y[t]| of one joint (metres per frame): how fast the body's centre rises or
+// sinks. A squat-and-rise of half a metre within a few frames keeps every joint's acceleration
+// under the data's bound yet is no human motion; the pelvis's vertical speed names it.
+double max_vertical_speed(const JointPositions& j, int joint);
+
+// The q-quantile of one joint's |y[t+1] - y[t]| over every frame of every motion (metres per frame).
+double vertical_speed_quantile(const std::vector<JointPositions>& motions, int joint, double q);
+
 // Largest relative change of any bone (SMPL-22 parent to child) from its median length over the
 // motion's frames (0.05 = 5%): what a fixed skeleton would have to absorb.
 double max_bone_length_change(const JointPositions& j);

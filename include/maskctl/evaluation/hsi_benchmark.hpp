@@ -17,6 +17,7 @@
 #include "maskctl/control/objectives_for.hpp"
 #include "maskctl/evaluation/clip_sampler.hpp"
 #include "maskctl/evaluation/learnt_quality.hpp"
+#include "maskctl/goals/physical_limits.hpp"
 #include "maskctl/goals/route_planner.hpp"
 #include "maskctl/model/evaluator.hpp"
 #include "maskctl/model/generator.hpp"
@@ -57,7 +58,11 @@ struct HsiOptions {
   // than `fit_slack` metres above the unconstrained motion's of the same prompt and seed: the
   // network bent its bones to reach the goal and the fixed skeleton could not follow. Without a
   // fit (GenerateOptions::fit_skeleton false), a bone-length change more than `bone_slack` above.
+  // Or the pelvis rising or sinking faster than `pelvis_vertical_speed_limit` (the data's 99.9th
+  // percentile, m/frame): a half-metre squat-and-rise within a few frames, which the acceleration
+  // rule lets through when it is spread over 8 frames (HSI-2, bench/results/hsi2.md).
   double acceleration_limit = control::kDataAcceleration999;
+  double pelvis_vertical_speed_limit = goals::physical::kDataPelvisVerticalSpeedPerFrame999;
   double fit_slack = control::kFitResidualSlack;
   double bone_slack = 0.01;
   std::vector<std::filesystem::path> scene_specs;  // one task each (objectives/*.yaml): "scene NAME" with a scene, "goals NAME" without
@@ -87,6 +92,7 @@ struct HsiTaskResult {
   double fit_residual_max = 0, fit_residual_max_unconstrained = 0;    // m, max over samples
   double fit_residual_mean = 0, fit_residual_mean_unconstrained = 0;  // m, mean over samples of the fit's mean
   double max_acceleration = 0, max_acceleration_unconstrained = 0;  // m/frame^2
+  double pelvis_vertical_speed = 0, pelvis_vertical_speed_unconstrained = 0;  // m/frame, max over samples
   double foot_skate = 0, foot_skate_unconstrained = 0;
   double self_penetration_cm = 0, self_penetration_unconstrained_cm = 0;  // deepest over samples (skeleton/self_collision.hpp)
   // seconds_per_sample: one sample's own time, from its start to its end (with several workers, beside
@@ -112,6 +118,7 @@ struct HsiTaskResult {
     double seconds_fit = 0;   // what those fits took of `seconds`
     std::string fit_worst, fit_worst_unconstrained;  // where the fit's residual peaks: "joint@frame"
     std::string why;  // empty when it passed: the goals that failed, then the plausibility rule broken
+    double pelvis_vertical_speed = 0;  // m/frame (eval::max_vertical_speed of the pelvis)
   };
   std::vector<Sample> per_sample;
   nlohmann::json to_json() const;

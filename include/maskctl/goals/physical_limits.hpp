@@ -11,6 +11,10 @@ inline constexpr double kDataAccelerationPerFrame999 = 0.133;
 // 99.9th percentile of joint speed |x[t+1] - x[t]|, metres per frame.
 inline constexpr double kDataSpeedPerFrame999 = 0.312;
 
+// 99.9th percentile of the pelvis's vertical speed |y[t+1] - y[t]|, metres per frame (max 0.094;
+// 0.7% of the test split's original clips exceed it once).
+inline constexpr double kDataPelvisVerticalSpeedPerFrame999 = 0.0567;
+
 // The same in the units goal specs use.
 inline constexpr double kDataAcceleration999 = kDataAccelerationPerFrame999 * kMotionFps * kMotionFps;  // m/s^2
 inline constexpr double kDataSpeed999 = kDataSpeedPerFrame999 * kMotionFps;                            // m/s
