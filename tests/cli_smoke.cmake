@@ -78,6 +78,17 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   if(NOT EXISTS ${OUT}/scene.png)
     message(FATAL_ERROR "render wrote no picture")
   endif()
+  # A bare mesh and a prompt, no YAML, drawn by generate itself: the picture is a PNG.
+  run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks forward" --length 60 --seed 1
+      --scene ${SRC}/scenes/meshes/obstacle_course_boxes.obj --avoid --arrive 3,0 --picture
+      --final-iterations 10 --retry-iterations-per-step 0 --fit-rounds 0 --out ${OUT}/bare)
+  if(NOT EXISTS ${OUT}/bare.png)
+    message(FATAL_ERROR "generate --picture wrote no bare.png")
+  endif()
+  file(READ ${OUT}/bare.png png_head LIMIT 4 HEX)
+  if(NOT png_head STREQUAL "89504e47")
+    message(FATAL_ERROR "bare.png is not a PNG: ${png_head}")
+  endif()
   # Physical goals from the command line: both in the report.
   run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks forward" --length 40 --seed 2 --physical
       --final-iterations 10 --fit-rounds 0 --out ${OUT}/physical)

@@ -18,6 +18,7 @@
 #include "maskctl/control/goal_generation.hpp"
 #include "maskctl/control/route_objective.hpp"
 #include "maskctl/goals/objectives.hpp"
+#include "maskctl/render/motion_picture.hpp"
 #endif
 
 namespace maskctl::cli {
@@ -58,7 +59,7 @@ void add_generate(CLI::App& app, Globals& g) {
     int length = -1, samples = 1;
     double seconds = -1;
     model::GenerateOptions gen;
-    bool json = false;
+    bool json = false, picture = false;
     // control
     std::vector<std::string> waypoints;
     std::string goals;
@@ -93,6 +94,9 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--out", o->out, "output stem (index appended for several samples)")->capture_default_str();
   c->add_option("--model", o->model, "model folder with tokenizer.ckpt, t2m.ckpt, residual.ckpt");
   c->add_flag("--json", o->json, "print a JSON summary");
+#ifdef MASKCTL_HAVE_GEOMETRY
+  c->add_flag("--picture", o->picture, "also draw each sample as OUT.png (maskctl render): the scene, goals, planned route and violations");
+#endif
   c->add_option("--waypoint", o->waypoints, "joint target JOINT:FRAME:X,Y,Z (SMPL name or index, frame at 20 fps, metres; repeatable)");
 #ifdef MASKCTL_HAVE_GEOMETRY
   c->add_option("--goals", o->goals, "goal spec YAML (docs/goals.md); its scene, prompt and length are used unless given here");
@@ -214,9 +218,23 @@ void add_generate(CLI::App& app, Globals& g) {
       nlohmann::json row{{"prompt", m.prompt}, {"frames", m.joints.frames}, {"npy", paths.npy.string()}, {"bvh", paths.bvh.string()}};
       if (m.fit) row["skeleton_fit"] = {{"mean_residual_m", m.fit->mean_residual_m}, {"max_residual_m", m.fit->max_residual_m}};
       if (!reports.empty()) row["control"] = reports[i].to_json();
+#ifdef MASKCTL_HAVE_GEOMETRY
+      if (o->picture) {
+        render::MotionPicture pic;
+        pic.motion = &m.joints;
+        pic.spec = compiled ? &compiled->spec() : nullptr;
+        pic.scene = compiled ? compiled->scene() : nullptr;
+        if (i < plans.size() && plans[i].found) pic.route = plans[i].pelvis;
+        pic.title = "'" + m.prompt + "'" + (reports.empty() ? "" : reports[i].all_met ? ", all goals met" : ", NOT all goals met");
+        const std::filesystem::path png = stem + ".png";
+        render::render_motion_picture(pic, png);
+        row["picture"] = png.string();
+      }
+#endif
       summary.push_back(row);
       if (!g.quiet && !o->json) std::cout << paths.npy.string() << ": '" << m.prompt << "', " << m.joints.frames << " frames\n";
       if (!reports.empty() && !o->json) std::cout << "  " << reports[i].one_line() << "\n";
+      if (row.contains("picture") && !g.quiet && !o->json) std::cout << "  picture: " << row["picture"].get<std::string>() << "\n";
     }
     if (o->json) std::cout << nlohmann::json{{"samples", summary}, {"seconds", secs}}.dump(2) << "\n";
     else if (!g.quiet) std::cout << "generated " << motions.size() << " motion(s) in " << secs << " s\n";
