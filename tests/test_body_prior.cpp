@@ -100,6 +100,38 @@ TEST(BodyPrior, AccelerationAboveTheLimitOnTheRigidBodyByHand) {
   EXPECT_NEAR(s.loss.item<float>(), 0.f, 1e-7);
 }
 
+// The pelvis sinks 0.1 m into frame 2 and comes back 0.08 of it: steps 0.1, 0.08, 0.02, 0 against
+// 0.0567. Loss = mean + max of the excess = (0.0433 + 0.0233) / 4 + 0.0433; d loss / d y2 = -1/4 - 1/4
+// (both steps shrink as y2 rises) - 1 (the largest) = -1.5, by hand and by central differences.
+TEST(BodyPrior, PelvisVerticalSpeedAboveTheLimitByHand) {
+  torch::Tensor j = rest_body(5).to(torch::kDouble);
+  j.index({0, 2, torch::indexing::Slice(), 1}) -= 0.1;
+  j.index({0, 3, torch::indexing::Slice(), 1}) -= 0.02;
+  j.index({0, torch::indexing::Slice(), smpl22::kPelvis, 0}) += torch::arange(5, torch::kDouble) * 0.3;  // x moves fast: not counted
+  const double limit = 0.0567;
+  JointObjective prior = pelvis_vertical_speed_prior(limit);
+  EXPECT_TRUE(prior.judges_plausibility);
+  EXPECT_TRUE(prior.regulariser);
+  torch::Tensor x = j.clone().requires_grad_(true);
+  ObjectiveValue v = prior.evaluate(x);
+  EXPECT_NEAR(v.error.item<double>(), 0.1, 1e-9);
+  EXPECT_FALSE(v.met.item<bool>());
+  EXPECT_NEAR(v.loss.item<double>(), ((0.1 - limit) + (0.08 - limit)) / 4 + (0.1 - limit), 1e-9);
+  v.loss.sum().backward();
+  EXPECT_NEAR(x.grad()[0][2][smpl22::kPelvis][1].item<double>(), -1.5, 1e-9);
+  auto loss_at = [&](double dy) {
+    torch::Tensor k = j.clone();
+    k[0][2][smpl22::kPelvis][1] += dy;
+    return prior.evaluate(k).loss.item<double>();
+  };
+  EXPECT_NEAR((loss_at(1e-6) - loss_at(-1e-6)) / 2e-6, -1.5, 1e-5);
+  EXPECT_DOUBLE_EQ(x.grad()[0][2][smpl22::kHead][1].item<double>(), 0.0);  // the pelvis alone
+  // Under the limit: met, nothing to pay.
+  ObjectiveValue calm = pelvis_vertical_speed_prior(0.2).evaluate(j);
+  EXPECT_TRUE(calm.met.item<bool>());
+  EXPECT_DOUBLE_EQ(calm.loss.item<double>(), 0.0);
+}
+
 TEST(MotionMetrics, AccelerationQuantileByHand) {
   // One joint moving with |a| = 0, 1, 2, ..., 9 cm/frame^2 over 12 frames.
   JointPositions m = JointPositions::zeros(12, 1);

@@ -92,17 +92,24 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
   EXPECT_THROW(evaluation::run_hsi_benchmark(gen, prompts, {}, o), Error);
 }
 
+// `samples` per task, every stage of the schedule `iterations` long, no logits retry, no progress.
+static evaluation::HsiOptions few_short_samples(int samples, int iterations) {
+  evaluation::HsiOptions o;
+  o.samples = samples;
+  o.schedule.final_iterations = iterations;
+  o.schedule.fit_round_iterations = iterations;
+  o.schedule.skating_round_iterations = iterations;
+  o.schedule.retry_iterations_per_step = 0;
+  o.progress = false;
+  return o;
+}
+
 // The pelvis rule judges both sides by the same figure: with a bound below every motion's
 // vertical speed, every sample and its unconstrained motion are implausible and say why; with one
 // above, the rule rejects nothing, and the speed it read is the same either way.
 TEST(HsiBenchmark, ThePelvisVerticalSpeedRuleRejectsBothSidesAlike) {
   auto gen = test::tiny_generator();
-  evaluation::HsiOptions o;
-  o.samples = 2;
-  o.schedule.final_iterations = 3;
-  o.schedule.fit_round_iterations = 3;
-  o.schedule.retry_iterations_per_step = 0;
-  o.progress = false;
+  evaluation::HsiOptions o = few_short_samples(2, 3);
   o.tasks = {"hsi3"};
   o.acceleration_limit = 1e9;  // only the pelvis rule and the fit's can reject
   std::vector<evaluation::HsiPrompt> prompts{{"a person walks forward", 40}};
@@ -129,13 +136,7 @@ TEST(HsiBenchmark, ThePelvisVerticalSpeedRuleRejectsBothSidesAlike) {
 // report accumulates them in sample order.
 TEST(HsiBenchmark, TwoWorkersReportWhatOneDoes) {
   auto gen = test::tiny_generator();
-  evaluation::HsiOptions o;
-  o.samples = 3;
-  o.schedule.final_iterations = 5;
-  o.schedule.fit_round_iterations = 5;
-  o.schedule.skating_round_iterations = 5;
-  o.schedule.retry_iterations_per_step = 0;
-  o.progress = false;
+  evaluation::HsiOptions o = few_short_samples(3, 5);
   o.tasks = {"hsi2", "hsi3"};
   std::vector<evaluation::HsiPrompt> prompts{{"a person walks forward", 40}, {"a person runs", 44}};
   o.workers = 1;

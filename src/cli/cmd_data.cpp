@@ -50,13 +50,17 @@ void add_data(CLI::App& app, Globals& g) {
     for (const auto& k : clips) frames += k.frames;
     std::cout << "dataset " << dir->string() << ": " << clips.size() << " clips, " << frames << " frames: complete\n";
     // The bound the body prior of controlled generation uses (control/body_prior.hpp).
-    std::vector<JointPositions> train;
-    for (const auto& k : clips)
-      if (k.split == data::Split::kTrain && !k.mirrored) {
-        JointPositions j = JointPositions::zeros(k.frames, 22);
-        j.xyz = k.joints;
-        train.push_back(std::move(j));
-      }
+    auto originals = [&clips](data::Split split) {
+      std::vector<JointPositions> out;
+      for (const auto& k : clips)
+        if (k.split == split && !k.mirrored) {
+          JointPositions j = JointPositions::zeros(k.frames, 22);
+          j.xyz = k.joints;
+          out.push_back(std::move(j));
+        }
+      return out;
+    };
+    const std::vector<JointPositions> train = originals(data::Split::kTrain);
     if (!train.empty())
       std::cout << "joint acceleration over the train split's originals: 99th percentile " << eval::acceleration_quantile(train, 0.99)
                 << ", 99.9th " << eval::acceleration_quantile(train, 0.999) << " m/frame^2\n"
@@ -66,13 +70,7 @@ void add_data(CLI::App& app, Globals& g) {
                 << eval::vertical_speed_quantile(train, smpl22::kPelvis, 0.99) << ", 99.9th "
                 << eval::vertical_speed_quantile(train, smpl22::kPelvis, 0.999) << ", max "
                 << eval::vertical_speed_quantile(train, smpl22::kPelvis, 1.0) << " m/frame\n";
-    std::vector<JointPositions> held_out;
-    for (const auto& k : clips)
-      if (k.split == data::Split::kTest && !k.mirrored) {
-        JointPositions j = JointPositions::zeros(k.frames, 22);
-        j.xyz = k.joints;
-        held_out.push_back(std::move(j));
-      }
+    const std::vector<JointPositions> held_out = originals(data::Split::kTest);
     if (!train.empty() && !held_out.empty()) {
       // How often the HSI benchmark's plausibility rules (evaluation/hsi_benchmark.hpp) would
       // reject real capture: the rate a generated motion's rejections should be read against.

@@ -285,4 +285,26 @@ JointObjective acceleration_prior(double limit, BodyPriorBackend backend) {
   return o;
 }
 
+JointObjective pelvis_vertical_speed_prior(double limit) {
+  JointObjective o;
+  o.name = "body: pelvis vertical speed";
+  o.regulariser = true;
+  o.body = true;
+  o.repairs_body = true;
+  o.judges_plausibility = true;
+  o.evaluate = [limit](const torch::Tensor& j) {
+    if (j.size(1) < 2) return trivially_met(j);
+    const torch::Tensor y = j.select(2, smpl22::kPelvis).select(-1, 1);  // [B, T]
+    const torch::Tensor speed = (y.slice(1, 1) - y.slice(1, 0, -1)).abs();
+    ObjectiveValue v;
+    v.loss = hinge_mean_max(speed - limit);
+    torch::NoGradGuard ng;
+    v.error = speed.amax(1);
+    v.worst = v.error;
+    v.met = v.error <= limit + 1e-4;
+    return v;
+  };
+  return o;
+}
+
 }  // namespace maskctl::control

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "maskctl/control/body_prior.hpp"
+#include "maskctl/goals/physical_limits.hpp"
 #include "maskctl/control/retry_failing.hpp"
 #include "maskctl/core/error.hpp"
 #ifdef MASKCTL_HAVE_GEOMETRY
@@ -49,6 +50,9 @@ std::vector<JointObjective> objectives_for(const ObjectiveRequest& q) {
     out.push_back(bone_length_prior(q.body.bone_tolerance, q.body.reference));
     out.push_back(acceleration_prior(q.body.acceleration_limit > 0 ? q.body.acceleration_limit : kDataAcceleration999));
     out[out.size() - 2].weight = out.back().weight = q.body.weight;
+    out.push_back(pelvis_vertical_speed_prior(q.body.pelvis_vertical_speed_limit > 0 ? q.body.pelvis_vertical_speed_limit
+                                                                                   : goals::physical::kDataPelvisVerticalSpeedPerFrame999));
+    out.back().weight = q.body.weight;
     bool skating_goal = false;
 #ifdef MASKCTL_HAVE_GEOMETRY
     skating_goal = q.goals && std::any_of(q.goals->spec().goals.begin(), q.goals->spec().goals.end(),

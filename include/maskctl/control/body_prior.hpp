@@ -40,6 +40,14 @@ JointObjective bone_length_prior(double tolerance = 0.02, const torch::Tensor& r
 // Its output is judged on the fitted joints too (JointObjective::judges_plausibility).
 JointObjective acceleration_prior(double limit, BodyPriorBackend backend = BodyPriorBackend::kFused);
 
+// The pelvis's vertical speed |y[t+1] - y[t]| (m/frame) above `limit` pays mean + max of the
+// excess; met within 1e-4 of it; error: the largest. A goal that wants the head low (HSI-2) was
+// met by a half-metre squat-and-rise within 8 frames, which kept every joint's acceleration under
+// the data's bound; the benchmark rejects it by this speed (evaluation/hsi_benchmark.hpp), so the
+// optimiser is held to the same bound and its report calls such a body implausible. The pelvis is
+// the root of the re-boned view, so raw and rigid agree.
+JointObjective pelvis_vertical_speed_prior(double limit);
+
 // The lowest foot joint (ankles, toes) of each frame stays within `slack` metres of the
 // reference motion's (the unconstrained one) or lower: a goal that can be met by lifting the feet
 // (foot_skating: slow the foot or lift it) does not make the body hover. Error: the largest rise

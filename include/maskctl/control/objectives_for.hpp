@@ -20,6 +20,7 @@ struct BodyPriorOptions {
   bool enabled = true;
   double bone_tolerance = 0.02;  // relative change of a bone from its median over the motion
   double acceleration_limit = 0; // m/frame^2; 0: the data's 99.9th percentile (body_prior.hpp)
+  double pelvis_vertical_speed_limit = 0;  // m/frame; 0: the data's 99.9th percentile (goals/physical_limits.hpp)
   // Against goals in metres, held to the unconstrained motion (`reference`). With the
   // self-collision prior, 2 failed fewest val samples over HSI-3 and the four scenes (87.5 points
   // summed, against 100 at 1); 3 and 10 lose the obstacle course's goals to the body
