@@ -478,7 +478,7 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
        "the data's 99.9th percentile (0.057 m/frame: a squat-and-rise within a few frames), or a skeleton-fit residual more than 1 cm "
        "above the unconstrained motion's of the same prompt and seed (every output is fitted to a fixed skeleton, so bones keep "
        "their length; a residual is where the network bent a bone and the skeleton could not follow). The same acceleration and pelvis rules "
-       "on the unconstrained motions says how much of it is the base model's. Goals are judged on the fitted motion, which is "
+       "on the unconstrained motions say how much of it is the base model's. Goals are judged on the fitted motion, which is "
        "what `generate` writes.\n\n"
     << "| task | samples | constraint err (m) | failure | goal failure | implausible (unconstrained) | deepest penetration (cm) "
        "| fit residual max, cm (unconstr.) | max accel (unconstr.) | pelvis vertical speed (unconstr.) | foot skate (unconstr.) | self-penetration, cm (unconstr.) | s / sample | wall s / sample (workers) | passes |\n"
