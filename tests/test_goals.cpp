@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/control/route_objective.hpp"
@@ -369,6 +371,24 @@ TEST(Goals, QuickGoalsAreTheYamlGoalsTheyStandFor) {
   }
   GoalSpec none;
   EXPECT_THROW(add_quick_goals(none, q), Error);  // no length to resolve "every frame" against
+  // 60 frames are 2.95 s: 12 m/s covers 35.4 m. 30 m away is far but possible; 300 (centimetres
+  // given as metres) is not, and the error names the flag and the distance.
+  QuickGoals far = q;
+  far.arrive_xz = {0, 30};
+  GoalSpec ok;
+  ok.length = 60;
+  EXPECT_NO_THROW(add_quick_goals(ok, far));
+  far.arrive_xz = {0, 300};
+  GoalSpec typo;
+  typo.length = 60;
+  try {
+    add_quick_goals(typo, far);
+    ADD_FAILURE() << "an arrival 300 m away in 2.95 s was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--arrive 0,300 is 300 m"), std::string::npos) << e.what();
+  }
+  far.arrive_xz = {std::nan(""), 1};
+  EXPECT_THROW(add_quick_goals(typo, far), Error);
 }
 
 TEST(Goals, ABareMeshBecomesASceneWithAFloorUnderItAndTheArrival) {

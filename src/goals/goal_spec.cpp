@@ -437,6 +437,17 @@ void add_quick_goals(GoalSpec& spec, const QuickGoals& q) {
     spec.goals.push_back(self);
   }
   if (q.arrive) {
+    // Every motion starts at the origin. An arrival farther than a sprinter covers in the motion's
+    // time is a typo (centimetres for metres) or a wrong sign, not a goal: say so before seconds of
+    // optimisation end in a FAIL.
+    constexpr double kSprinterSpeed = 12.0;  // m/s, faster than any human top speed
+    const double seconds = double(spec.length - 1) / kMotionFps, d = std::hypot(q.arrive_xz[0], q.arrive_xz[1]);
+    if (!std::isfinite(d) || d > kSprinterSpeed * seconds) {
+      std::ostringstream m;
+      m << "--arrive " << q.arrive_xz[0] << "," << q.arrive_xz[1] << " is " << d << " m from the start, farther than a body covers in "
+        << seconds << " s (" << kSprinterSpeed << " m/s, a sprinter's top speed); give metres, a nearer arrival or a longer --seconds";
+      throw Error(m.str());
+    }
     Goal g;
     g.type = GoalType::kWaypoint;
     g.name = "arrive";
