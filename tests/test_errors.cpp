@@ -128,6 +128,15 @@ std::vector<Case> cases() {
   goals("negative weight", top + "  - type: waypoint\n    position: [0, 0, 0]\n    frame: 1\n    weight: -1\n", {"goals.yaml:7", "weight must be >= 0"});
   goals("waypoint without a time", top + "  - type: waypoint\n    position: [0, 0, 0]\n", {"goals.yaml:4", "frames"});
   goals("missing scene file", "scene: nowhere.yaml\nlength: 100\ngoals: []\n", {"nowhere.yaml"});
+  c.push_back({"command line", "--arrive beyond a sprinter's reach (centimetres given as metres)", [] {
+                 goals::GoalSpec spec;
+                 spec.length = 60;
+                 goals::QuickGoals q;
+                 q.arrive = true;
+                 q.arrive_xz = {0, 300};
+                 goals::add_quick_goals(spec, q);
+               },
+               {"--arrive 0,300", "300 m", "2.95 s"}});
 
   auto scn = [&](std::string what, std::string text, std::vector<std::string> expect) {
     c.push_back({"scene file", what, [text] { scene::parse_scene(text, "/tmp/room.yaml"); }, expect});
