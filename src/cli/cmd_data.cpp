@@ -61,27 +61,29 @@ void add_data(CLI::App& app, Globals& g) {
       return out;
     };
     const std::vector<JointPositions> train = originals(data::Split::kTrain);
-    if (!train.empty())
-      std::cout << "joint acceleration over the train split's originals: 99th percentile " << eval::acceleration_quantile(train, 0.99)
-                << ", 99.9th " << eval::acceleration_quantile(train, 0.999) << " m/frame^2\n"
-                << "joint speed over the train split's originals: 99th percentile " << eval::speed_quantile(train, 0.99) << ", 99.9th "
-                << eval::speed_quantile(train, 0.999) << " m/frame\n"
-                << "pelvis vertical speed over the train split's originals: 99th percentile "
-                << eval::vertical_speed_quantile(train, smpl22::kPelvis, 0.99) << ", 99.9th "
-                << eval::vertical_speed_quantile(train, smpl22::kPelvis, 0.999) << ", max "
-                << eval::vertical_speed_quantile(train, smpl22::kPelvis, 1.0) << " m/frame\n";
     const std::vector<JointPositions> held_out = originals(data::Split::kTest);
-    if (!train.empty() && !held_out.empty()) {
-      // How often the HSI benchmark's plausibility rules (evaluation/hsi_benchmark.hpp) would
-      // reject real capture: the rate a generated motion's rejections should be read against.
-      const double a999 = eval::acceleration_quantile(train, 0.999), v999 = eval::vertical_speed_quantile(train, smpl22::kPelvis, 0.999);
-      int over_a = 0, over_v = 0;
-      for (const auto& j : held_out) {
-        over_a += eval::max_acceleration(j) > a999 ? 1 : 0;
-        over_v += eval::max_vertical_speed(j, smpl22::kPelvis) > v999 ? 1 : 0;
+    if (!train.empty()) {
+      // Each quantile once: every one sorts a pass over the whole train split (12 M entries for the accelerations).
+      const double a99 = eval::acceleration_quantile(train, 0.99), a999 = eval::acceleration_quantile(train, 0.999);
+      const double s99 = eval::speed_quantile(train, 0.99), s999 = eval::speed_quantile(train, 0.999);
+      const double v99 = eval::vertical_speed_quantile(train, smpl22::kPelvis, 0.99);
+      const double v999 = eval::vertical_speed_quantile(train, smpl22::kPelvis, 0.999), vmax = eval::vertical_speed_quantile(train, smpl22::kPelvis, 1.0);
+      std::cout << "joint acceleration over the train split's originals: 99th percentile " << a99 << ", 99.9th " << a999 << " m/frame^2\n"
+                << "joint speed over the train split's originals: 99th percentile " << s99 << ", 99.9th " << s999 << " m/frame\n"
+                << "pelvis vertical speed over the train split's originals: 99th percentile " << v99 << ", 99.9th " << v999 << ", max "
+                << vmax << " m/frame\n";
+      if (!held_out.empty()) {
+        // How often the HSI benchmark's plausibility rules (evaluation/hsi_benchmark.hpp) would
+        // reject real capture: the rate a generated motion's rejections should be read against.
+        int over_a = 0, over_v = 0;
+        for (const auto& j : held_out) {
+          over_a += eval::max_acceleration(j) > a999 ? 1 : 0;
+          over_v += eval::max_vertical_speed(j, smpl22::kPelvis) > v999 ? 1 : 0;
+        }
+        std::cout << "test clips (originals, " << held_out.size() << ") above the train 99.9th percentile: acceleration "
+                  << 100.0 * over_a / double(held_out.size()) << "%, pelvis vertical speed " << 100.0 * over_v / double(held_out.size())
+                  << "%\n";
       }
-      std::cout << "test clips (originals, " << held_out.size() << ") above the train 99.9th percentile: acceleration "
-                << 100.0 * over_a / double(held_out.size()) << "%, pelvis vertical speed " << 100.0 * over_v / double(held_out.size()) << "%\n";
     }
     if (!train.empty()) {
       // The self-collision capsules' calibration (skeleton/self_collision.hpp): real bodies touch,
