@@ -54,7 +54,7 @@ add_library(maskctl_base STATIC
   src/core/progress.cpp src/core/stable_hash.cpp
   src/skeleton/smpl22.cpp src/skeleton/motion.cpp src/skeleton/bvh.cpp
   src/skeleton/forward_kinematics.cpp src/skeleton/retarget.cpp src/skeleton/smpl_bvh.cpp
-  src/skeleton/body_pose.cpp src/skeleton/self_collision.cpp src/skeleton/ceres/skeleton_fit.cpp src/skeleton/foot_lock.cpp
+  src/skeleton/body_pose.cpp src/skeleton/self_collision.cpp src/skeleton/ceres/skeleton_fit.cpp src/skeleton/foot_lock.cpp src/skeleton/fit_residual_bound.cpp
   src/skeleton/bvh_to_smpl.cpp src/skeleton/motion_export.cpp src/features/recover_cpu.cpp
   src/features/humanml3d.cpp
   src/data/captions.cpp src/data/wordnet.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp

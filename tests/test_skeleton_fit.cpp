@@ -296,3 +296,47 @@ TEST(SkeletonFit, ASmoothInputStaysSmoothWhereOneFramesFirstSolveSwingsAnArmTheO
   EXPECT_LT(largest_acceleration(r.joints), largest_acceleration(in) + 0.01);
   EXPECT_LT(r.max_residual_m, 0.06);
 }
+
+// The bound of skeleton/fit_residual_bound.hpp by hand: a forearm of 0.25 m stretched by 30% on
+// five frames is 7.5 cm long, so some joint of it must end 3.75 cm from its target; a fit free to
+// pick the forearm's length could split the 7.5 cm range four ways (1.875 cm). And the fit itself
+// can never read below it (the triangle inequality, not our solver).
+TEST(FitResidualBound, AStretchedForearmForcesHalfItsStretchOnAnyFit) {
+  const JointPositions rigid = rigid_motion(80);
+  const FitResidualBound none = fit_residual_bound(rigid, body());
+  EXPECT_LT(none.max_m, 1e-6);
+  EXPECT_LT(none.any_lengths_m, 1e-6);
+
+  const JointPositions p = stretched(rigid, sj::kLeftWrist, 1.3, 20, 25);
+  const FitResidualBound b = fit_residual_bound(p, body());
+  EXPECT_NEAR(b.max_m, 0.3 * 0.25 / 2, 1e-6);
+  EXPECT_NEAR(b.any_lengths_m, 0.3 * 0.25 / 4, 1e-6);
+  EXPECT_EQ(b.joint, sj::kLeftWrist);
+  EXPECT_EQ(b.other, sj::kLeftElbow);
+  EXPECT_GE(b.frame, 20);
+  EXPECT_LT(b.frame, 25);
+
+  SkeletonFitOptions o;
+  o.bones = BoneLengths::kGiven;
+  o.body = body();
+  const SkeletonFitResult f = fit_skeleton(p, o);
+  EXPECT_NEAR(f.residual_bound.max_m, b.max_m, 1e-12);
+  EXPECT_GE(f.max_residual_m, b.max_m - 1e-6);
+}
+
+// Joints hung on one rigid frame keep their mutual distances: the left leg moved 4 cm outwards on
+// one frame leaves every bone of it as long as before but the pelvis-to-hip one (0.1086 -> 0.1435 m,
+// half-gap 1.75 cm), and moves the hips 0.18 -> 0.22 m apart (half-gap 2 cm): the sibling pair decides.
+TEST(FitResidualBound, SiblingsOfOneRigidFrameCountAsAPair) {
+  JointPositions p = rigid_motion(10);
+  const Vector3d out = (at(p, 3, sj::kLeftHip) - at(p, 3, sj::kRightHip)).normalized() * 0.04;
+  for (int j : {int(sj::kLeftHip), int(sj::kLeftKnee), int(sj::kLeftAnkle), int(sj::kLeftFoot)})
+    for (int c = 0; c < 3; ++c) p.at(3, j)[c] += float(out[c]);
+  const FitResidualBound b = fit_residual_bound(p, body());
+  EXPECT_NEAR(b.max_m, 0.02, 1e-5);
+  EXPECT_EQ(std::min(b.joint, b.other), int(sj::kLeftHip));
+  EXPECT_EQ(std::max(b.joint, b.other), int(sj::kRightHip));
+  EXPECT_EQ(b.frame, 3);
+  EXPECT_NEAR(b.any_lengths_m, 0.01, 1e-5);
+  EXPECT_THROW(fit_residual_bound(JointPositions::zeros(4, 21), body()), Error);
+}

@@ -8,6 +8,7 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/skeleton/fit_residual_bound.hpp"
 #include "maskctl/skeleton/self_collision.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 
@@ -27,7 +28,9 @@ nlohmann::json GenerationQuality::to_json() const {
           {"max_accel_generated", max_accel_gen},   {"ms_per_sample", ms_per_sample},
           {"bone_length_change_raw", bone_change_raw}, {"bone_length_change_generated", bone_change_gen},
           {"fit_residual_mean_m", fit_residual_mean}, {"fit_residual_max_mean_m", fit_residual_max_mean},
-          {"fit_residual_max_m", fit_residual_max}, {"fid_k_raw", fid_k_raw}, {"fid_g_raw", fid_g_raw},
+          {"fit_residual_max_m", fit_residual_max}, {"fit_residual_max_bound_mean_m", fit_bound_max_mean},
+          {"fit_residual_max_bound_raw_mean_m", fit_bound_raw_max_mean}, {"fit_residual_max_bound_any_lengths_mean_m", fit_bound_any_lengths_mean},
+          {"fit_max_within_3cm", fit_within_3cm}, {"fit_bound_within_3cm", fit_bound_within_3cm}, {"fid_k_raw", fid_k_raw}, {"fid_g_raw", fid_g_raw},
           {"foot_skate_raw", foot_skate_raw},      {"self_penetration_ground_truth_m", self_penetration_gt},
           {"self_penetration_generated_m", self_penetration_gen}, {"residual_layers", options.residual_layers},
           {"foot_lock", options.foot_lock}, {"foot_lock_shift_max_mean_m", foot_lock_shift_mean}, {"seconds", seconds}};
@@ -49,6 +52,8 @@ std::string GenerationQuality::to_markdown(const std::string& command, const std
     << "| self-penetration (deepest per motion, mean, m) | " << self_penetration_gt << " | " << self_penetration_gen << " |\n"
     << "| bone-length change (largest relative change from the median, mean over samples) | | " << bone_change_gen << " (network's raw joints " << bone_change_raw << ") |\n"
     << "| skeleton-fit residual mean / mean of max / max (m) | | " << fit_residual_mean << " / " << fit_residual_max_mean << " / " << fit_residual_max << " |\n"
+    << "| lower bound on each max for any fit on these bones: targets the fit saw / raw joints / any fixed lengths (mean, m) | | " << fit_bound_max_mean << " / " << fit_bound_raw_max_mean << " / " << fit_bound_any_lengths_mean << " |\n"
+    << "| motions with max residual <= 3 cm: fitted / the bound's best | | " << fit_within_3cm << " / " << fit_bound_within_3cm << " |\n"
     << "| foot lock: largest horizontal move of a foot (mean over samples, m) | | " << (options.foot_lock ? std::to_string(foot_lock_shift_mean) : std::string("off")) << " |\n"
     << "| raw joints: FID_k / FID_g / foot skating | | " << fid_k_raw << " / " << fid_g_raw << " / " << foot_skate_raw << " |\n"
     << "| generation latency (ms/sample, batch " << options.batch << ") | | " << std::setprecision(1) << ms_per_sample << " |\n";
@@ -93,6 +98,12 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
         r.fit_residual_max_mean += out[k].fit->max_residual_m;
         r.fit_residual_max = std::max(r.fit_residual_max, out[k].fit->max_residual_m);
         r.foot_lock_shift_mean += out[k].fit->foot_lock_shift_max_m;
+        const FitResidualBound& bound = out[k].fit->residual_bound;
+        r.fit_bound_max_mean += bound.max_m;
+        r.fit_bound_any_lengths_mean += bound.any_lengths_m;
+        r.fit_bound_raw_max_mean += fit_residual_bound(out[k].raw_joints, out[k].fit->pose.body).max_m;
+        r.fit_within_3cm += out[k].fit->max_residual_m <= 0.03 ? 1 : 0;
+        r.fit_bound_within_3cm += bound.max_m <= 0.03 ? 1 : 0;
       }
       r.self_penetration_gt += skeleton::max_self_penetration(g);
       r.self_penetration_gen += skeleton::max_self_penetration(q);
@@ -110,6 +121,8 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
   r.self_penetration_gt /= r.samples, r.self_penetration_gen /= r.samples;
   r.bone_change_raw /= r.samples, r.bone_change_gen /= r.samples;
   r.fit_residual_mean /= r.samples, r.fit_residual_max_mean /= r.samples, r.foot_lock_shift_mean /= r.samples;
+  r.fit_bound_max_mean /= r.samples, r.fit_bound_raw_max_mean /= r.samples, r.fit_bound_any_lengths_mean /= r.samples;
+  r.fit_within_3cm /= r.samples, r.fit_bound_within_3cm /= r.samples;
   r.fid_k_raw = raw_pairs.fid_k(), r.fid_g_raw = raw_pairs.fid_g(), r.foot_skate_raw = raw_pairs.foot_skate_made();
   r.ms_per_sample = 1000 * gen_seconds / r.samples;
   r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -59,6 +59,8 @@ nlohmann::json skeleton_fit_json(const SkeletonFitResult& f) {
           {"max_residual_m", f.max_residual_m},
           {"worst_joint", std::string(smpl22::kNames[size_t(f.worst_joint)])},
           {"worst_frame", f.worst_frame},
+          {"max_residual_bound_m", f.residual_bound.max_m},
+          {"max_residual_bound_joints", {std::string(smpl22::kNames[size_t(f.residual_bound.joint)]), std::string(smpl22::kNames[size_t(f.residual_bound.other)])}},
           {"bone_lengths_m", bones},
           {"foot_lock", {{"contacts", f.foot_contacts}, {"locked_frames", f.foot_locked_frames}, {"max_shift_m", f.foot_lock_shift_max_m}}},
           {"iterations", f.iterations},

@@ -35,6 +35,12 @@ struct GenerationQuality {
   // samples; the fit's residual in metres; and the quality of the raw joints beside the fitted.
   double bone_change_raw = 0, bone_change_gen = 0;
   double fit_residual_mean = 0, fit_residual_max_mean = 0, fit_residual_max = 0;
+  // Lower bounds on each motion's max residual that no fit on its bone lengths can beat
+  // (skeleton/fit_residual_bound.hpp), mean over samples: on the targets the fit saw (the locked
+  // feet), on the network's raw joints, and free to choose other fixed lengths. And the share of
+  // motions within issue 17's 3 cm: as fitted, and as the bound would allow.
+  double fit_bound_max_mean = 0, fit_bound_raw_max_mean = 0, fit_bound_any_lengths_mean = 0;
+  double fit_within_3cm = 0, fit_bound_within_3cm = 0;
   double foot_lock_shift_mean = 0;  // the foot lock's largest move per motion, m, mean over samples
   // Deepest self-penetration per motion (skeleton/self_collision.hpp), m, mean over samples.
   double self_penetration_gt = 0, self_penetration_gen = 0;

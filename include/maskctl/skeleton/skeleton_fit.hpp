@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "maskctl/skeleton/body_pose.hpp"
+#include "maskctl/skeleton/fit_residual_bound.hpp"
 #include "maskctl/skeleton/foot_lock.hpp"
 
 namespace maskctl {
@@ -53,6 +54,9 @@ struct SkeletonFitResult {
   int worst_frame = 0, worst_joint = 0;
   int foot_contacts = 0, foot_locked_frames = 0;  // what the foot lock held (0 without it)
   double foot_lock_shift_max_m = 0;               // the largest horizontal move it made to a foot
+  // The least max residual any fit on these bone lengths could reach on these targets
+  // (fit_residual_bound.hpp): max_residual_m minus it is what the solver and its priors leave.
+  FitResidualBound residual_bound;
   int iterations = 0;
   double seconds = 0;
 };

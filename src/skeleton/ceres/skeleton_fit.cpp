@@ -456,6 +456,7 @@ SkeletonFitResult SkeletonFitJob::Run() const {
   }
   out.joints = pose_joints(out.pose);
   residual_between(out.joints, in, out);
+  out.residual_bound = fit_residual_bound(in, body);
   out.foot_contacts = locked.contacts;
   out.foot_locked_frames = locked.locked_frames;
   out.foot_lock_shift_max_m = locked.max_shift_m;
