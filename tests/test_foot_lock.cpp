@@ -2,6 +2,8 @@
 // fit with the lock against eval::foot_skating_ratio (a separate metric) on real capture.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+
 #include <algorithm>
 #include <cmath>
 
@@ -38,7 +40,7 @@ double smoothstep(double f) { return f * f * (3 - 2 * f); }
 
 TEST(FootLock, APlantedSlidingFootIsHeldAtItsMeanAndEasedOut) {
   const JointPositions p = walking_toe(40, [](int t) { return t >= 10 && t < 30; });
-  FootLockOptions o;  // ramp 4
+  FootLockOptions o;  // ramp 4, the knee by half the offset
   o.smoothing = 0;    // the offsets as the anchors make them (the Gaussian is tested below)
   const FootLockResult r = lock_feet(p, o);
   EXPECT_EQ(r.contacts, 1);
@@ -61,6 +63,41 @@ TEST(FootLock, APlantedSlidingFootIsHeldAtItsMeanAndEasedOut) {
     EXPECT_FLOAT_EQ(r.weights[size_t(t) * 22 + sj::kLeftFoot], t >= 10 && t < 30 ? o.weight : 1.f);
     EXPECT_FLOAT_EQ(r.weights[size_t(t) * 22 + sj::kLeftKnee], 1.f);
   }
+}
+
+// A bent leg whose planted foot is held back: the knee target keeps the frame's thigh and shin
+// lengths (so the lock asks the fit for no stretch), stays in the plane of hip, old knee and new
+// ankle, and bends to the same side; the half-shift knee stretches the thigh.
+TEST(FootLock, TheTwoBoneKneeKeepsTheLegsLengthsAndItsBend) {
+  JointPositions p = walking_toe(40, [](int t) { return t >= 10 && t < 30; });
+  for (int t = 0; t < 40; ++t) {
+    const float x = 0.01f * float(t);
+    auto set = [&](int j, float px, float py, float pz) { p.at(t, j)[0] = px, p.at(t, j)[1] = py, p.at(t, j)[2] = pz; };
+    set(sj::kLeftHip, 0.1f, 0.9f, 0);
+    set(sj::kLeftKnee, 0.1f + 0.5f * x, 0.5f, 0.12f);  // bent forward
+    set(sj::kLeftAnkle, 0.1f + x, 0.1f, 0);
+    set(sj::kLeftFoot, 0.1f + x, p.at(t, sj::kLeftFoot)[1], 0.1f);
+  }
+  FootLockOptions o;
+  o.smoothing = 0;
+  o.knee = KneeEdit::kTwoBoneIk;
+  const FootLockResult ik = lock_feet(p, o);
+  o.knee = KneeEdit::kHalfShift;
+  const FootLockResult half = lock_feet(p, o);
+  auto v = [](const JointPositions& q, int t, int j) { return Eigen::Vector3d(q.at(t, j)[0], q.at(t, j)[1], q.at(t, j)[2]); };
+  double half_stretch = 0;
+  for (int t = 0; t < 40; ++t) {
+    SCOPED_TRACE(t);
+    const Eigen::Vector3d H = v(p, t, sj::kLeftHip), K0 = v(p, t, sj::kLeftKnee), A0 = v(p, t, sj::kLeftAnkle);
+    const Eigen::Vector3d K = v(ik.targets, t, sj::kLeftKnee), A = v(ik.targets, t, sj::kLeftAnkle);
+    EXPECT_NEAR((K - H).norm(), (K0 - H).norm(), 1e-5);
+    EXPECT_NEAR((A - K).norm(), (A0 - K0).norm(), 1e-5);
+    EXPECT_NEAR((K - H).dot((A - H).cross(K0 - H).normalized()), 0.0, 1e-5);  // in the plane of H, A, K0
+    EXPECT_GT(K[2], 0.05);                                                       // still bent forward
+    EXPECT_TRUE(v(half.targets, t, sj::kLeftAnkle).isApprox(A, 1e-6));
+    half_stretch = std::max(half_stretch, std::abs((v(half.targets, t, sj::kLeftKnee) - H).norm() - (K0 - H).norm()));
+  }
+  EXPECT_GT(half_stretch, 0.01);  // what the fit had to absorb before: a thigh 1.3 cm longer
 }
 
 TEST(FootLock, TwoContactsCloseTogetherHandOverAlongASmoothstep) {

@@ -149,6 +149,7 @@ TEST(SkeletonFit, AStretchedBoneIsFittedNotFollowed) {
   SkeletonFitOptions o;
   o.bones = BoneLengths::kGiven;
   o.body = body();
+  o.focus_above = 0;  // least squares alone (the focus pass trades its sum of squares for the max: below)
   const SkeletonFitResult f = fit_skeleton(p, o);
   // The wrist is 0.3 x 0.25 = 7.5 cm off the reachable sphere. The closed-form swing pose leaves
   // all of it at the wrist; least squares spreads it over the arm: a smaller worst error and a
@@ -339,4 +340,51 @@ TEST(FitResidualBound, SiblingsOfOneRigidFrameCountAsAPair) {
   EXPECT_EQ(b.frame, 3);
   EXPECT_NEAR(b.any_lengths_m, 0.01, 1e-5);
   EXPECT_THROW(fit_residual_bound(JointPositions::zeros(4, 21), body()), Error);
+}
+
+// A straight arm whose upper arm and forearm each grow by 2 cm: each bone alone forces 1 cm, but
+// the wrist is then 4 cm beyond the reach of the shoulder's chain, so some joint is 2 cm off.
+TEST(FitResidualBound, AStraightChainCannotReachFartherThanItsBones) {
+  JointPositions rest = JointPositions::zeros(3, 22);
+  const BodyProportions b = body();
+  for (int t = 0; t < 3; ++t)
+    for (int j = 1; j < 22; ++j)
+      for (int c = 0; c < 3; ++c) rest.at(t, j)[c] = rest.at(t, sj::kParents[size_t(j)])[c] + float(b.offsets[size_t(j)][c]);
+  EXPECT_LT(fit_residual_bound(rest, b).max_m, 1e-6);
+  const JointPositions p = stretched(stretched(rest, sj::kLeftElbow, 1 + 0.02 / 0.27, 1, 2), sj::kLeftWrist, 1 + 0.02 / 0.25, 1, 2);
+  const FitResidualBound r = fit_residual_bound(p, b);
+  EXPECT_NEAR(r.max_m, 0.02, 1e-5);
+  EXPECT_EQ(r.frame, 1);
+  EXPECT_EQ(std::max(r.joint, r.other), int(sj::kLeftWrist));
+  EXPECT_TRUE(std::min(r.joint, r.other) == sj::kLeftShoulder || std::min(r.joint, r.other) == sj::kLeftCollar);
+  EXPECT_NEAR(r.any_lengths_m, 0.02 / 4, 1e-5);  // a fit free to lengthen each bone by 1 cm: 0.5 cm per bone
+  SkeletonFitOptions o;
+  o.bones = BoneLengths::kGiven;
+  o.body = b;
+  EXPECT_GE(fit_skeleton(p, o).max_residual_m, r.max_m - 1e-6);
+}
+
+// The focus pass (SkeletonFitOptions::focus_above): least squares leaves most of a stretched
+// forearm's 7.5 cm at the wrist; reweighting the joints above 2 cm (the test sets it) moves the worst residual
+// toward the triangle inequality's floor (3.75 cm) without crossing it, and leaves the frames
+// away from the stretch as they were.
+TEST(SkeletonFit, TheFocusPassBringsTheWorstJointTowardTheBound) {
+  const JointPositions rigid = rigid_motion(80);
+  const JointPositions p = stretched(rigid, sj::kLeftWrist, 1.3, 20, 25);
+  SkeletonFitOptions o;
+  o.bones = BoneLengths::kGiven;
+  o.body = body();
+  o.focus_above = 0;
+  const SkeletonFitResult plain = fit_skeleton(p, o);
+  o.focus_above = 0.02;
+  const SkeletonFitResult focused = fit_skeleton(p, o);
+  const double floor = 0.3 * 0.25 / 2;
+  EXPECT_GE(focused.max_residual_m, floor - 1e-6);
+  EXPECT_LT(focused.max_residual_m, plain.max_residual_m - 0.002) << plain.max_residual_m;
+  EXPECT_LT(focused.max_residual_m - floor, 0.5 * (plain.max_residual_m - floor));  // at least half the gap closed
+  std::printf("worst residual: least squares %.4f m, focused %.4f m, floor %.4f m\n", plain.max_residual_m, focused.max_residual_m, floor);
+  for (int t : {0, 10, 40, 79})
+    for (int j = 0; j < 22; ++j) EXPECT_LT((at(focused.joints, t, j) - at(plain.joints, t, j)).norm(), 1e-6) << t << " " << j;
+  o.focus_rounds = -1;
+  EXPECT_THROW(fit_skeleton(p, o), Error);
 }

@@ -177,6 +177,14 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   gc->add_option("--cfg", gj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   gc->add_option("--residual-layers", gj->options.residual_layers, "residual layers drawn and decoded (-1 = all)")->capture_default_str();
   gc->add_flag("--no-foot-lock{false}", gj->options.foot_lock, "fit outputs without locking planted feet");
+  gc->add_option("--foot-lock-knee", gj->options.foot_lock_knee, "where the foot lock puts a locked leg's knee: ik (two-bone, the leg's own lengths) or half (half the foot's move)")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, KneeEdit>{{"ik", KneeEdit::kTwoBoneIk}, {"half", KneeEdit::kHalfShift}}, CLI::ignore_case));
+  gc->add_option("--fit-smoothness", gj->options.fit_smoothness, "skeleton fit: weight of the rotation-smoothness prior (m per radian)")->capture_default_str();
+  gc->add_option("--fit-twist", gj->options.fit_twist, "skeleton fit: weight of the bone-twist prior")->capture_default_str();
+  gc->add_option("--fit-hinge", gj->options.fit_hinge, "skeleton fit: weight of the knee/elbow hinge prior")->capture_default_str();
+  gc->add_option("--fit-focus-above", gj->options.fit_focus_above, "skeleton fit: refit frames with a joint farther than this from its target, weighting it up (metres, 0 = off)")->capture_default_str();
+  gc->add_option("--fit-focus-rounds", gj->options.fit_focus_rounds, "skeleton fit: reweighted solves per such frame at most")->capture_default_str();
+  gc->add_option("--fit-iterations", gj->options.fit_iterations, "skeleton fit: solver iterations per frame and pass")->capture_default_str();
   add_report_options(gc, *gen_report);
   run_on_callback(gc, gj, gen_report, g, cmd,
                   "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers");

@@ -424,7 +424,16 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
       // The fit rounds go on from the network's motion (`joints`), not the refined one.
       // Nothing kept: the next round would start from the same joints and, being deterministic,
       // end in the same rejected refit (on the main job's path it ran all three, 1,800 steps).
-      if (!keep_better(fit_all(r.joints), [&](int64_t b, const RoundScore& now) { return failing[size_t(b)] && !now.implausible; })) return;
+      // A refit of a refit lowers the residual by ever less (the fit is not idempotent on a bent
+      // body: 8.2 -> 1.7 -> 0.7 -> 0.35 cm ... on the tiny model), so only a round that meets a goal,
+      // makes a bent body plausible, or takes a millimetre off the residual, counts as kept; otherwise a goal that cannot be met
+      // ran every round for sub-millimetre gains.
+      constexpr double kResidualGainM = 1e-3;
+      const bool kept = keep_where(fit_all(r.joints), [&](int64_t b, const RoundScore& now, const RoundScore& was) {
+        const auto verdict = std::tie(now.goals_failed, now.implausible), before = std::tie(was.goals_failed, was.implausible);
+        return failing[size_t(b)] && !now.implausible && (verdict < before || (verdict == before && now.residual < was.residual - kResidualGainM));
+      });
+      if (!kept) return;
     }
   };
   refine_failing(std::min(schedule.refinement.iterations, schedule.first_refinement_iterations));

@@ -18,6 +18,10 @@ std::string GenerationQualityOptions::Validate() const {
   if (auto why = clips.Validate(); !why.empty()) return why;
   if (batch < 1 || batch > 1024) return "--batch must be in 1..1024";
   if (residual_layers < -1) return "--residual-layers must be -1 (all) or >= 0";
+  if (!(fit_smoothness >= 0) || !(fit_twist >= 0) || !(fit_hinge >= 0)) return "--fit-smoothness, --fit-twist and --fit-hinge must be >= 0";
+  if (fit_iterations < 0 || fit_iterations > 1000) return "--fit-iterations must be in 0..1000";
+  if (!(fit_focus_above >= 0)) return "--fit-focus-above must be >= 0 metres";
+  if (fit_focus_rounds < 0 || fit_focus_rounds > 100) return "--fit-focus-rounds must be in 0..100";
   return "";
 }
 
@@ -82,6 +86,10 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
     opt.cfg = options.cfg;
     opt.residual_layers = options.residual_layers;
     opt.fit.foot_lock.enabled = options.foot_lock;
+    opt.fit.foot_lock.knee = options.foot_lock_knee;
+    opt.fit.smoothness = options.fit_smoothness, opt.fit.twist = options.fit_twist, opt.fit.hinge = options.fit_hinge;
+    opt.fit.max_iterations = options.fit_iterations;
+    opt.fit.focus_above = options.fit_focus_above, opt.fit.focus_rounds = options.fit_focus_rounds;
     auto tg = std::chrono::steady_clock::now();
     auto out = gen.generate(reqs, opt);
     gen_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count();

@@ -5,6 +5,7 @@
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/gaussian_filter.hpp"
+#include "maskctl/skeleton/joint_position.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl {
@@ -13,8 +14,28 @@ namespace sj = smpl22;
 namespace {
 
 struct Leg {
-  int toe, ankle, knee;
+  int toe, ankle, knee, hip;
 };
+
+// The knee of a two-bone leg from `hip` to `ankle` with bones as long as hip-to-`knee0` and
+// `knee0`-to-`ankle0`, bent toward the side `knee0` bends to. Where the ankle is out of reach the
+// leg points straight at it; where the old leg was straight (no bend direction) the knee keeps its
+// half-offset place.
+Eigen::Vector3d two_bone_knee(const Eigen::Vector3d& hip, const Eigen::Vector3d& knee0, const Eigen::Vector3d& ankle0,
+                              const Eigen::Vector3d& ankle) {
+  const double l1 = (knee0 - hip).norm(), l2 = (ankle0 - knee0).norm();
+  const Eigen::Vector3d to = ankle - hip;
+  const double d = to.norm();
+  const Eigen::Vector3d half = knee0 + 0.5 * (ankle - ankle0);
+  if (d < 1e-6 || l1 < 1e-6 || l2 < 1e-6) return half;
+  const Eigen::Vector3d u = to / d;
+  Eigen::Vector3d v = (knee0 - hip) - (knee0 - hip).dot(u) * u;
+  if (v.norm() < 1e-6 * l1) return half;
+  v.normalize();
+  const double dc = std::clamp(d, std::abs(l1 - l2), l1 + l2);
+  const double a = (l1 * l1 - l2 * l2 + dc * dc) / (2 * dc);
+  return hip + a * u + std::sqrt(std::max(0.0, l1 * l1 - a * a)) * v;
+}
 
 }  // namespace
 
@@ -40,7 +61,7 @@ FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& o,
   if (!o.enabled || T < 2) return r;
   const float fps = joints.fps > 0 ? joints.fps : kMotionFps;
   auto w = [&](int t, int j) -> float& { return r.weights[size_t(t) * sj::kJoints + size_t(j)]; };
-  for (const Leg leg : {Leg{sj::kLeftFoot, sj::kLeftAnkle, sj::kLeftKnee}, Leg{sj::kRightFoot, sj::kRightAnkle, sj::kRightKnee}}) {
+  for (const Leg leg : {Leg{sj::kLeftFoot, sj::kLeftAnkle, sj::kLeftKnee, sj::kLeftHip}, Leg{sj::kRightFoot, sj::kRightAnkle, sj::kRightKnee, sj::kRightHip}}) {
     std::vector<uint8_t> contact(static_cast<size_t>(T), 0);
     for (int t = 0; t < T; ++t) {
       const int a = std::max(0, t - 1), b = std::min(T - 1, t + 1);
@@ -123,6 +144,11 @@ FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& o,
         float* p = r.targets.at(t, j);
         p[0] = float(p[0] + share * dx[size_t(t)]);
         p[2] = float(p[2] + share * dz[size_t(t)]);
+      }
+      if (o.knee == KneeEdit::kTwoBoneIk) {
+        const Eigen::Vector3d k = two_bone_knee(joint_position(joints, t, leg.hip), joint_position(joints, t, leg.knee),
+                                                joint_position(joints, t, leg.ankle), joint_position(r.targets, t, leg.ankle));
+        for (int c = 0; c < 3; ++c) r.targets.at(t, leg.knee)[c] = float(k[c]);
       }
       if (lock[size_t(t)]) w(t, leg.toe) *= o.weight, w(t, leg.ankle) *= o.weight;
     }

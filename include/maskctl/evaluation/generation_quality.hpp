@@ -10,6 +10,7 @@
 
 #include "maskctl/evaluation/clip_sampler.hpp"
 #include "maskctl/model/generator.hpp"
+#include "maskctl/skeleton/skeleton_fit.hpp"
 
 namespace maskctl::evaluation {
 
@@ -20,6 +21,12 @@ struct GenerationQualityOptions {
   double cfg = 4.0;
   int residual_layers = -1;  // model::GenerateOptions::residual_layers (-1 all)
   bool foot_lock = true;     // the fit locks planted feet (skeleton/foot_lock.hpp)
+  KneeEdit foot_lock_knee = FootLockOptions{}.knee;
+  // The fit's priors and iterations (skeleton_fit.hpp's defaults), to choose them on val.
+  double fit_smoothness = SkeletonFitOptions{}.smoothness, fit_twist = SkeletonFitOptions{}.twist, fit_hinge = SkeletonFitOptions{}.hinge;
+  int fit_iterations = SkeletonFitOptions{}.max_iterations;
+  double fit_focus_above = SkeletonFitOptions{}.focus_above;
+  int fit_focus_rounds = SkeletonFitOptions{}.focus_rounds;
   bool progress = true;
   std::string Validate() const;
 };

@@ -4,7 +4,8 @@
 // By the triangle inequality |d_t - L| <= |x_c - y_c| + |x_p - y_p|, so one of the two fitted
 // joints is at least |d_t - L| / 2 from its target, whatever the rotations. The same holds for
 // every pair of joints that one rigid frame carries (the pelvis and its three children, spine3
-// and its three). The largest such half-gap is a lower bound on the fit's max residual: where the
+// and its three), and as an inequality for any other two joints, which a fit can hold no farther
+// apart than the chain between them reaches. The largest such half-gap is a lower bound on the fit's max residual: where the
 // fit reads close to it, what is left is the network's bones, not the solver.
 #include "maskctl/skeleton/body_pose.hpp"
 #include "maskctl/skeleton/motion.hpp"
@@ -14,9 +15,9 @@ namespace maskctl {
 struct FitResidualBound {
   double max_m = 0;      // lower bound on the max residual of a fit on the given bone lengths
   int frame = 0;         // where it is reached
-  int joint = 0, other = 0;  // the pair (a bone's child and parent, or two joints of a rigid frame)
-  // Lower bound for a fit free to pick every length (the pair's range of distances / 4): what
-  // choosing other fixed lengths could still win.
+  int joint = 0, other = 0;  // the pair (a bone, two joints of a rigid frame, or a chain's two ends)
+  // Lower bound for a fit free to pick every length (the range of a rigid pair's distances / 4):
+  // what choosing other fixed lengths could still win.
   double any_lengths_m = 0;
 };
 

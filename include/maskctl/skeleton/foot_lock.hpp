@@ -8,8 +8,12 @@
 //   anchor      the mean horizontal position of the foot over the contact (the smallest edit for
 //               a sliding foot); a contact whose foot strays more than `max_shift` from it is left
 //               alone
-//   edit        toe and ankle move by the same horizontal offset (the foot stays rigid), the knee
-//               by half of it (what a two-bone leg does with its hip in place); heights are kept
+//   edit        toe and ankle move by the same horizontal offset (the foot stays rigid); heights
+//               are kept. The knee moves by half the offset (KneeEdit::kHalfShift, what a two-bone
+//               leg roughly does with its hip in place), or goes where a two-bone leg puts it, the
+//               thigh and shin as long as the network made them on that frame and the leg bent
+//               the same way (KneeEdit::kTwoBoneIk: no stretch asked of the fit, but on val it
+//               cost FID_g and foot skating for 0.02 cm of residual once the fit's focus ran)
 //   ease        between contacts the offset passes from one's exit offset to the next one's entry
 //               offset along a smoothstep, through zero when they are more than 2 ramp_frames
 //               apart, so the foot leaves and enters a contact at its own speed
@@ -25,6 +29,12 @@
 
 namespace maskctl {
 
+// Where the locked leg's knee target goes.
+enum class KneeEdit {
+  kHalfShift,  // half the foot's offset (the default)
+  kTwoBoneIk,  // the hip-to-ankle triangle solved with the frame's own thigh and shin lengths
+};
+
 struct FootLockOptions {
   bool enabled = true;
   double contact_height = 0.05;  // metres above the floor (y = 0); eval::foot_skating_ratio's height
@@ -34,6 +44,7 @@ struct FootLockOptions {
   int ramp_frames = 4;  // the lock eases in and out over this many frames on either side
   double smoothing = 0.7;  // frames, the Gaussian over the offset that spreads a contact's stop
   float weight = 4;  // the locked toe's and ankle's fit weight inside a contact, x their own
+  KneeEdit knee = KneeEdit::kHalfShift;  // chosen on val (bench/results/skeleton_fit_focus_val.md): IK knees cost FID_g and feet for little residual
   std::string Validate() const;  // "" when fine
 };
 

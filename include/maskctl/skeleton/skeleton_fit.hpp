@@ -33,6 +33,14 @@ struct SkeletonFitOptions {
   double smoothness = 0.02;    // metres of joint error one unit of rotation change is worth
   double twist = 0.01;
   double hinge = 0.05;
+  // Least squares spreads a stretched bone's error unevenly (the end of a chain takes most), so
+  // the fit's worst joint sat about 1 cm above fit_residual_bound's floor. Where a frame still
+  // has a joint farther than `focus_above` from its target, that frame is solved again with each
+  // such joint's weight raised by its residual / focus_above (reweighted least squares toward the
+  // largest error), up to `focus_rounds` times, keeping a round only where the frame's largest
+  // residual falls. 0 turns it off.
+  double focus_above = 0.025;  // metres, chosen on val (bench/results/skeleton_fit_focus_val.md)
+  int focus_rounds = 6;  // chosen on val with focus_above (bench/results/skeleton_fit_focus_val.md)
   int max_iterations = 8;  // per frame and pass: positions settle in 3, a thigh's twist the hinge decides in ~8
   int threads = 0;  // 0: all cores
   FitDerivatives derivatives = FitDerivatives::kAnalytic;

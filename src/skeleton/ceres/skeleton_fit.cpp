@@ -1,5 +1,7 @@
 #include "maskctl/skeleton/skeleton_fit.hpp"
 
+#include "maskctl/skeleton/joint_position.hpp"
+
 #include <ceres/ceres.h>
 #include <ceres/rotation.h>
 
@@ -338,6 +340,8 @@ std::string SkeletonFitOptions::Validate(const JointPositions& joints) const {
   if (!finite_motion(joints)) return "skeleton fit: the motion holds a non-finite value";
   if (!(smoothness >= 0) || !(twist >= 0) || !(hinge >= 0)) return "skeleton fit: prior weights must be >= 0";
   if (max_iterations < 0) return "skeleton fit: max_iterations must be >= 0";
+  if (!(focus_above >= 0) || !std::isfinite(focus_above)) return "skeleton fit: focus_above must be >= 0 metres";
+  if (focus_rounds < 0 || focus_rounds > 100) return "skeleton fit: focus_rounds must be in 0..100";
   if (threads < 0) return "skeleton fit: threads must be >= 0 (0: all cores)";
   if (!weights.empty()) {
     if (weights.size() != size_t(joints.frames) * sj::kJoints)
@@ -406,11 +410,13 @@ SkeletonFitResult SkeletonFitJob::Run() const {
   // each frame alone; the second adds smoothness toward the mean of its neighbours' first-pass
   // rotations. Coupling all frames in one sparse problem gave the same answer 10x slower.
   std::vector<int> iterations(static_cast<size_t>(T), 0);
+  std::vector<std::array<std::array<double, 4>, kRotating>> smooth_to(static_cast<size_t>(T));
+  bool smoothed = false;
   if (options.max_iterations > 0) {
     parallel_for(T, options.threads,
                  [&](int t) { iterations[size_t(t)] = solve_frame(targets[size_t(t)], body, options, nullptr, x[size_t(t)]).iterations; });
     if (options.smoothness > 0 && T > 1) {
-      std::vector<std::array<std::array<double, 4>, kRotating>> smooth_to(static_cast<size_t>(T));
+      smoothed = true;
       for (int t = 0; t < T; ++t)
         for (int s = 0; s < kRotating; ++s) {
           const int a = std::max(0, t - 1), b = std::min(T - 1, t + 1);
@@ -446,6 +452,53 @@ SkeletonFitResult SkeletonFitJob::Run() const {
         }
       });
     }
+  }
+
+  if (options.max_iterations > 0 && options.focus_above > 0 && options.focus_rounds > 0) {
+    const double tau = options.focus_above;
+    // The joints of frame t as the parameters `p` put them (forward kinematics of one frame).
+    auto frame_joints = [&](int t, const FrameParameters& p) {
+      BodyPose one;
+      one.body = body;
+      one.root = {Vector3d(p[0], p[1], p[2])};
+      one.local = {init.local[size_t(t)]};
+      for (int s = 0; s < kRotating; ++s) one.local[0][size_t(rot.joints[size_t(s)])] = fitted_rotation(targets[size_t(t)], p, s);
+      return pose_joints(one);
+    };
+    // A joint's residual counts times its own weight (pinned and locked joints stay as close as
+    // they were). One round raises the weight of each joint above tau by (weighted residual /
+    // tau)^gamma; a round that does not lower the frame's largest weighted residual is undone
+    // and the step halved (gamma / 2), since a full step can push the error onto the next joint
+    // up the chain.
+    parallel_for(T, options.threads, [&](int t) {
+      const FrameTarget& base = targets[size_t(t)];
+      auto weighted_worst = [&](const JointPositions& q, std::array<double, sj::kJoints>* e) {
+        double worst = 0;
+        for (int j = 0; j < sj::kJoints; ++j) {
+          const double ej = base.weight[size_t(j)] * (joint_position(q, 0, j) - joint_position(in, t, j)).norm();
+          if (e) (*e)[size_t(j)] = ej;
+          worst = std::max(worst, ej);
+        }
+        return worst;
+      };
+      FrameTarget focused = base;
+      std::array<double, sj::kJoints> e{};
+      double worst = weighted_worst(frame_joints(t, x[size_t(t)]), &e), gamma = 1;
+      for (int round = 0; round < options.focus_rounds && worst > tau; ++round) {
+        FrameTarget trial_target = focused;
+        for (int j = 0; j < sj::kJoints; ++j)
+          if (e[size_t(j)] > tau) trial_target.weight[size_t(j)] *= std::pow(e[size_t(j)] / tau, gamma);
+        FrameParameters trial = x[size_t(t)];
+        iterations[size_t(t)] += solve_frame(trial_target, body, options, smoothed ? &smooth_to[size_t(t)] : nullptr, trial).iterations;
+        std::array<double, sj::kJoints> trial_e{};
+        const double trial_worst = weighted_worst(frame_joints(t, trial), &trial_e);
+        if (trial_worst < worst) {
+          x[size_t(t)] = trial, focused = trial_target, e = trial_e, worst = trial_worst;
+        } else {
+          gamma /= 2;
+        }
+      }
+    });
   }
 
   SkeletonFitResult out;
