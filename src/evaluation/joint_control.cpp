@@ -118,6 +118,10 @@ nlohmann::json JointControl::to_json() const {
                           {"self_penetration_max_m", r.self_penetration_max},
                           {"self_penetration_uncontrolled_m", r.self_penetration_uncontrolled},
                           {"self_penetration_ground_truth_m", r.self_penetration_ground_truth},
+                          {"fit_residual_max_m", r.fit_residual_max},
+                          {"fit_residual_max_uncontrolled_m", r.fit_residual_max_uncontrolled},
+                          {"bone_length_change_raw", r.bone_change_raw},
+                          {"bone_length_change_raw_uncontrolled", r.bone_change_raw_uncontrolled},
                           {"seconds_per_motion", r.seconds_per_motion},
                           {"decoder_passes", r.decoder_passes}};
   };
@@ -160,10 +164,11 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
   const size_t D = densities.size();
   std::vector<std::vector<eval::ControlErrors>> ctl(D), free(D);
   std::vector<std::vector<double>> avg(D);
-  std::vector<double> met(D, 0), skate(D, 0), pen(D, 0), pen_max(D, 0);
+  std::vector<double> met(D, 0), skate(D, 0), pen(D, 0), pen_max(D, 0), fit_max(D, 0), bone_raw(D, 0);
   std::vector<std::vector<JointControl::Row::Motion>> per_motion(D);
   // Per clip, not per density: the densities run as one batch, the baseline and the clip once.
-  double seconds = 0, passes = 0, skate_free = 0, skate_gt = 0, pen_free = 0, pen_gt = 0;
+  double seconds = 0, passes = 0, skate_free = 0, skate_gt = 0, pen_free = 0, pen_gt = 0, fit_max_free = 0, bone_raw_free = 0;
+  auto fit_max_of = [](const model::GeneratedMotion& m) { return m.fit ? m.fit->max_residual_m : 0.0; };
   // For the learnt quality: per density, as many motions as uncontrolled ones, so FID and the
   // R-precision batch see sets of one size in every row.
   std::vector<std::vector<JointPositions>> made(D);
@@ -253,6 +258,8 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     skate_gt += eval::foot_skating_ratio(features::joints_from_tensor(gt));
     pen_free += skeleton::max_self_penetration(uncontrolled[0].motion.joints);
     pen_gt += skeleton::max_self_penetration(features::joints_from_tensor(gt));
+    fit_max_free += fit_max_of(uncontrolled[0].motion);
+    bone_raw_free += eval::max_bone_length_change(uncontrolled[0].motion.raw_joints);
     seconds += c.seconds / double(D);
     passes += c.passes;
     for (size_t r = 0; r < D; ++r) {
@@ -280,6 +287,8 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
       const double p = skeleton::max_self_penetration(out[r].motion.joints);
       pen[r] += p;
       pen_max[r] = std::max(pen_max[r], p);
+      fit_max[r] += fit_max_of(out[r].motion);
+      bone_raw[r] += eval::max_bone_length_change(out[r].motion.raw_joints);
       if (options.quality.evaluator) made[r].push_back(out[r].motion.joints);
     }
     if (options.quality.evaluator) plain.push_back(uncontrolled[0].motion.joints), prompts.push_back(samples[k].caption);
@@ -315,6 +324,8 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     row.self_penetration_max = pen_max[r];
     row.self_penetration_uncontrolled = pen_free / n;
     row.self_penetration_ground_truth = pen_gt / n;
+    row.fit_residual_max = fit_max[r] / n, row.fit_residual_max_uncontrolled = fit_max_free / n;
+    row.bone_change_raw = bone_raw[r] / n, row.bone_change_raw_uncontrolled = bone_raw_free / n;
     row.seconds_per_motion = seconds / n;
     row.decoder_passes = passes / n;
     row.per_motion = per_motion[r];
@@ -328,6 +339,7 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
   m.foot_skate_ground_truth = skate_gt / n;
   m.self_penetration_uncontrolled = pen_free / n;
   m.self_penetration_ground_truth = pen_gt / n;
+  m.fit_residual_max_uncontrolled = fit_max_free / n, m.bone_change_raw_uncontrolled = bone_raw_free / n;
   m.seconds_per_motion = seconds / n;
   m.decoder_passes = passes / n;
   std::vector<eval::ControlErrors> c, u;
@@ -338,6 +350,8 @@ JointControl evaluate_joint_control(model::Generator& gen, const model::MotionDa
     m.foot_skate += r.foot_skate / double(D);
     m.self_penetration += r.self_penetration / double(D);
     m.self_penetration_max = std::max(m.self_penetration_max, r.self_penetration_max);
+    m.fit_residual_max += r.fit_residual_max / double(D);
+    m.bone_change_raw += r.bone_change_raw / double(D);
   }
   m.controlled = eval::mean_control_errors(c);
   m.uncontrolled = eval::mean_control_errors(u);
@@ -361,17 +375,19 @@ std::string JointControl::to_markdown(const std::string& command, const std::str
     << "motion = the batch's time / its size. " << workers << " clip(s) at once; the whole run's wall time per motion: "
     << std::setprecision(2) << std::fixed << wall_seconds_per_motion << " s.\n\n" << std::defaultfloat
     << (options.physical ? "Physical goals on: feet that do not skate (foot_skating) and no self-collision (self_collision), docs/goals.md.\n" : "")
-    << "Self-penetration: the deepest per motion (skeleton/self_collision.hpp), mean (max) over motions, cm.\n\n"
+    << "Self-penetration: the deepest per motion (skeleton/self_collision.hpp), mean (max) over motions, cm. Bodies: the skeleton\n"
+    << "fit's largest residual per motion (cm) and the network's raw joints' largest bone-length change, means over motions.\n\n"
     << "| density | motions | Avg. err (cm) | Loc. err | Traj. err (0.5 m) | Traj. err (0.2 m) | within tolerance | foot skate |"
-    << " self-penetration (uncontrolled, ground truth) | decoder passes | s/motion | uncontrolled Avg. err (cm) | uncontrolled Traj. err |\n"
-    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n" << std::fixed;
+    << " self-penetration (uncontrolled, ground truth) | fit residual max, cm / raw bone change (uncontrolled) | decoder passes | s/motion | uncontrolled Avg. err (cm) | uncontrolled Traj. err |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n" << std::fixed;
   auto row = [&](const Row& w) {
     o << "| " << w.density << " | " << w.motions << " | " << std::setprecision(2) << 100 * w.controlled.avg << " ± " << 100 * w.avg_err_half_width
       << " | " << std::setprecision(4) << w.controlled.loc << " | " << w.controlled.traj << " | " << w.controlled.traj_20cm << " | "
       << std::setprecision(3) << w.met_fraction << " | " << std::setprecision(4) << w.foot_skate << " (" << w.foot_skate_uncontrolled
       << " uncontrolled, " << w.foot_skate_ground_truth << " ground truth) | " << std::setprecision(2) << 100 * w.self_penetration << " ("
       << 100 * w.self_penetration_max << ") (" << 100 * w.self_penetration_uncontrolled << ", " << 100 * w.self_penetration_ground_truth << ") | "
-      << std::setprecision(0) << w.decoder_passes << " | "
+      << 100 * w.fit_residual_max << " / " << w.bone_change_raw << " (" << 100 * w.fit_residual_max_uncontrolled << " / "
+      << w.bone_change_raw_uncontrolled << ") | " << std::setprecision(0) << w.decoder_passes << " | "
       << std::setprecision(2) << w.seconds_per_motion << " | " << 100 * w.uncontrolled.avg << " | " << std::setprecision(4) << w.uncontrolled.traj
       << " |\n";
   };

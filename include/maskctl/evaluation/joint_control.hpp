@@ -54,6 +54,9 @@ struct JointControl {
     double foot_skate = 0, foot_skate_uncontrolled = 0, foot_skate_ground_truth = 0;  // the clips' own, the natural level
     // Deepest self-penetration per motion (skeleton/self_collision.hpp), m: mean and max over motions.
     double self_penetration = 0, self_penetration_max = 0, self_penetration_uncontrolled = 0, self_penetration_ground_truth = 0;
+    // Bodies (issue 17): the skeleton fit's largest residual per motion and the network's raw joints'
+    // largest bone-length change (eval::max_bone_length_change), mean over motions.
+    double fit_residual_max = 0, fit_residual_max_uncontrolled = 0, bone_change_raw = 0, bone_change_raw_uncontrolled = 0;
     double seconds_per_motion = 0, decoder_passes = 0;
     // One per motion (JSON only): where its largest target error is, so a miss can be traced to
     // a clip, a joint and a frame.
