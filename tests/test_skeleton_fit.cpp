@@ -38,6 +38,14 @@ BodyProportions body() {
   return b;
 }
 
+// Fit options on body()'s bones (BoneLengths::kGiven).
+SkeletonFitOptions on_given_body() {
+  SkeletonFitOptions o;
+  o.bones = BoneLengths::kGiven;
+  o.body = body();
+  return o;
+}
+
 // Local rotations at frame t: smooth sinusoids; knees bend back and elbows forward (hinges
 // about x), the left hip twisted by `hip_twist` about its thigh.
 Matrix3d local_rotation(int j, int t, double hip_twist) {
@@ -146,9 +154,7 @@ TEST(SkeletonFit, BvhReadBackEqualsTheFittedJoints) {
 TEST(SkeletonFit, AStretchedBoneIsFittedNotFollowed) {
   const JointPositions rigid = rigid_motion(80);
   const JointPositions p = stretched(rigid, sj::kLeftWrist, 1.3, 20, 25);
-  SkeletonFitOptions o;
-  o.bones = BoneLengths::kGiven;
-  o.body = body();
+  SkeletonFitOptions o = on_given_body();
   o.focus_above = 0;  // least squares alone (the focus pass trades its sum of squares for the max: below)
   const SkeletonFitResult f = fit_skeleton(p, o);
   // The wrist is 0.3 x 0.25 = 7.5 cm off the reachable sphere. The closed-form swing pose leaves
@@ -178,9 +184,7 @@ TEST(SkeletonFit, TheKneeHingeDecidesTheHipTwist) {
   // Positions cannot see a twist of the thigh; the hinge prior makes the knee bend in its plane,
   // which the zero-twist swing pose does not.
   const JointPositions p = rigid_motion(30, 0.7);
-  SkeletonFitOptions o;
-  o.bones = BoneLengths::kGiven;
-  o.body = body();
+  SkeletonFitOptions o = on_given_body();
   const SkeletonFitResult f = fit_skeleton(p, o);
   const BodyPose swing = swing_pose(p, body());
   const Vector3d shin = body().offsets[sj::kLeftAnkle].normalized();
@@ -197,9 +201,7 @@ TEST(SkeletonFit, TheKneeHingeDecidesTheHipTwist) {
 
 TEST(SkeletonFit, WeightsKeepPinnedJointsCloser) {
   const JointPositions p = stretched(rigid_motion(40), sj::kLeftWrist, 1.3, 20, 25);
-  SkeletonFitOptions o;
-  o.bones = BoneLengths::kGiven;
-  o.body = body();
+  SkeletonFitOptions o = on_given_body();
   const SkeletonFitResult plain = fit_skeleton(p, o);
   o.weights.assign(size_t(p.frames) * 22, 1.f);
   for (int t = 20; t < 25; ++t) o.weights[size_t(t) * 22 + sj::kLeftWrist] = 30.f;
@@ -317,9 +319,7 @@ TEST(FitResidualBound, AStretchedForearmForcesHalfItsStretchOnAnyFit) {
   EXPECT_GE(b.frame, 20);
   EXPECT_LT(b.frame, 25);
 
-  SkeletonFitOptions o;
-  o.bones = BoneLengths::kGiven;
-  o.body = body();
+  SkeletonFitOptions o = on_given_body();
   const SkeletonFitResult f = fit_skeleton(p, o);
   EXPECT_NEAR(f.residual_bound.max_m, b.max_m, 1e-12);
   EXPECT_GE(f.max_residual_m, b.max_m - 1e-6);
@@ -371,9 +371,7 @@ TEST(FitResidualBound, AStraightChainCannotReachFartherThanItsBones) {
 TEST(SkeletonFit, TheFocusPassBringsTheWorstJointTowardTheBound) {
   const JointPositions rigid = rigid_motion(80);
   const JointPositions p = stretched(rigid, sj::kLeftWrist, 1.3, 20, 25);
-  SkeletonFitOptions o;
-  o.bones = BoneLengths::kGiven;
-  o.body = body();
+  SkeletonFitOptions o = on_given_body();
   o.focus_above = 0;
   const SkeletonFitResult plain = fit_skeleton(p, o);
   o.focus_above = 0.02;
