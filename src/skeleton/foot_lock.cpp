@@ -26,7 +26,7 @@ Eigen::Vector3d two_bone_knee(const Eigen::Vector3d& hip, const Eigen::Vector3d&
   const double l1 = (knee0 - hip).norm(), l2 = (ankle0 - knee0).norm();
   const Eigen::Vector3d to = ankle - hip;
   const double d = to.norm();
-  const Eigen::Vector3d half = knee0 + 0.5 * (ankle - ankle0);
+  Eigen::Vector3d half = knee0 + 0.5 * (ankle - ankle0);  // not const: returned by move
   if (d < 1e-6 || l1 < 1e-6 || l2 < 1e-6) return half;
   const Eigen::Vector3d u = to / d;
   Eigen::Vector3d v = (knee0 - hip) - (knee0 - hip).dot(u) * u;
