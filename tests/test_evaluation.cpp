@@ -225,6 +225,11 @@ TEST(JointControl, ControlBringsThePelvisCloserThanTheUncontrolledMotion) {
     EXPECT_GE(row.met_fraction, 0.0);
     EXPECT_LE(row.met_fraction, 1.0);
     EXPECT_GT(row.decoder_passes, 0);
+    // Bodies (issue 17): a random model's raw bones wobble and its outputs are fitted, on both sides.
+    EXPECT_GT(row.bone_change_raw, 0.01) << row.density;
+    EXPECT_GT(row.bone_change_raw_uncontrolled, 0.01);
+    EXPECT_GT(row.fit_residual_max, 0.0);
+    EXPECT_GT(row.fit_residual_max_uncontrolled, 0.0);
     // Each motion's worst entry is at least its mean, and the verdict is the tolerance's on it.
     ASSERT_EQ(row.per_motion.size(), 2u) << row.density;
     for (const auto& m : row.per_motion) {
@@ -235,6 +240,8 @@ TEST(JointControl, ControlBringsThePelvisCloserThanTheUncontrolledMotion) {
     }
   }
   EXPECT_NEAR(r.mean.controlled.avg, (r.rows[0].controlled.avg + r.rows[1].controlled.avg) / 2, 1e-12);
+  EXPECT_NEAR(r.mean.fit_residual_max, (r.rows[0].fit_residual_max + r.rows[1].fit_residual_max) / 2, 1e-12);
+  EXPECT_EQ(r.mean.fit_residual_max_uncontrolled, r.rows[0].fit_residual_max_uncontrolled);
   EXPECT_NE(r.to_markdown("c", "m").find("| 100% | 2 |"), std::string::npos);
 }
 
