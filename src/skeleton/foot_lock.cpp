@@ -140,7 +140,9 @@ FootLockResult lock_feet(const JointPositions& joints, const FootLockOptions& o,
     dx = gaussian_filter(dx, o.smoothing, radius, 0.0), dz = gaussian_filter(dz, o.smoothing, radius, 0.0);
     for (int t = 0; t < T; ++t) {
       if (dx[size_t(t)] == 0 && dz[size_t(t)] == 0) continue;
-      for (const auto& [j, share] : {std::pair{leg.toe, 1.0}, std::pair{leg.ankle, 1.0}, std::pair{leg.knee, 0.5}}) {
+      // The IK knee is solved below from the moved ankle; only the half-shift knee moves here.
+      const double knee_share = o.knee == KneeEdit::kHalfShift ? 0.5 : 0.0;
+      for (const auto& [j, share] : {std::pair{leg.toe, 1.0}, std::pair{leg.ankle, 1.0}, std::pair{leg.knee, knee_share}}) {
         float* p = r.targets.at(t, j);
         p[0] = float(p[0] + share * dx[size_t(t)]);
         p[2] = float(p[2] + share * dz[size_t(t)]);
