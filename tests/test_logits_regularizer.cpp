@@ -7,7 +7,9 @@
 #include "maskctl/control/des.hpp"
 #include "maskctl/control/train_regularizer.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/evaluation/regularizer_steering.hpp"
 #include "maskctl/model/logits_regularizer.hpp"
+#include "maskctl/model/maskgit.hpp"
 #include "maskctl/model/train_tokenizer.hpp"
 #include "maskctl/model/train_transformer.hpp"
 #include "test_util.hpp"
@@ -45,6 +47,49 @@ TEST(LogitsRegularizer, ZeroInitialisedBranchLeavesTheBaseLogitsBitIdentical) {
   for (auto& p : r->copy[0]->named_parameters()) EXPECT_TRUE(torch::equal(p.value(), src[p.key()])) << p.key();
   r->zero_out[0]->as<torch::nn::Linear>()->weight.normal_(0, 0.1);
   EXPECT_FALSE(torch::allclose(r->forward_embedded(*g.masked.model, in.emb, in.text, in.pad, in.signal), base));
+}
+
+TEST(LogitsRegularizer, OutsideGuidanceAddsTheConditionalPassesSteeringToTheBasesGuidedLogits) {
+  Generator g = test::tiny_generator();
+  LogitsRegularizer r = test::tiny_regularizer(g);
+  Inputs in = inputs(g, 6);
+  torch::NoGradGuard ng;
+  torch::Tensor words_u = torch::zeros({2, 4}, torch::kLong);
+  const torch::Tensor text_u = g.masked.model->text_feature(words_u, torch::ones({2}, torch::kBool));
+  auto base_pass = [&](const torch::Tensor& e, const torch::Tensor& t, const torch::Tensor& p) { return g.masked.model->forward_embedded(e, t, p); };
+  auto outside = [&](const torch::Tensor& e, const torch::Tensor& t, const torch::Tensor& p) {
+    return r->forward_outside_guidance(*g.masked.model, e, t, p, in.signal);
+  };
+  const double scale = 4.0;
+  const torch::Tensor guided_base = guided_logits_with(base_pass, in.emb, in.text, text_u, in.pad, scale);
+  // Zero-initialised: the base's guided logits, bit for bit.
+  EXPECT_TRUE(torch::equal(guided_logits_with(outside, in.emb, in.text, text_u, in.pad, scale), guided_base));
+  // Trained (off zero): the base's guided logits plus the branch's change on the conditional pass
+  // alone, at 1x, whatever the guidance scale; the same change guidance inside both passes does not give.
+  for (auto& p : r->parameters()) p.add_(torch::randn_like(p) * 0.05);
+  const torch::Tensor change = r->forward_embedded(*g.masked.model, in.emb, in.text, in.pad, in.signal) -
+                               g.masked.model->forward_embedded(in.emb, in.text, in.pad);
+  ASSERT_GT(change.abs().max().item<double>(), 1e-3);
+  const torch::Tensor got = guided_logits_with(outside, in.emb, in.text, text_u, in.pad, scale);
+  EXPECT_TRUE(torch::allclose(got, guided_base + change, 1e-4, 1e-4)) << (got - guided_base - change).abs().max().item<double>();
+  auto inside = [&](const torch::Tensor& e, const torch::Tensor& t, const torch::Tensor& p) {
+    return r->forward_embedded(*g.masked.model, e, t, p, in.signal.repeat({2, 1, 1}));
+  };
+  EXPECT_FALSE(torch::allclose(guided_logits_with(inside, in.emb, in.text, text_u, in.pad, scale), guided_base + change, 1e-4, 1e-4));
+  // An unsteered sample keeps the base's guided logits exactly.
+  const torch::Tensor steered = torch::tensor(std::vector<uint8_t>{1, 0}).to(torch::kBool);
+  const torch::Tensor half = guided_logits_with(
+      [&](const torch::Tensor& e, const torch::Tensor& t, const torch::Tensor& p) {
+        return r->forward_outside_guidance(*g.masked.model, e, t, p, in.signal, steered);
+      },
+      in.emb, in.text, text_u, in.pad, scale);
+  EXPECT_TRUE(torch::equal(half[1], guided_base[1]));
+  EXPECT_FALSE(torch::allclose(half[0], guided_base[0], 1e-4, 1e-4));
+  // Passes that are not whole copies of the signal's samples are an error, not a silent broadcast.
+  EXPECT_THROW(r->forward_outside_guidance(*g.masked.model, torch::cat({in.emb, in.emb.narrow(0, 0, 1)}),
+                                           torch::cat({in.text, in.text.narrow(0, 0, 1)}), torch::cat({in.pad, in.pad.narrow(0, 0, 1)}),
+                                           in.signal),
+               Error);
 }
 
 TEST(LogitsRegularizer, DesGradientThroughTheBranchMatchesFiniteDifferences) {
@@ -104,6 +149,44 @@ TEST(LogitsRegularizer, ControlMasksAreDrawnAsTheMethodSays) {
     seen_other += n - m.select(2, 0).sum().item<int64_t>();
   }
   EXPECT_GT(seen_other, 0);
+}
+
+TEST(EvalRegularizer, AZeroInitialisedBranchSteersNoColumnAndAMissingOneIsNamed) {
+  if (!std::filesystem::exists(test::sample_dir())) GTEST_SKIP() << "no data";
+  auto dir = test::temp_dir("eval_regularizer");
+  const MotionData data = MotionData::load(test::build_sample_dataset(dir));
+  Generator g = test::tiny_generator();
+  g.regularizer.model = test::tiny_regularizer(g);
+  g.regularizer.meta = {{"sampling", "pelvis"}};
+  evaluation::RegularizerSteeringOptions o;
+  o.split = "train";
+  o.mask_ratios = {1.0, 0.5};
+  o.batches = 2;
+  o.batch = 4;
+  o.progress = false;
+  const evaluation::RegularizerSteering r = evaluation::measure_regularizer_steering(g, data, g.masked.vocab, o);
+  ASSERT_EQ(r.rows.size(), 2u);
+  EXPECT_EQ(r.sampling, "pelvis");
+  for (const auto& row : r.rows) {
+    // The same logits draw the same tokens in every column, so a branch at zero changes no figure.
+    EXPECT_GT(row.base_cm, 0);
+    EXPECT_EQ(row.steered_cm, row.base_cm);
+    EXPECT_EQ(row.guided_inside_cm, row.guided_base_cm);
+    EXPECT_EQ(row.guided_outside_cm, row.guided_base_cm);
+  }
+  EXPECT_EQ(r.to_json()["rows"].size(), 2u);
+  // Off zero, the branch moves the figures.
+  for (auto& p : g.regularizer.model->parameters()) p.data().add_(torch::randn_like(p) * 0.05);
+  const evaluation::RegularizerSteering moved = evaluation::measure_regularizer_steering(g, data, g.masked.vocab, o);
+  EXPECT_NE(moved.rows[0].steered_cm, moved.rows[0].base_cm);
+  EXPECT_EQ(moved.rows[0].base_cm, r.rows[0].base_cm);  // the base's column does not depend on the branch
+  // A model folder without control.ckpt is refused with the file it lacks.
+  evaluation::EvalRegularizerJob job;
+  job.model = dir / "no_model";
+  job.data = dir / "built";
+  EXPECT_NE(job.Validate().find("control.ckpt"), std::string::npos);
+  o.mask_ratios = {1.5};
+  EXPECT_NE(o.Validate().find("--mask-ratios"), std::string::npos);
 }
 
 TEST(TrainControl, TrainingOnRealClipsLowersTheMotionLoss) {

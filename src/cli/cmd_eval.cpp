@@ -8,6 +8,7 @@
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/evaluation/generation_quality.hpp"
 #include "maskctl/evaluation/joint_control.hpp"
+#include "maskctl/evaluation/regularizer_steering.hpp"
 #include "maskctl/evaluation/text_motion.hpp"
 #include "maskctl/evaluation/tokenizer_reconstruction.hpp"
 #include "maskctl/model/limits.hpp"
@@ -188,6 +189,24 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   add_report_options(gc, *gen_report);
   run_on_callback(gc, gj, gen_report, g, cmd,
                   "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers");
+
+  auto rj = std::make_shared<evaluation::EvalRegularizerJob>();
+  auto reg_report = std::make_shared<Report>();
+  auto* rc = e->add_subcommand("regularizer",
+                               "how far the Logits Regularizer steers one pass of the masked transformer, by mask ratio, without guidance and "
+                               "with the signal inside or outside classifier-free guidance");
+  rc->add_option("--model", rj->model, "model folder with control.ckpt (and tokenizer.ckpt, t2m.ckpt, residual.ckpt)")->required();
+  rc->add_option("--data", rj->data, "built dataset folder")->required();
+  rc->add_option("--split", rj->options.split, "train, val or test")->capture_default_str();
+  rc->add_option("--mask-ratios", rj->options.mask_ratios, "fractions of each clip's codes masked, comma-separated")
+      ->delimiter(',')
+      ->capture_default_str();
+  rc->add_option("--cfg", rj->options.cfg, "classifier-free guidance scale")->capture_default_str();
+  rc->add_option("--batches", rj->options.batches, "batches per mask ratio")->capture_default_str();
+  rc->add_option("--batch", rj->options.batch, "clips per batch")->capture_default_str();
+  rc->add_option("--seed", rj->options.seed, "random seed")->capture_default_str();
+  add_report_options(rc, *reg_report);
+  run_on_callback(rc, rj, reg_report, g, cmd, "this project's model and data; not HumanML3D numbers");
 
   auto tj = std::make_shared<evaluation::EvalTextMotionJob>();
   auto tm_report = std::make_shared<Report>();

@@ -50,6 +50,10 @@ void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
               "leave out MaskControl's Logits Regularizer (the model folder's control.ckpt) even where the goals give joint targets");
   c->add_flag("--regularizer-on-routes", s.regularizer_on_routes,
               "let planned routes around a scene steer the Logits Regularizer too (by default only placed targets do)");
+  c->add_option("--regularizer-guidance", s.regularizer_guidance,
+                "how the Logits Regularizer meets classifier-free guidance: outside (default: the base's guided logits plus the "
+                "conditional pass's steering) or inside (the paper's: both passes under the control signal)")
+      ->check(CLI::IsMember({"outside", "inside"}));
   c->add_flag("--no-rigid-goals", s.no_rigid_goals, "goals see the decoder's raw joints, not their re-boned rigid body (bones may then stretch to meet a goal)");
 }
 
@@ -80,6 +84,8 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   if (s.no_goal_foot_lock) sched.lock_feet_where_goals_hold = false;
   if (s.no_regularizer) sched.regularizer = false;
   if (s.regularizer_on_routes) sched.regularizer_on_routes = true;
+  if (s.regularizer_guidance == "inside") sched.regularizer_guidance = control::RegularizerGuidance::kInsidePasses;
+  if (s.regularizer_guidance == "outside") sched.regularizer_guidance = control::RegularizerGuidance::kOutsideGuidance;
   if (s.final_solver == "lbfgs") sched.final_solver = control::FinalSolver::kLbfgs;
   if (s.final_solver == "adamw") sched.final_solver = control::FinalSolver::kAdamW;
   return sched;

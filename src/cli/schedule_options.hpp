@@ -18,6 +18,7 @@ struct ScheduleOptions {
   bool regularizer_on_routes = false;
   std::string final_solver;  // empty: the schedule's
   std::string fit_round_scaling;  // empty: the schedule's
+  std::string regularizer_guidance;  // empty: the schedule's
 };
 
 void add_schedule_options(CLI::App* c, ScheduleOptions& s);

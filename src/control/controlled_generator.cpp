@@ -268,6 +268,8 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
   if (regularized)
     hooks.forward = [&](const torch::Tensor& emb, const torch::Tensor& text, const torch::Tensor& p) {
       const int64_t copies = emb.size(0) / B;
+      if (copies > 1 && schedule.regularizer_guidance == RegularizerGuidance::kOutsideGuidance)
+        return reg->forward_outside_guidance(*M, emb, text, p, signal, steered);
       const torch::Tensor s = copies == 1 ? signal : signal.repeat({copies, 1, 1});
       return reg->forward_embedded(*M, emb, text, p, s, copies == 1 ? steered : steered.repeat({copies}));
     };

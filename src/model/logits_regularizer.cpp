@@ -91,4 +91,21 @@ torch::Tensor LogitsRegularizerImpl::forward_embedded(MaskTransformerImpl& base,
   return base.head->forward(b.narrow(1, 1, N));
 }
 
+torch::Tensor LogitsRegularizerImpl::forward_outside_guidance(MaskTransformerImpl& base, const torch::Tensor& emb, const torch::Tensor& text,
+                                                              const torch::Tensor& pad, const torch::Tensor& signal,
+                                                              const torch::Tensor& steered) {
+  torch::Tensor passes = base.forward_embedded(emb, text, pad);
+  if (!signal.defined()) return passes;
+  const int64_t B = signal.size(0);
+  if (emb.size(0) % B != 0) throw Error("logits regularizer: the passes are not whole copies of the signal's samples");
+  const int64_t copies = emb.size(0) / B;
+  // The branch runs over every pass, gated off outside the conditional one, so the batch is the
+  // base's own and an unsteered row, or a zero-initialised branch, differs from it by exactly 0.
+  const torch::Tensor conditional = steered.defined() ? steered : torch::ones({B}, torch::kBool);
+  const torch::Tensor rows = torch::cat({conditional, torch::zeros({(copies - 1) * B}, torch::kBool)});
+  const torch::Tensor steering =
+      forward_embedded(base, emb, text, pad, signal.repeat({copies, 1, 1}), rows).narrow(0, 0, B) - passes.narrow(0, 0, B);
+  return passes + steering.repeat({copies, 1, 1});
+}
+
 }  // namespace maskctl::model

@@ -26,6 +26,12 @@ enum class FitRoundScaling {
   kPlausibilityPriors,  // those with `repairs_body` (bones, rigidity, accelerations); the rest at 1x
 };
 
+// How the Logits Regularizer's steering meets classifier-free guidance.
+enum class RegularizerGuidance {
+  kInsidePasses,    // METHOD.md 4.2: both guidance passes run under the signal, only the text dropped
+  kOutsideGuidance, // the base's guided logits plus the conditional pass's change under the signal
+};
+
 struct ControlSchedule {
   int iterations_per_step = 0;  // logits iterations at each unmasking step (reference 100)
   int final_iterations = 150;   // embedding iterations (reference 600)
@@ -117,6 +123,12 @@ struct ControlSchedule {
   // regularizer bent bodies under routes on the val split (bench/results/hsi_regularizer_val.md:
   // the route tasks' failures 25 -> 62.5 points summed); its gain is on placed targets.
   bool regularizer_on_routes = false;
+  // Inside both passes, guidance at CFG 4 undid the branch's steering: one pass from fully masked
+  // tokens on val clips, the sampled motion's pelvis L1 to the targets went 10.29 -> 10.43 cm where
+  // the conditional pass alone went 8.50 -> 6.98; outside guidance 10.29 -> 8.82, and the regularizer
+  // alone in generation took 9% off the error against 5% (bench/results/regularizer_steering_val.md,
+  // control_ablation_val_pelvis_outside.md; docs/control.md, "Guidance").
+  RegularizerGuidance regularizer_guidance = RegularizerGuidance::kOutsideGuidance;
   // Samples whose goals still fail, or whose body is implausible (ControlReport::plausible), are
   // generated again with this many logits iterations per unmasking step (the rest of the schedule
   // as it is) and keep whichever run is closer to its goals, then the plausible one

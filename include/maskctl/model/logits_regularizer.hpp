@@ -49,6 +49,15 @@ class LogitsRegularizerImpl : public torch::nn::Module {
   // branch a signal without a controlled entry, so it has nothing to say about one.
   torch::Tensor forward_embedded(MaskTransformerImpl& base, const torch::Tensor& emb, const torch::Tensor& text, const torch::Tensor& pad,
                                  const torch::Tensor& signal, const torch::Tensor& steered = {});
+  // Classifier-free guidance with the steering kept out of it: emb, text, pad hold the guidance's
+  // passes over the B samples of `signal`, the conditional pass first (model::guided_logits_with
+  // batches them so); each pass gets the base's logits plus the conditional pass's change under
+  // the signal, so unc + s (cond - unc) of the result is the base's guided logits plus that one
+  // change. With the signal inside both passes (METHOD.md 4.2) guidance multiplies the difference
+  // between the branch's answers with and without text by s, and at CFG 4 that undid most of the
+  // steering the branch learnt (docs/control.md, "Guidance").
+  torch::Tensor forward_outside_guidance(MaskTransformerImpl& base, const torch::Tensor& emb, const torch::Tensor& text,
+                                         const torch::Tensor& pad, const torch::Tensor& signal, const torch::Tensor& steered = {});
   const RegularizerConfig& config() const { return cfg_; }
 
   torch::nn::Sequential signal_encoder{nullptr};
