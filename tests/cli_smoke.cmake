@@ -109,8 +109,8 @@ run(0 ${MASKCTL} train control --help)
 run(2 ${MASKCTL} train control --data ${OUT}/no_such_dataset --out ${OUT}/ctl_run --tokenizer ${OUT}/none.ckpt --t2m ${OUT}/none.ckpt)
 run(0 ${MASKCTL} eval text-motion --help)
 run(0 ${MASKCTL} eval regularizer --help)
-# A model folder without a Logits Regularizer is named, not run (models/default ships none).
-run(2 ${MASKCTL} -q eval regularizer --model ${SRC}/models/default --data ${OUT}/no_such_dataset)
+# A model folder without a Logits Regularizer, and a ratio outside [0, 1], are refused before anything loads.
+run(2 ${MASKCTL} -q eval regularizer --model ${OUT}/no_such_model --data ${OUT}/no_such_dataset)
 run(2 ${MASKCTL} -q eval regularizer --model ${SRC}/models/default --data ${OUT}/no_such_dataset --mask-ratios 1.5)
 get_filename_component(SAMPLE_DIR ${SAMPLE} DIRECTORY)
 if(EXISTS ${SRC}/models/default/evaluator.ckpt AND EXISTS ${SAMPLE})
