@@ -55,7 +55,8 @@ for k in range(n):
 machine = rows[0]["result"]["machine"]
 md = ["# Control schedules on the same clips (pelvis, five densities)", "",
       "Command: `tools/control_schedules.sh --samples " + samples + " --threads " + threads + "`", "", "Machine: " + machine + " (2 cores)", "",
-      "This project's model and data (Bandai Namco Research Motion), no Logits Regularizer; not HumanML3D",
+      "This project's model and data (Bandai Namco Research Motion), " + ("with the Logits Regularizer (the model folder's control.ckpt)"
+      if rows[0]["result"].get("regularizer") else "no Logits Regularizer") + "; not HumanML3D",
       "numbers. Each clip's five densities run as one batch; seconds per motion = batch time / 5. Foot skating",
       "of the same prompts without control: %.4f; of the clips themselves: %.4f." % (rows[0]["result"]["mean"]["foot_skate_uncontrolled"],
       rows[0]["result"]["mean"]["foot_skate_ground_truth"]), "",
