@@ -11,6 +11,7 @@
 #include "maskctl/core/progress.hpp"
 #include "maskctl/data/dataset_file.hpp"
 #include "maskctl/evaluation/clip_sampler.hpp"
+#include "maskctl/model/maskgit.hpp"
 #include "maskctl/model/token_data.hpp"
 
 namespace maskctl::evaluation {
@@ -100,13 +101,17 @@ RegularizerSteering measure_regularizer_steering(model::Generator& g, const mode
         const torch::Tensor joints = control::decode_joints(tok, latent);
         return 100 * (((joints - goal).abs() * entries).sum() / entries.sum().clamp_min(1)).item<double>() / options.batches;
       };
-      const torch::Tensor emb2 = torch::cat({emb, emb}), text2 = torch::cat({text_c, text_u}), pad2 = torch::cat({b.pad, b.pad});
-      auto guided = [&](const torch::Tensor& passes) { return passes.narrow(0, B, B) + options.cfg * (passes.narrow(0, 0, B) - passes.narrow(0, B, B)); };
+      // Guidance exactly as generation batches it (model::guided_logits_with), through each forward.
+      auto guided = [&](const model::EmbeddedForward& forward) { return model::guided_logits_with(forward, emb, text_c, text_u, b.pad, options.cfg); };
       row.base_cm += l1_cm(M->forward_embedded(emb, text_c, b.pad));
       row.steered_cm += l1_cm(reg->forward_embedded(*M, emb, text_c, b.pad, signal));
-      row.guided_base_cm += l1_cm(guided(M->forward_embedded(emb2, text2, pad2)));
-      row.guided_inside_cm += l1_cm(guided(reg->forward_embedded(*M, emb2, text2, pad2, signal.repeat({2, 1, 1}))));
-      row.guided_outside_cm += l1_cm(guided(reg->forward_outside_guidance(*M, emb2, text2, pad2, signal)));
+      row.guided_base_cm += l1_cm(guided([&](const torch::Tensor& e, const torch::Tensor& t, const torch::Tensor& p) { return M->forward_embedded(e, t, p); }));
+      row.guided_inside_cm += l1_cm(guided([&](const torch::Tensor& e, const torch::Tensor& t, const torch::Tensor& p) {
+        return reg->forward_embedded(*M, e, t, p, signal.repeat({e.size(0) / B, 1, 1}));
+      }));
+      row.guided_outside_cm += l1_cm(guided([&](const torch::Tensor& e, const torch::Tensor& t, const torch::Tensor& p) {
+        return reg->forward_outside_guidance(*M, e, t, p, signal);
+      }));
       bar.advance();
     }
     out.rows.push_back(row);
