@@ -8,6 +8,7 @@
 #include "maskctl/control/des.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/model/checkpoint.hpp"
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/token_data.hpp"
 #include "maskctl/model/train_transformer.hpp"
 #include "maskctl/model/training_loop.hpp"
@@ -58,6 +59,21 @@ struct RegularizerLosses {
 
 }  // namespace
 
+RegularizerTargets regularizer_targets(model::LoadedTokenizer& tok, const model::TokenBatch& b, const torch::Tensor& input,
+                                       const torch::Tensor& codebook0, ControlSampling sampling, std::mt19937_64& rng) {
+  torch::NoGradGuard ng;
+  const int64_t codes = codebook0.size(0), B = input.size(0), N = input.size(1);
+  RegularizerTargets t;
+  // Targets: what the clip's own codes decode to (every layer), so each is reachable.
+  t.goal = decode_joints(tok, tok.model->quantizer->embed(b.codes.masked_fill(b.pad.unsqueeze(-1), -1)).transpose(1, 2));
+  // Current: the partially masked tokens, masked positions as the mean of codebook 0.
+  t.current = decode_joints(tok, model::partial_code_embedding(input, (input < codes) & ~b.pad, codebook0, b.pad));
+  std::vector<int64_t> frames;
+  for (int64_t i = 0; i < B; ++i) frames.push_back(model::kFramesPerToken * b.lengths[i].item<int64_t>());
+  t.mask = sample_control_mask(frames, model::kFramesPerToken * N, sampling, rng);
+  return t;
+}
+
 model::TrainingResult TrainRegularizerJob::Run() {
   if (std::string err = Validate(); !err.empty()) throw Error("train control: " + err);
   const auto t0 = std::chrono::steady_clock::now();
@@ -92,19 +108,8 @@ model::TrainingResult TrainRegularizerJob::Run() {
   auto losses = [&](const model::TokenBatch& b, std::mt19937_64& rng, double drop_p) {
     torch::Tensor ids = b.codes.index({Slice(), Slice(), 0}).masked_fill(b.pad, c.pad_id());
     auto [input, target] = model::mask_tokens(ids, b.pad, b.lengths, c.codes, c.mask_id());
-    const int64_t B = ids.size(0), N = ids.size(1), F = 4 * N;
-    torch::Tensor goal, current, mask;
-    {
-      torch::NoGradGuard ng;
-      // Targets: what the clip's own codes decode to (every layer), so each is reachable.
-      torch::Tensor all = b.codes.masked_fill(b.pad.unsqueeze(-1), -1);
-      goal = decode_joints(tok, tok.model->quantizer->embed(all).transpose(1, 2));
-      // Current: the partially masked tokens, masked positions as the mean of codebook 0.
-      current = decode_joints(tok, model::partial_code_embedding(input, (input < c.codes) & ~b.pad, C0, b.pad));
-      std::vector<int64_t> frames;
-      for (int64_t i = 0; i < B; ++i) frames.push_back(4 * b.lengths[i].item<int64_t>());
-      mask = sample_control_mask(frames, F, sampling, rng);
-    }
+    const int64_t B = ids.size(0);
+    const auto [goal, current, mask] = regularizer_targets(tok, b, input, C0, sampling, rng);
     torch::Tensor drop = torch::rand({B}) < drop_p;
     torch::Tensor text = base.model->text_feature(b.words, drop);
     torch::Tensor logits = reg->forward_embedded(*base.model, base.model->embed(input), text, b.pad, model::control_signal(goal, mask, current));

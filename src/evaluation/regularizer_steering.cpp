@@ -11,8 +11,10 @@
 #include "maskctl/core/progress.hpp"
 #include "maskctl/data/dataset_file.hpp"
 #include "maskctl/evaluation/clip_sampler.hpp"
+#include "maskctl/model/limits.hpp"
 #include "maskctl/model/maskgit.hpp"
 #include "maskctl/model/token_data.hpp"
+#include "maskctl/model/train_transformer.hpp"
 
 namespace maskctl::evaluation {
 using torch::indexing::Slice;
@@ -37,10 +39,8 @@ namespace {
 
 // The clip's codes with round(length * ratio) of its real positions, drawn at random, masked.
 torch::Tensor mask_fraction(const torch::Tensor& ids, const torch::Tensor& pad, const torch::Tensor& lengths, double ratio, int64_t mask_id) {
-  torch::Tensor score = torch::rand(ids.sizes()).masked_fill(pad, 2.0);
-  torch::Tensor rank = score.argsort(int64_t(1)).argsort(int64_t(1));
-  torch::Tensor count = torch::round(lengths.to(torch::kFloat) * ratio).to(torch::kLong);
-  return torch::where((rank < count.unsqueeze(1)) & ~pad, torch::full_like(ids, mask_id), ids);
+  const torch::Tensor count = torch::round(lengths.to(torch::kFloat) * ratio).to(torch::kLong);
+  return torch::where(model::random_positions(pad, count), torch::full_like(ids, mask_id), ids);
 }
 
 }  // namespace
@@ -81,14 +81,11 @@ RegularizerSteering measure_regularizer_steering(model::Generator& g, const mode
     for (int rep = 0; rep < options.batches; ++rep) {
       const model::TokenBatch b = model::sample_token_batch(clips, pool, options.batch, c.max_tokens, rng);
       const torch::Tensor ids = b.codes.index({Slice(), Slice(), 0}).masked_fill(b.pad, c.pad_id());
-      const int64_t B = ids.size(0), N = ids.size(1);
+      const int64_t B = ids.size(0);
       const torch::Tensor input = mask_fraction(ids, b.pad, b.lengths, ratio, c.mask_id());
-      const torch::Tensor goal = control::decode_joints(tok, tok.model->quantizer->embed(b.codes.masked_fill(b.pad.unsqueeze(-1), -1)).transpose(1, 2));
-      const torch::Tensor current = control::decode_joints(tok, model::partial_code_embedding(input, (input < c.codes) & ~b.pad, C0, b.pad));
-      std::vector<int64_t> frames;
-      for (int64_t i = 0; i < B; ++i) frames.push_back(model::kFramesPerToken * b.lengths[i].item<int64_t>());
-      const torch::Tensor mask = control::sample_control_mask(frames, model::kFramesPerToken * N, sampling, rng);
-      const torch::Tensor signal = model::control_signal(goal, mask, current);
+      const control::RegularizerTargets t = control::regularizer_targets(tok, b, input, C0, sampling, rng);
+      const torch::Tensor &goal = t.goal, &mask = t.mask;
+      const torch::Tensor signal = model::control_signal(goal, mask, t.current);
       const torch::Tensor entries = mask.unsqueeze(-1).expand_as(goal).to(torch::kFloat);
       const torch::Tensor emb = M->embed(input);
       const torch::Tensor text_c = M->text_feature(b.words, torch::Tensor());

@@ -31,16 +31,20 @@ torch::Tensor token_cross_entropy(const torch::Tensor& logits, const torch::Tens
       logits, targets, torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kNone).label_smoothing(label_smoothing));
 }
 
+torch::Tensor random_positions(const torch::Tensor& pad, const torch::Tensor& counts) {
+  // A random permutation per row over real positions: the rank of a uniform score, pads last.
+  torch::Tensor score = torch::rand(pad.sizes()).masked_fill(pad, 2.0);
+  torch::Tensor rank = score.argsort(int64_t(1)).argsort(int64_t(1));
+  return (rank < counts.unsqueeze(1)) & ~pad;
+}
+
 std::pair<torch::Tensor, torch::Tensor> mask_tokens(const torch::Tensor& ids, const torch::Tensor& pad,
                                                     const torch::Tensor& lengths, int codes, int mask_id) {
   const int64_t B = ids.size(0), M = ids.size(1);
   torch::Tensor t = torch::rand({B});
   torch::Tensor ratio = torch::cos(t * (M_PI / 2));
   torch::Tensor n_mask = torch::round(lengths.to(torch::kFloat) * ratio).clamp_min(1).to(torch::kLong);
-  // Random permutation per row over real positions: rank of a uniform score, pads last.
-  torch::Tensor score = torch::rand({B, M}).masked_fill(pad, 2.0);
-  torch::Tensor rank = score.argsort(int64_t(1)).argsort(int64_t(1));
-  torch::Tensor target = (rank < n_mask.unsqueeze(1)) & ~pad;
+  torch::Tensor target = random_positions(pad, n_mask);
   torch::Tensor u = torch::rand({B, M});
   torch::Tensor random_ids = torch::randint(codes, {B, M}, torch::kLong);
   torch::Tensor input = ids.clone();

@@ -13,6 +13,7 @@
 
 #include "maskctl/model/logits_regularizer.hpp"
 #include "maskctl/model/model_files.hpp"
+#include "maskctl/model/token_data.hpp"
 #include "maskctl/model/training.hpp"
 
 namespace maskctl::control {
@@ -24,6 +25,16 @@ enum class ControlSampling {
 
 // A control mask [B, F, 22] for clips of `frames[b]` real frames, drawn as METHOD.md 4.3 says.
 torch::Tensor sample_control_mask(const std::vector<int64_t>& frames, int64_t F, ControlSampling how, std::mt19937_64& rng);
+
+// One batch's regression set-up, shared by training and `eval regularizer`: goal [B, F, 22, 3] is
+// what the clip's own codes (every layer) decode to, current what the partially masked layer-0
+// `input` decodes to (masked positions as the mean of codebook 0), mask a control mask drawn
+// from rng. Without gradients: the frozen tokenizer only sets the regression's targets.
+struct RegularizerTargets {
+  torch::Tensor goal, current, mask;
+};
+RegularizerTargets regularizer_targets(model::LoadedTokenizer& tok, const model::TokenBatch& b, const torch::Tensor& input,
+                                       const torch::Tensor& codebook0, ControlSampling sampling, std::mt19937_64& rng);
 
 struct TrainRegularizerJob {
   model::TrainOptions opt;

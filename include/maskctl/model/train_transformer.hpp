@@ -33,6 +33,10 @@ struct TrainTransformerJob {
 // (1 - eps) * -log p[target] + eps * mean_k(-log p[k]).
 torch::Tensor token_cross_entropy(const torch::Tensor& logits, const torch::Tensor& targets, double label_smoothing);
 
+// counts[b] of row b's real positions (pad [B, M] false), drawn uniformly without replacement:
+// a [B, M] bool mask. One torch::rand draw of [B, M], so callers keep their RNG order.
+torch::Tensor random_positions(const torch::Tensor& pad, const torch::Tensor& counts);
+
 // METHOD.md 3.1 masking of a batch: returns (input ids, target mask) for ids [B, M] with pad.
 std::pair<torch::Tensor, torch::Tensor> mask_tokens(const torch::Tensor& ids, const torch::Tensor& pad,
                                                     const torch::Tensor& lengths, int codes, int mask_id);
