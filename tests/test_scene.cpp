@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/scene/mesh_check.hpp"
@@ -69,6 +71,57 @@ TEST(MeshIo, RoundTripAllFormats) {
     TriangleMesh r = read_mesh(p);
     EXPECT_EQ(r.faces.size(), s.faces.size()) << ext;
     EXPECT_NEAR(signed_volume(r), signed_volume(s), 1e-4) << ext;
+  }
+}
+
+// A 1 x 0.8 x 1 box of six quads, one wound the other way, as exporters and scans write them.
+// OpenMesh's halfedge mesh dropped triangles of clashing quads without a word; read as a soup,
+// every face survives and CGAL turns the odd one round.
+TEST(MeshIo, AWronglyWoundQuadKeepsEveryTriangleInEveryFormat) {
+  auto dir = test::temp_dir("meshwinding");
+  const char* v = "1 0 -0.5\n2 0 -0.5\n2 0.8 -0.5\n1 0.8 -0.5\n1 0 0.5\n2 0 0.5\n2 0.8 0.5\n1 0.8 0.5\n";
+  // One-based quads; the first should be 4 3 2 1 to agree with the rest.
+  const int quads[6][4] = {{1, 2, 3, 4}, {5, 6, 7, 8}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 4, 8, 7}, {4, 1, 5, 8}};
+  std::string obj = "o box\nvt 0 0\nvn 0 1 0\n", off = "OFF\n8 6 0\n" + std::string(v), ply =
+      "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
+      "element face 6\nproperty list uchar int vertex_indices\nend_header\n" + std::string(v);
+  for (const char* c = v; *c;) {
+    const char* e = std::strchr(c, '\n');
+    obj += "v " + std::string(c, e) + "\n";
+    c = e + 1;
+  }
+  for (const auto& q : quads) {
+    obj += "f " + std::to_string(q[0]) + "/1/1 " + std::to_string(q[1]) + "//1 " + std::to_string(q[2] - 9) + " " + std::to_string(q[3]) + "\n";
+    off += "4 " + std::to_string(q[0] - 1) + " " + std::to_string(q[1] - 1) + " " + std::to_string(q[2] - 1) + " " + std::to_string(q[3] - 1) + "\n";
+    ply += "4 " + std::to_string(q[0] - 1) + " " + std::to_string(q[1] - 1) + " " + std::to_string(q[2] - 1) + " " + std::to_string(q[3] - 1) + "\n";
+  }
+  write_text_atomically(dir / "box.obj", obj);  // the third corner counted back from the end
+  write_text_atomically(dir / "box.off", off);
+  write_text_atomically(dir / "box.ply", ply);
+  // Binary STL: a soup of 12 separate triangles (every corner written out), fanned as above.
+  const float p[8][3] = {{1, 0, -0.5f}, {2, 0, -0.5f}, {2, 0.8f, -0.5f}, {1, 0.8f, -0.5f}, {1, 0, 0.5f}, {2, 0, 0.5f}, {2, 0.8f, 0.5f}, {1, 0.8f, 0.5f}};
+  std::string stl(80, ' ');
+  const uint32_t n = 12;
+  stl.append(reinterpret_cast<const char*>(&n), 4);
+  for (const auto& q : quads)
+    for (int k : {1, 2}) {
+      const float zero[3] = {0, 0, 0};
+      stl.append(reinterpret_cast<const char*>(zero), 12);
+      for (int c : {q[0], q[k], q[k + 1]}) stl.append(reinterpret_cast<const char*>(p[c - 1]), 12);
+      stl.append(2, '\0');
+    }
+  write_text_atomically(dir / "box.stl", stl);
+  for (const char* name : {"box.obj", "box.off", "box.ply", "box.stl"}) {
+    TriangleMesh read = read_mesh(dir / name), fixed;
+    EXPECT_EQ(read.faces.size(), 12u) << name;
+    MeshReport rep = check_and_repair(read, fixed);
+    EXPECT_TRUE(rep.closed) << name;
+    EXPECT_FALSE(rep.self_intersects) << name;
+    EXPECT_EQ(fixed.faces.size(), 12u) << name;
+    EXPECT_NEAR(signed_volume(fixed), 0.8, 1e-5) << name;  // outward, and all of it
+    bool turned = false;
+    for (const auto& r : rep.repairs) turned |= r.find("turned 2 faces") != std::string::npos || r.find("turned 10 faces") != std::string::npos;
+    EXPECT_TRUE(turned) << name << ": " << (rep.repairs.empty() ? "no repairs" : rep.repairs[0]);
   }
 }
 

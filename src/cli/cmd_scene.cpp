@@ -12,15 +12,25 @@ namespace maskctl::cli {
 void add_scene(CLI::App& app, Globals& g) {
   auto* s = app.add_subcommand("scene", "scene tools: check meshes, bake, query signed distances");
   s->require_subcommand(1);
-  auto scene_path = std::make_shared<std::string>();
+  // Like generate's --scene: a scene YAML, or one bare mesh in given units and up axis.
+  struct SceneArg {
+    std::string path, units = "m", up_axis = "y";
+    scene::Scene read() const { return scene::read_scene_or_mesh(path, units, up_axis); }
+  };
+  auto add_scene_arg = [](CLI::App* c, SceneArg& a) {
+    c->add_option("--scene", a.path, "scene YAML or a bare mesh (.obj/.ply/.off/.stl; a floor is added under it)")->required();
+    c->add_option("--units", a.units, "units of a bare --scene mesh: m, cm, mm or in")->capture_default_str();
+    c->add_option("--up-axis", a.up_axis, "up axis of a bare --scene mesh: y or z")->capture_default_str();
+  };
+  auto checked = std::make_shared<SceneArg>();
   auto json = std::make_shared<bool>(false);
   auto* c = s->add_subcommand("check", "load a scene, validate and repair its meshes, bake it, print the report");
-  c->add_option("--scene", *scene_path, "scene YAML")->required();
+  add_scene_arg(c, *checked);
   c->add_flag("--json", *json, "JSON output");
-  c->callback([scene_path, json, &g] {
-    auto sc = scene::read_scene(*scene_path);
+  c->callback([checked, json, &g] {
+    auto sc = checked->read();
     auto baked = scene::bake_scene(sc, g.threads);
-    nlohmann::json j = {{"scene", *scene_path}, {"bake_seconds", baked->bake_seconds},
+    nlohmann::json j = {{"scene", checked->path}, {"bake_seconds", baked->bake_seconds},
                         {"grid", {{"dims", baked->sdf.dims}, {"voxel", baked->sdf.voxel}, {"origin", baked->sdf.origin}}}};
     size_t tris = 0;
     for (const auto& o : baked->scene.objects) {
@@ -33,7 +43,7 @@ void add_scene(CLI::App& app, Globals& g) {
       std::cout << j.dump(2) << "\n";
       return;
     }
-    std::cout << *scene_path << ": " << baked->scene.objects.size() << " objects, " << tris << " triangles\n";
+    std::cout << checked->path << ": " << baked->scene.objects.size() << " objects, " << tris << " triangles\n";
     for (const auto& o : baked->scene.objects) {
       std::cout << "  " << o.name << " (" << o.source << "): " << o.mesh.triangles() << " triangles, " << (o.report.closed ? "closed" : "open")
                 << (o.report.self_intersects ? ", self-intersecting" : "");
@@ -44,19 +54,20 @@ void add_scene(CLI::App& app, Globals& g) {
               << " m, baked in " << baked->bake_seconds << " s\n";
   });
   struct SdfOpts {
-    std::string scene, points, out;
+    SceneArg scene;
+    std::string points, out;
     bool exact = false;
   };
   auto o = std::make_shared<SdfOpts>();
   auto* d = s->add_subcommand("sdf", "signed distances at points [N,3] (.npy) from the baked grid, or exact with --exact");
-  d->add_option("--scene", o->scene, "scene YAML")->required();
+  add_scene_arg(d, o->scene);
   d->add_option("--points", o->points, "points .npy [N,3]")->required();
   d->add_option("--out", o->out, "distances .npy [N]")->required();
   d->add_flag("--exact", o->exact, "exact Embree closest-point queries instead of the grid");
   d->callback([o, &g] {
     NpyArray p = read_npy(o->points);
     if (p.shape.size() != 2 || p.shape[1] != 3) throw Error({o->points}, "points [N,3] expected");
-    auto baked = scene::bake_scene(scene::read_scene(o->scene), g.threads);
+    auto baked = scene::bake_scene(o->scene.read(), g.threads);
     std::vector<float> out(size_t(p.shape[0]));
     int64_t outside = 0;
     if (o->exact) {

@@ -1,6 +1,8 @@
 #include "maskctl/scene/mesh_io.hpp"
 
+#include <OpenMesh/Core/IO/IOManager.hh>
 #include <OpenMesh/Core/IO/MeshIO.hh>
+#include <OpenMesh/Core/IO/importer/BaseImporter.hh>
 #include <OpenMesh/Core/Mesh/TriMesh_ArrayKernelT.hh>
 #include <cmath>
 #include <cerrno>
@@ -230,35 +232,102 @@ static void check_header_counts(const fs::path& path, const std::string& ext, co
   }
 }
 
+namespace {
+
+// OpenMesh's readers fill a halfedge mesh by default, and its TriMesh drops (without a word)
+// any polygon whose edges clash with faces already added: one wrongly wound quad of a box loses
+// triangles, and a scan's soup loses more. This importer keeps every polygon as the file has it,
+// a polygon soup, and fans it into triangles; CGAL merges, orients and repairs the soup after
+// (mesh_check.hpp), which is what it is made for.
+class SoupImporter final : public OpenMesh::IO::BaseImporter {
+ public:
+  explicit SoupImporter(TriangleMesh& out) : out_(out) {}
+  using VH = OpenMesh::VertexHandle;
+  using HH = OpenMesh::HalfedgeHandle;
+  using FH = OpenMesh::FaceHandle;
+  using EH = OpenMesh::EdgeHandle;
+  VH add_vertex(const OpenMesh::Vec3f& p) override {
+    out_.vertices.push_back({p[0], p[1], p[2]});
+    return VH(int(out_.vertices.size() - 1));
+  }
+  VH add_vertex(const OpenMesh::Vec3d& p) override { return add_vertex(OpenMesh::Vec3f(float(p[0]), float(p[1]), float(p[2]))); }
+  VH add_vertex() override { return add_vertex(OpenMesh::Vec3f(0.f, 0.f, 0.f)); }
+  FH add_face(const VHandles& corners) override {
+    if (corners.size() < 3) return FH();
+    for (const VH& v : corners)
+      if (!v.is_valid() || size_t(v.idx()) >= out_.vertices.size()) return FH();
+    for (size_t k = 1; k + 1 < corners.size(); ++k)
+      out_.faces.push_back({uint32_t(corners[0].idx()), uint32_t(corners[k].idx()), uint32_t(corners[k + 1].idx())});
+    return FH(int(polygons_++));
+  }
+  void set_point(VH v, const OpenMesh::Vec3f& p) override {
+    if (v.is_valid() && size_t(v.idx()) < out_.vertices.size()) out_.vertices[size_t(v.idx())] = {p[0], p[1], p[2]};
+  }
+  size_t n_vertices() const override { return out_.vertices.size(); }
+  size_t n_faces() const override { return polygons_; }
+  size_t n_edges() const override { return 0; }
+  // Halfedge connectivity (OpenMesh's own .om format only) and attributes: not kept.
+  HH add_edge(VH, VH) override { return HH(); }
+  FH add_face(HH) override { return FH(); }
+  void add_face_texcoords(FH, VH, const std::vector<OpenMesh::Vec2f>&) override {}
+  void add_face_texcoords(FH, VH, const std::vector<OpenMesh::Vec3f>&) override {}
+  void set_face_texindex(FH, int) override {}
+  void set_halfedge(VH, HH) override {}
+  void set_normal(VH, const OpenMesh::Vec3f&) override {}
+  void set_normal(VH, const OpenMesh::Vec3d&) override {}
+  void set_color(VH, const OpenMesh::Vec3uc&) override {}
+  void set_color(VH, const OpenMesh::Vec4uc&) override {}
+  void set_color(VH, const OpenMesh::Vec3f&) override {}
+  void set_color(VH, const OpenMesh::Vec4f&) override {}
+  void set_texcoord(VH, const OpenMesh::Vec2f&) override {}
+  void set_status(VH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_next(HH, HH) override {}
+  void set_face(HH, FH) override {}
+  void request_face_texcoords2D() override {}
+  void set_texcoord(HH, const OpenMesh::Vec2f&) override {}
+  void set_texcoord(VH, const OpenMesh::Vec3f&) override {}
+  void set_texcoord(HH, const OpenMesh::Vec3f&) override {}
+  void set_status(HH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_color(EH, const OpenMesh::Vec3uc&) override {}
+  void set_color(EH, const OpenMesh::Vec4uc&) override {}
+  void set_color(EH, const OpenMesh::Vec3f&) override {}
+  void set_color(EH, const OpenMesh::Vec4f&) override {}
+  void set_status(EH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void set_normal(FH, const OpenMesh::Vec3f&) override {}
+  void set_normal(FH, const OpenMesh::Vec3d&) override {}
+  void set_color(FH, const OpenMesh::Vec3uc&) override {}
+  void set_color(FH, const OpenMesh::Vec4uc&) override {}
+  void set_color(FH, const OpenMesh::Vec3f&) override {}
+  void set_color(FH, const OpenMesh::Vec4f&) override {}
+  void set_status(FH, const OpenMesh::Attributes::StatusInfo&) override {}
+  void add_texture_information(int, std::string) override {}
+
+ private:
+  TriangleMesh& out_;
+  size_t polygons_ = 0;
+};
+
+}  // namespace
+
 TriangleMesh read_mesh(const fs::path& path, const MeshLimits& lim) {
   if (!fs::exists(path)) throw Error({path.string()}, "mesh file not found");
   std::string ext = lower_ext(path);
   if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
     throw Error({path.string()}, "unsupported mesh format '" + ext + "' (OBJ, PLY, OFF or STL expected)");
   check_header_counts(path, ext, lim);
-  OMesh m;
+  TriangleMesh out;
+  SoupImporter soup(out);
   OpenMesh::IO::Options opt;
   // OpenMesh prints its own complaints to std::cerr; we report one clear error instead.
   std::streambuf* old = std::cerr.rdbuf(nullptr);
-  bool ok = OpenMesh::IO::read_mesh(m, path.string(), opt);
+  bool ok = OpenMesh::IO::IOManager().read(path.string(), soup, opt);
   std::cerr.rdbuf(old);
   if (!ok) throw Error({path.string()}, "cannot parse mesh (malformed " + ext.substr(1) + " file)");
-  if (m.n_vertices() > lim.max_vertices) throw Error({path.string()}, "too many vertices");
-  TriangleMesh out;
-  out.vertices.reserve(m.n_vertices());
-  for (auto v : m.vertices()) {
-    auto p = m.point(v);
-    for (int c = 0; c < 3; ++c)
-      if (!std::isfinite(p[c])) throw Error({path.string()}, "vertex " + std::to_string(v.idx()) + " has a non-finite coordinate");
-    out.vertices.push_back({p[0], p[1], p[2]});
-  }
-  for (auto f : m.faces()) {
-    std::array<uint32_t, 3> t{};
-    int k = 0;
-    for (auto v : m.fv_range(f))
-      if (k < 3) t[size_t(k++)] = uint32_t(v.idx());
-    if (k == 3) out.faces.push_back(t);
-  }
+  if (out.vertices.size() > lim.max_vertices) throw Error({path.string()}, "too many vertices");
+  if (out.faces.size() > lim.max_faces) throw Error({path.string()}, "too many triangles");
+  for (size_t v = 0; v < out.vertices.size(); ++v)
+    for (float c : out.vertices[v])
+      if (!std::isfinite(c)) throw Error({path.string()}, "vertex " + std::to_string(v) + " has a non-finite coordinate");
   if (out.faces.empty()) throw Error({path.string()}, "mesh has no faces");
   return out;
 }

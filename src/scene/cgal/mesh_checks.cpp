@@ -64,8 +64,16 @@ static MeshReport check_and_repair_impl(const TriangleMesh& in, TriangleMesh& ou
     return r;
   }
   PMP::merge_duplicate_points_in_polygon_soup(pts, polys);
+  const std::vector<std::array<size_t, 3>> as_read = polys;
   bool orientable = PMP::orient_polygon_soup(pts, polys);
-  if (!orientable) r.repairs.push_back("duplicated vertices along non-manifold edges to orient the mesh");
+  if (!orientable) {
+    r.repairs.push_back("duplicated vertices along non-manifold edges to orient the mesh");
+  } else {
+    // Scans and exports often wind some faces the other way; say how many had to turn.
+    size_t turned = 0;
+    for (size_t i = 0; i < polys.size(); ++i) turned += polys[i] != as_read[i];
+    if (turned) r.repairs.push_back("turned " + std::to_string(turned) + " faces to agree with their neighbours' winding");
+  }
   Mesh m;
   PMP::polygon_soup_to_polygon_mesh(pts, polys, m);
   r.vertices = m.number_of_vertices();
