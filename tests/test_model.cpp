@@ -206,6 +206,41 @@ TEST(TrainTransformer, InitStartsFromTheCheckpointsWeightsWithTheNewDropout) {
   EXPECT_THROW(bad.Run(), Error);
 }
 
+TEST(TrainTransformer, ItRecordsItsTokenizersCodesAndAFolderWithAnotherTokenizerIsRefused) {
+  if (!std::filesystem::exists(sample_dir())) GTEST_SKIP() << "no data";
+  auto dir = temp_dir("transformer_codes");
+  TrainTokenizerJob tj = tiny_tokenizer_job(build_sample_dataset(dir), dir / "tok", 2);
+  tj.Run();
+  TrainTransformerJob mj;
+  mj.opt = tj.opt;
+  mj.opt.out = dir / "t2m";
+  mj.opt.iterations = 1;
+  mj.tokenizer = dir / "tok" / "tokenizer.ckpt";
+  mj.cfg = tiny_transformer(2);
+  mj.Run();
+  LoadedTokenizer tok = load_tokenizer(dir / "tok" / "tokenizer.ckpt");
+  LoadedMaskTransformer t2m = load_mask_transformer(dir / "t2m" / "t2m.ckpt");
+  ASSERT_TRUE(t2m.meta.contains("code_fingerprint"));
+  EXPECT_NO_THROW(check_transformer_codes(t2m.meta, *tok.model, dir / "t2m" / "t2m.ckpt"));
+  torch::NoGradGuard ng;
+  // A decoder-only fine-tune keeps every code's meaning: still accepted.
+  for (auto& p : tok.model->decoder_parameters()) p.add_(0.01);
+  EXPECT_NO_THROW(check_transformer_codes(t2m.meta, *tok.model, dir / "t2m" / "t2m.ckpt"));
+  // One codebook entry moved: the codes mean other motion, and the error names file and key.
+  tok.model->quantizer->codebook(1)[3][0].add_(1e-3);
+  try {
+    check_transformer_codes(t2m.meta, *tok.model, dir / "t2m" / "t2m.ckpt");
+    FAIL() << "another tokenizer's codes were accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("t2m.ckpt"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("code_fingerprint"), std::string::npos) << e.what();
+  }
+  // A checkpoint from before the field is judged on its shapes alone.
+  nlohmann::json legacy = t2m.meta;
+  legacy.erase("code_fingerprint");
+  EXPECT_NO_THROW(check_transformer_codes(legacy, *tok.model, dir / "t2m" / "t2m.ckpt"));
+}
+
 TEST(MaskTransformer, LossFallsOnAFixedBatch) {
   torch::manual_seed(2);
   MaskTransformer m(tiny_transformer(8));

@@ -89,6 +89,15 @@ void check_regularizer_base(const LoadedRegularizer& reg, MaskTransformerImpl& b
     throw Error({p.string(), 0, 0, "base_fingerprint"}, "the regularizer was trained over another masked transformer than t2m.ckpt (retrain it with train control --t2m)");
 }
 
+void check_transformer_codes(const nlohmann::json& meta, const TokenizerImpl& tokenizer, const std::filesystem::path& p) {
+  if (!meta.is_object() || !meta.contains("code_fingerprint")) return;
+  if (!meta["code_fingerprint"].is_number()) throw Error({p.string(), 0, 0, "code_fingerprint"}, "a number expected");
+  const double f = meta["code_fingerprint"].get<double>(), g = tokenizer.code_fingerprint();
+  if (std::abs(f - g) > 1e-9 * std::max(1.0, std::abs(g)))
+    throw Error({p.string(), 0, 0, "code_fingerprint"}, "trained on the codes of another tokenizer than this folder's tokenizer.ckpt (" +
+                                                            meta.value("tokenizer", std::string("unnamed")) + "); its tokens would decode to garbage");
+}
+
 Vocabulary read_vocabulary(const std::filesystem::path& p) {
   std::istringstream in(read_text_file(p));
   std::vector<std::string> words;

@@ -1,5 +1,7 @@
 #include "maskctl/model/tokenizer.hpp"
 
+#include "maskctl/model/checkpoint.hpp"
+
 #include "maskctl/core/error.hpp"
 #include "maskctl/model/conv1d.hpp"
 
@@ -165,5 +167,15 @@ TokenizerImpl::Out TokenizerImpl::forward(const torch::Tensor& x) {
 torch::Tensor TokenizerImpl::encode(const torch::Tensor& x) { return quantizer->forward(encode_latent(x)).codes; }
 
 torch::Tensor TokenizerImpl::decode(const torch::Tensor& codes) { return decode_latent(quantizer->embed(codes)); }
+
+double TokenizerImpl::code_fingerprint() const {
+  torch::NoGradGuard ng;
+  double f = parameter_fingerprint(*encoder);
+  for (int q = 0; q < quantizer->layers(); ++q) {
+    torch::Tensor c = quantizer->codebook(q).detach().to(torch::kDouble);
+    f += double(q + 1) * c.sum().item<double>() + c.pow(2).sum().item<double>();
+  }
+  return f;
+}
 
 }  // namespace maskctl::model

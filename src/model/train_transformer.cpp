@@ -203,7 +203,8 @@ TrainingResult TrainTransformerJob::Run() {
   };
   loop.meta = [&] {
     return nlohmann::json{{"vocabulary", vocab.words()}, {"cond_drop", drop}, {"tokenizer", tokenizer.filename().string()},
-                          {"init", init.string()}, {"label_smoothing", label_smoothing}};
+                          {"init", init.string()}, {"label_smoothing", label_smoothing},
+                          {"code_fingerprint", tok.model->code_fingerprint()}};
   };
   return run_training_loop(opt, cfg.to_json(), *module, adam, loop, t0);
 }

@@ -31,6 +31,11 @@ struct LoadedResidualTransformer {
 };
 LoadedResidualTransformer load_residual_transformer(const std::filesystem::path& ckpt);
 
+// A transformer trained on one tokenizer's codes (meta["code_fingerprint"], written by train t2m
+// and train residual) loaded beside another: an error naming `ckpt`. Checkpoints from before
+// the field existed carry no fingerprint and are let through on the code and quantizer counts.
+void check_transformer_codes(const nlohmann::json& meta, const TokenizerImpl& tokenizer, const std::filesystem::path& ckpt);
+
 // MaskControl's Logits Regularizer (`maskctl train control`): meta["base_fingerprint"] names the
 // masked transformer it was trained over (parameter_fingerprint); loading it for another one is
 // an error, since its zero-initialised branches learnt that base's features.

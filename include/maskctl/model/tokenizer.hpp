@@ -83,6 +83,10 @@ class TokenizerImpl : public torch::nn::Module {
   torch::Tensor decode(const torch::Tensor& codes);       // codes [B, N, q] -> [B, 4N, 263]
   const TokenizerConfig& config() const { return cfg_; }
   std::vector<torch::Tensor> decoder_parameters() const { return decoder->parameters(); }
+  // What fixes the meaning of every code: the encoder and the codebooks (a decoder-only fine-tune
+  // keeps it). Transformers record it, so a model folder whose tokenizer assigns other codes is
+  // refused instead of decoding garbage (model_files.hpp, check_transformer_codes).
+  double code_fingerprint() const;
   ResidualVQ quantizer{nullptr};
 
  private:
