@@ -1,11 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/scene/mesh_check.hpp"
 #include "maskctl/scene/mesh_io.hpp"
+#include "maskctl/scene/polygon_triangulation.hpp"
 #include "maskctl/scene/primitives.hpp"
 #include "maskctl/scene/scene_file.hpp"
 #include "test_util.hpp"
@@ -123,6 +125,46 @@ TEST(MeshIo, AWronglyWoundQuadKeepsEveryTriangleInEveryFormat) {
     for (const auto& r : rep.repairs) turned |= r.find("turned 2 faces") != std::string::npos || r.find("turned 10 faces") != std::string::npos;
     EXPECT_TRUE(turned) << name << ": " << (rep.repairs.empty() ? "no repairs" : rep.repairs[0]);
   }
+}
+
+// Unsigned area of triangles (m^2): a triangulation that strays outside its polygon covers more.
+static double area(const std::vector<std::array<float, 3>>& v, const std::vector<std::array<uint32_t, 3>>& tris) {
+  double a = 0;
+  for (const auto& f : tris) {
+    const auto &p = v[f[0]], &q = v[f[1]], &r = v[f[2]];
+    const double ux = q[0] - p[0], uy = q[1] - p[1], uz = q[2] - p[2], wx = r[0] - p[0], wy = r[1] - p[1], wz = r[2] - p[2];
+    a += 0.5 * std::sqrt(std::pow(uy * wz - uz * wy, 2) + std::pow(uz * wx - ux * wz, 2) + std::pow(ux * wy - uy * wx, 2));
+  }
+  return a;
+}
+
+// An L-shaped floor of area 3 m^2 written as one hexagon from a corner whose fan crosses the notch
+// (the triangle (2,0) (1,1) (1,2) lies half outside): triangulated, it covers 3 m^2 exactly, every
+// triangle wound as the file winds it (normals up), and the notch stays empty.
+TEST(MeshIo, AConcaveNGonIsTriangulatedInsideItself) {
+  const std::vector<std::array<float, 3>> v = {{2, 0, 0}, {2, 0, 1}, {1, 0, 1}, {1, 0, 2}, {0, 0, 2}, {0, 0, 0}};
+  std::vector<uint32_t> corners = {0, 5, 4, 3, 2, 1};  // counter-clockwise seen from +y: normal +y
+  auto tris = triangulate_polygon(v, corners);
+  ASSERT_EQ(tris.size(), 4u);
+  EXPECT_NEAR(area(v, tris), 3.0, 1e-6);
+  std::vector<std::array<uint32_t, 3>> fanned;
+  for (size_t k = 1; k + 1 < corners.size(); ++k) fanned.push_back({corners[0], corners[k], corners[k + 1]});
+  EXPECT_GT(area(v, fanned), 3.2);  // the fan the reader used to make covers the notch
+  for (const auto& f : tris) {
+    const auto &p = v[f[0]], &q = v[f[1]], &r = v[f[2]];
+    const double ny = (q[2] - p[2]) * (r[0] - p[0]) - (q[0] - p[0]) * (r[2] - p[2]);
+    EXPECT_GT(ny, 0) << "a triangle turned against the polygon's winding";
+    const double cx = (p[0] + q[0] + r[0]) / 3, cz = (p[2] + q[2] + r[2]) / 3;
+    EXPECT_FALSE(cx > 1 && cz > 1) << "a triangle in the notch";
+  }
+  // Convex polygons and triangles keep the fan (the same triangles as before).
+  EXPECT_EQ(triangulate_polygon(v, {0, 1, 2}), (std::vector<std::array<uint32_t, 3>>{{0, 1, 2}}));
+  // Through a file: the same floor as one OBJ face.
+  auto dir = test::temp_dir("ngon");
+  write_text_atomically(dir / "floor.obj", "v 2 0 0\nv 2 0 1\nv 1 0 1\nv 1 0 2\nv 0 0 2\nv 0 0 0\nf 1 6 5 4 3 2\n");
+  TriangleMesh m = read_mesh(dir / "floor.obj");
+  EXPECT_EQ(m.faces.size(), 4u);
+  EXPECT_NEAR(area(m.vertices, m.faces), 3.0, 1e-6);
 }
 
 TEST(MeshIo, BadFilesAreClearErrors) {

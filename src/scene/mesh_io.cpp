@@ -15,6 +15,7 @@
 
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/scene/polygon_triangulation.hpp"
 
 namespace maskctl::scene {
 namespace fs = std::filesystem;
@@ -237,8 +238,8 @@ namespace {
 // OpenMesh's readers fill a halfedge mesh by default, and its TriMesh drops (without a word)
 // any polygon whose edges clash with faces already added: one wrongly wound quad of a box loses
 // triangles, and a scan's soup loses more. This importer keeps every polygon as the file has it,
-// a polygon soup, and fans it into triangles; CGAL merges, orients and repairs the soup after
-// (mesh_check.hpp), which is what it is made for.
+// a polygon soup, and triangulates each (scene/polygon_triangulation.hpp); CGAL merges, orients
+// and repairs the soup after (mesh_check.hpp), which is what it is made for.
 class SoupImporter final : public OpenMesh::IO::BaseImporter {
  public:
   explicit SoupImporter(TriangleMesh& out) : out_(out) {}
@@ -256,8 +257,9 @@ class SoupImporter final : public OpenMesh::IO::BaseImporter {
     if (corners.size() < 3) return FH();
     for (const VH& v : corners)
       if (!v.is_valid() || size_t(v.idx()) >= out_.vertices.size()) return FH();
-    for (size_t k = 1; k + 1 < corners.size(); ++k)
-      out_.faces.push_back({uint32_t(corners[0].idx()), uint32_t(corners[k].idx()), uint32_t(corners[k + 1].idx())});
+    std::vector<uint32_t> c;
+    for (const VH& v : corners) c.push_back(uint32_t(v.idx()));
+    for (const auto& t : triangulate_polygon(out_.vertices, c)) out_.faces.push_back(t);
     return FH(int(polygons_++));
   }
   void set_point(VH v, const OpenMesh::Vec3f& p) override {

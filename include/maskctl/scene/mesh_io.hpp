@@ -1,7 +1,7 @@
 #pragma once
 // Mesh files through OpenMesh's readers: OBJ, PLY, OFF, STL (ASCII and binary), read as a polygon
-// soup (no connectivity, so no face is dropped for clashing with another). Polygons are fanned into
-// triangles; counts are checked against documented limits before use.
+// soup (no connectivity, so no face is dropped for clashing with another). Polygons are triangulated
+// (polygon_triangulation.hpp); counts are checked against documented limits before use.
 #include <filesystem>
 
 #include "maskctl/scene/mesh.hpp"
