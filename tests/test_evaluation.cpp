@@ -6,6 +6,7 @@
 #include <random>
 
 #include "maskctl/eval/motion_metrics.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
 #include "maskctl/evaluation/clip_sampler.hpp"
 #include "maskctl/evaluation/generation_quality.hpp"
 #include "maskctl/eval/text_motion_metrics.hpp"
@@ -88,7 +89,7 @@ TEST(TokenizerReconstruction, MeansAreTheHandComputedOnesOverTheSplit) {
   EXPECT_EQ(r.frames, 32 + 32 + 32 + 8);
   // By hand: joints of the raw and reconstructed features, mean distance over frames and joints.
   torch::NoGradGuard ng;
-  double sum = 0, skate = 0;
+  double sum = 0, skate = 0, bones = 0;
   int64_t frames = 0;
   for (const auto& c : d.clips) {
     if (c.split != data::Split::kTest) continue;
@@ -99,9 +100,17 @@ TEST(TokenizerReconstruction, MeansAreTheHandComputedOnesOverTheSplit) {
     sum += (jg - jr).norm(2, -1).sum().item<double>();
     frames += jg.size(0);
     skate += eval::foot_skating_ratio(features::joints_from_tensor(jg));
+    // Bones by hand: each child's distance to its parent per frame, the lower median over frames,
+    // the largest relative departure from it over bones and frames.
+    torch::Tensor child = jr.narrow(1, 1, 21).to(torch::kDouble), parent = jr.index({torch::indexing::Slice(), torch::tensor(std::vector<int64_t>(smpl22::kParents.begin() + 1, smpl22::kParents.end()))}).to(torch::kDouble);
+    torch::Tensor len = (child - parent).norm(2, -1);                                      // [T, 21]
+    torch::Tensor median = std::get<0>(len.sort(0)).select(0, (len.size(0) - 1) / 2).clamp_min(1e-4);
+    bones += (len / median - 1).abs().max().item<double>();
   }
   EXPECT_NEAR(r.mpjpe_mm, 1000 * sum / double(frames * 22), 1e-6 * r.mpjpe_mm);
   EXPECT_NEAR(r.foot_skate_gt, skate / 4, 1e-9);
+  EXPECT_GT(r.bone_change_recon, 0.01);  // random weights: the bones wobble
+  EXPECT_NEAR(r.bone_change_recon, bones / 4, 1e-4 * bones);
   EXPECT_EQ(r.per_joint_mm.size(), 22u);
   EXPECT_NE(r.to_markdown("cmd", "machine").find("| MPJPE, global (mm) |"), std::string::npos);
   EXPECT_EQ(r.to_json()["clips"], 4);

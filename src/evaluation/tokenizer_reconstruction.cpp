@@ -45,7 +45,8 @@ nlohmann::json TokenizerReconstruction::to_json() const {
   }
   return {{"clips", clips}, {"frames", frames}, {"mpjpe_mm", mpjpe_mm}, {"root_aligned_mpjpe_mm", root_aligned_mm},
           {"fid_k", fid_k}, {"fid_g", fid_g}, {"foot_skate_ground_truth", foot_skate_gt},
-          {"foot_skate_reconstruction", foot_skate_recon}, {"per_joint_mpjpe_mm", pj},
+          {"foot_skate_reconstruction", foot_skate_recon}, {"bone_length_change_ground_truth", bone_change_gt},
+          {"bone_length_change_reconstruction", bone_change_recon}, {"per_joint_mpjpe_mm", pj},
           {"per_joint_root_aligned_mpjpe_mm", pjr}, {"quantizers_decoded", options.quantizers},
           {"true_root", true_root_name(options.true_root)}, {"seconds", seconds}};
 }
@@ -67,7 +68,9 @@ std::string TokenizerReconstruction::to_markdown(const std::string& command, con
     << "| MPJPE, root-aligned (mm) | " << root_aligned_mm << " |\n"
     << "| FID_k (kinetic) | " << fid_k << " |\n| FID_g (geometric) | " << fid_g << " |\n"
     << "| foot skating, ground truth | " << std::setprecision(4) << foot_skate_gt << " |\n"
-    << "| foot skating, reconstruction | " << foot_skate_recon << " |\n\n" << std::setprecision(1)
+    << "| foot skating, reconstruction | " << foot_skate_recon << " |\n"
+    << "| largest bone-length change per clip, ground truth | " << bone_change_gt << " |\n"
+    << "| largest bone-length change per clip, reconstruction | " << bone_change_recon << " |\n\n" << std::setprecision(1)
     << "| joint | MPJPE global (mm) | root-aligned (mm) |\n| --- | --- | --- |\n";
   for (size_t k = 0; k < per_joint_mm.size(); ++k)
     o << "| " << smpl22::kNames[k] << " | " << per_joint_mm[k] << " | " << per_joint_root_aligned_mm[k] << " |\n";
@@ -110,10 +113,15 @@ TokenizerReconstruction evaluate_tokenizer_reconstruction(model::LoadedTokenizer
     torch::Tensor jg = features::recover_joints(raw).squeeze(0), jr = features::recover_joints(rec).squeeze(0);
     err.add(jg, jr);
     ++r.clips;
-    pairs.add(features::joints_from_tensor(jg), features::joints_from_tensor(jr));
+    const auto truth = features::joints_from_tensor(jg), made = features::joints_from_tensor(jr);
+    r.bone_change_gt += eval::max_bone_length_change(truth);
+    r.bone_change_recon += eval::max_bone_length_change(made);
+    pairs.add(truth, made);
     bar.advance(1);
   }
   bar.finish();
+  r.bone_change_gt /= std::max(1, r.clips);
+  r.bone_change_recon /= std::max(1, r.clips);
   r.frames = err.frames;
   r.mpjpe_mm = err.mean_mm();
   r.root_aligned_mm = err.root_aligned_mean_mm();

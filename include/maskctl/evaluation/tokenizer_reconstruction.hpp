@@ -43,6 +43,9 @@ struct TokenizerReconstruction {
   int64_t frames = 0;
   double mpjpe_mm = 0, root_aligned_mm = 0, fid_k = 0, fid_g = 0;
   double foot_skate_gt = 0, foot_skate_recon = 0;
+  // Bodies: each clip's largest bone-length change from its median (eval::max_bone_length_change),
+  // mean over clips. What the decoder hands the skeleton fit; the capture's own sits near 0.
+  double bone_change_gt = 0, bone_change_recon = 0;
   std::vector<double> per_joint_mm, per_joint_root_aligned_mm;
   double seconds = 0;
   nlohmann::json to_json() const;
