@@ -12,6 +12,7 @@ using Mesh = CGAL::Surface_mesh<K::Point_3>;
 
 std::vector<std::array<uint32_t, 3>> fan(const std::vector<uint32_t>& c) {
   std::vector<std::array<uint32_t, 3>> t;
+  t.reserve(c.size() < 3 ? 0 : c.size() - 2);
   for (size_t k = 1; k + 1 < c.size(); ++k) t.push_back({c[0], c[k], c[k + 1]});
   return t;
 }
@@ -43,6 +44,7 @@ std::vector<std::array<uint32_t, 3>> triangulate_polygon(const std::vector<std::
   if (corners.size() <= 3 || convex(vertices, corners)) return fan(corners);
   Mesh m;
   std::vector<Mesh::Vertex_index> vi;
+  vi.reserve(corners.size());
   for (uint32_t c : corners) vi.push_back(m.add_vertex(K::Point_3(vertices[c][0], vertices[c][1], vertices[c][2])));
   if (m.add_face(vi) == Mesh::null_face()) return fan(corners);
   try {
@@ -51,6 +53,7 @@ std::vector<std::array<uint32_t, 3>> triangulate_polygon(const std::vector<std::
     return fan(corners);
   }
   std::vector<std::array<uint32_t, 3>> out;
+  out.reserve(m.number_of_faces());
   for (auto f : m.faces()) {
     std::array<uint32_t, 3> t{};
     int k = 0;
