@@ -221,15 +221,15 @@ TEST(TrainTransformer, ItRecordsItsTokenizersCodesAndAFolderWithAnotherTokenizer
   LoadedTokenizer tok = load_tokenizer(dir / "tok" / "tokenizer.ckpt");
   LoadedMaskTransformer t2m = load_mask_transformer(dir / "t2m" / "t2m.ckpt");
   ASSERT_TRUE(t2m.meta.contains("code_fingerprint"));
-  EXPECT_NO_THROW(check_transformer_codes(t2m.meta, *tok.model, dir / "t2m" / "t2m.ckpt"));
+  EXPECT_NO_THROW(check_transformer_codes(t2m.meta, t2m.model->config(), *tok.model, dir / "t2m" / "t2m.ckpt"));
   torch::NoGradGuard ng;
   // A decoder-only fine-tune keeps every code's meaning: still accepted.
   for (auto& p : tok.model->decoder_parameters()) p.add_(0.01);
-  EXPECT_NO_THROW(check_transformer_codes(t2m.meta, *tok.model, dir / "t2m" / "t2m.ckpt"));
+  EXPECT_NO_THROW(check_transformer_codes(t2m.meta, t2m.model->config(), *tok.model, dir / "t2m" / "t2m.ckpt"));
   // One codebook entry moved: the codes mean other motion, and the error names file and key.
   tok.model->quantizer->codebook(1)[3][0].add_(1e-3);
   try {
-    check_transformer_codes(t2m.meta, *tok.model, dir / "t2m" / "t2m.ckpt");
+    check_transformer_codes(t2m.meta, t2m.model->config(), *tok.model, dir / "t2m" / "t2m.ckpt");
     FAIL() << "another tokenizer's codes were accepted";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("t2m.ckpt"), std::string::npos) << e.what();
@@ -238,7 +238,7 @@ TEST(TrainTransformer, ItRecordsItsTokenizersCodesAndAFolderWithAnotherTokenizer
   // A checkpoint from before the field is judged on its shapes alone.
   nlohmann::json legacy = t2m.meta;
   legacy.erase("code_fingerprint");
-  EXPECT_NO_THROW(check_transformer_codes(legacy, *tok.model, dir / "t2m" / "t2m.ckpt"));
+  EXPECT_NO_THROW(check_transformer_codes(legacy, t2m.model->config(), *tok.model, dir / "t2m" / "t2m.ckpt"));
 }
 
 TEST(MaskTransformer, LossFallsOnAFixedBatch) {

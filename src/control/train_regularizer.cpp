@@ -83,9 +83,7 @@ model::TrainingResult TrainRegularizerJob::Run() {
   model::LoadedTokenizer tok = model::load_tokenizer(tokenizer);
   model::LoadedMaskTransformer base = model::load_mask_transformer(t2m);
   if (base.vocab.words() != vocab.words()) throw Error({t2m.string(), 0, 0, "vocabulary"}, "the masked transformer's vocabulary is not the dataset's");
-  if (base.model->config().codes != tok.model->config().codes)
-    throw Error({t2m.string(), 0, 0, "config.codes"}, "the masked transformer's code count is not the tokenizer's");
-  model::check_transformer_codes(base.meta, *tok.model, t2m);
+  model::check_transformer_codes(base.meta, base.model->config(), *tok.model, t2m);
   tok.model->eval();
   base.model->eval();
   for (auto& p : tok.model->parameters()) p.set_requires_grad(false);

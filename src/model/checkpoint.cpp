@@ -1,5 +1,7 @@
 #include "maskctl/model/checkpoint.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <sstream>
 
@@ -125,6 +127,10 @@ LoadedCheckpoint load_checkpoint(const std::filesystem::path& path, const std::s
   if (ec) throw Error({path.string()}, "cannot read checkpoint: " + ec.message());
   if (size > lim.max_bytes) throw Error({path.string()}, "checkpoint of " + std::to_string(size) + " bytes exceeds the limit " + std::to_string(lim.max_bytes));
   return parse_checkpoint(read_text_file(path), path.string(), kind, &cfg, &module, optimizer);
+}
+
+bool fingerprints_match(double recorded, double computed) {
+  return std::abs(recorded - computed) <= 1e-9 * std::max(1.0, std::abs(computed));
 }
 
 double parameter_fingerprint(const torch::nn::Module& module) {

@@ -20,12 +20,8 @@ Generator Generator::load(const std::filesystem::path& dir) {
   g.tokenizer = load_tokenizer(dir / "tokenizer.ckpt");
   g.masked = load_mask_transformer(dir / "t2m.ckpt");
   g.residual = load_residual_transformer(dir / "residual.ckpt");
-  const auto& tc = g.tokenizer.model->config();
-  const auto& mc = g.masked.model->config();
-  if (mc.codes != tc.codes || mc.quantizers != tc.quantizers)
-    throw Error({(dir / "t2m.ckpt").string()}, "masked transformer was trained for another tokenizer (codes/quantizers differ)");
-  check_transformer_codes(g.masked.meta, *g.tokenizer.model, dir / "t2m.ckpt");
-  check_transformer_codes(g.residual.meta, *g.tokenizer.model, dir / "residual.ckpt");
+  check_transformer_codes(g.masked.meta, g.masked.model->config(), *g.tokenizer.model, dir / "t2m.ckpt");
+  check_transformer_codes(g.residual.meta, g.residual.model->config(), *g.tokenizer.model, dir / "residual.ckpt");
   if (std::filesystem::exists(dir / "control.ckpt")) {
     g.regularizer = load_regularizer(dir / "control.ckpt");
     check_regularizer_base(g.regularizer, *g.masked.model, dir / "control.ckpt");

@@ -84,16 +84,20 @@ void check_regularizer_base(const LoadedRegularizer& reg, MaskTransformerImpl& b
   if (want != have) throw Error({p.string(), 0, 0, "config.base"}, "the regularizer was built for a masked transformer of another shape than t2m.ckpt's");
   if (!reg.meta.contains("base_fingerprint") || !reg.meta["base_fingerprint"].is_number())
     throw Error({p.string(), 0, 0, "base_fingerprint"}, "the checkpoint does not say which masked transformer it was trained over");
-  const double f = reg.meta["base_fingerprint"].get<double>(), g = parameter_fingerprint(base);
-  if (std::abs(f - g) > 1e-9 * std::max(1.0, std::abs(g)))
+  if (!fingerprints_match(reg.meta["base_fingerprint"].get<double>(), parameter_fingerprint(base)))
     throw Error({p.string(), 0, 0, "base_fingerprint"}, "the regularizer was trained over another masked transformer than t2m.ckpt (retrain it with train control --t2m)");
 }
 
-void check_transformer_codes(const nlohmann::json& meta, const TokenizerImpl& tokenizer, const std::filesystem::path& p) {
+void check_transformer_codes(const nlohmann::json& meta, const TransformerConfig& c, const TokenizerImpl& tokenizer,
+                             const std::filesystem::path& p) {
+  const TokenizerConfig& t = tokenizer.config();
+  if (c.codes != t.codes || c.quantizers != t.quantizers)
+    throw Error({p.string(), 0, 0, c.codes != t.codes ? "config.codes" : "config.quantizers"},
+                "trained for a tokenizer of " + std::to_string(c.codes) + " codes x " + std::to_string(c.quantizers) +
+                    " quantizers, this folder's has " + std::to_string(t.codes) + " x " + std::to_string(t.quantizers));
   if (!meta.is_object() || !meta.contains("code_fingerprint")) return;
   if (!meta["code_fingerprint"].is_number()) throw Error({p.string(), 0, 0, "code_fingerprint"}, "a number expected");
-  const double f = meta["code_fingerprint"].get<double>(), g = tokenizer.code_fingerprint();
-  if (std::abs(f - g) > 1e-9 * std::max(1.0, std::abs(g)))
+  if (!fingerprints_match(meta["code_fingerprint"].get<double>(), tokenizer.code_fingerprint()))
     throw Error({p.string(), 0, 0, "code_fingerprint"}, "trained on the codes of another tokenizer than this folder's tokenizer.ckpt (" +
                                                             meta.value("tokenizer", std::string("unnamed")) + "); its tokens would decode to garbage");
 }

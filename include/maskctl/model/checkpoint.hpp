@@ -36,6 +36,8 @@ LoadedCheckpoint load_checkpoint(const std::filesystem::path& path, const std::s
 // order, in double precision): a checkpoint trained over a frozen model records it, so that
 // loading it over other weights is an error rather than a silently worse model.
 double parameter_fingerprint(const torch::nn::Module& module);
+// Two fingerprints of the same weights: equal up to the summation's rounding.
+bool fingerprints_match(double recorded, double computed);
 
 // Parses checkpoint bytes from memory (for the fuzzer and tests).
 LoadedCheckpoint parse_checkpoint(const std::string& bytes, const std::string& name, const std::string& kind,

@@ -31,10 +31,12 @@ struct LoadedResidualTransformer {
 };
 LoadedResidualTransformer load_residual_transformer(const std::filesystem::path& ckpt);
 
-// A transformer trained on one tokenizer's codes (meta["code_fingerprint"], written by train t2m
-// and train residual) loaded beside another: an error naming `ckpt`. Checkpoints from before
-// the field existed carry no fingerprint and are let through on the code and quantizer counts.
-void check_transformer_codes(const nlohmann::json& meta, const TokenizerImpl& tokenizer, const std::filesystem::path& ckpt);
+// A transformer (configuration c) trained on one tokenizer's codes loaded beside another: an error
+// naming `ckpt`. The code and quantizer counts must match; then meta["code_fingerprint"] (written
+// by train t2m and train residual) must be the tokenizer's. Checkpoints from before the field
+// existed carry no fingerprint and are judged on the counts alone.
+void check_transformer_codes(const nlohmann::json& meta, const TransformerConfig& c, const TokenizerImpl& tokenizer,
+                             const std::filesystem::path& ckpt);
 
 // MaskControl's Logits Regularizer (`maskctl train control`): meta["base_fingerprint"] names the
 // masked transformer it was trained over (parameter_fingerprint); loading it for another one is
