@@ -88,7 +88,7 @@ if(MASKCTL_WITH_GEOMETRY)
     src/scene/mesh.cpp src/scene/mesh_io.cpp src/scene/primitives.cpp src/scene/scene_file.cpp
     src/scene/embree_scene.cpp src/scene/winding_number.cpp src/scene/signed_distance_grid.cpp src/scene/bake.cpp src/scene/baked_scene.cpp
     src/goals/goal_spec.cpp src/goals/route_planner.cpp src/goals/region_loop.cpp src/goals/ceres/route_smoothing.cpp
-    src/render/motion_picture.cpp src/render/cairo/canvas.cpp)
+    src/render/motion_picture.cpp src/render/pose_strip.cpp src/render/cairo/canvas.cpp)
   target_include_directories(maskctl_geometry PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(maskctl_geometry PRIVATE ${MASKCTL_WARNINGS})
   target_link_libraries(maskctl_geometry PUBLIC maskctl_base maskctl_cgal PRIVATE embree OpenMeshCore Ceres::ceres PkgConfig::CAIRO)

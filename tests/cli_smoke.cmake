@@ -88,6 +88,16 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   if(NOT EXISTS ${OUT}/scene.png)
     message(FATAL_ERROR "render wrote no picture")
   endif()
+  # The pose strip of the same motion: a fitted body, so no bone is drawn stretched.
+  run(0 ${MASKCTL} render --motion ${OUT}/scene.npy --poses 6 --out ${OUT}/scene_poses.png)
+  execute_process(COMMAND ${MASKCTL} render --motion ${OUT}/scene.npy --poses 6 --out ${OUT}/scene_poses.png OUTPUT_VARIABLE strip_out)
+  if(NOT EXISTS ${OUT}/scene_poses.png OR NOT strip_out MATCHES "6 poses of [0-9]+ frames, 0 bones drawn")
+    message(FATAL_ERROR "render --poses: ${strip_out}")
+  endif()
+  run(105 ${MASKCTL} render --motion ${OUT}/scene.npy --poses 6 --views top --out ${OUT}/x.png)
+  if(NOT LAST_ERR MATCHES "--views")
+    message(FATAL_ERROR "a bad --views does not name the option: ${LAST_ERR}")
+  endif()
   # A bare mesh and a prompt, no YAML, drawn by generate itself: the picture is a PNG.
   run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks forward" --length 60 --seed 1
       --scene ${SRC}/scenes/meshes/obstacle_course_boxes.obj --avoid --arrive 3,0 --picture

@@ -4,6 +4,8 @@
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/render/motion_picture.hpp"
+#include "maskctl/render/pose_strip.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
 #include "test_util.hpp"
 
 using namespace maskctl;
@@ -92,4 +94,98 @@ TEST(Render, ATextWiderThanItsRoomShrinksToFit) {
   const int right = ink_columns(200);
   EXPECT_GT(right, 150);  // still drawn, only smaller
   EXPECT_LE(right, 212);
+}
+
+namespace {
+
+// A body standing in a T-pose, facing +z (its left is +x), pelvis at 0.95 m: offsets from each
+// joint's parent, by hand.
+JointPositions t_pose(int frames) {
+  const float off[22][3] = {{0, 0.95f, 0},    {0.1f, -0.05f, 0}, {-0.1f, -0.05f, 0}, {0, 0.1f, 0},     {0, -0.4f, 0},
+                            {0, -0.4f, 0},    {0, 0.12f, 0},     {0, -0.4f, 0},      {0, -0.4f, 0},    {0, 0.12f, 0},
+                            {0, -0.05f, 0.12f}, {0, -0.05f, 0.12f}, {0, 0.2f, 0},    {0.08f, 0.12f, 0}, {-0.08f, 0.12f, 0},
+                            {0, 0.12f, 0.02f}, {0.1f, 0, 0},     {-0.1f, 0, 0},      {0.28f, 0, 0},    {-0.28f, 0, 0},
+                            {0.25f, 0, 0},    {-0.25f, 0, 0}};
+  JointPositions m = JointPositions::zeros(frames, 22);
+  for (int t = 0; t < frames; ++t)
+    for (int k = 0; k < 22; ++k)
+      for (int a = 0; a < 3; ++a) m.at(t, k)[a] = off[k][a] + (k ? m.at(t, smpl22::kParents[size_t(k)])[a] : 0.f);
+  return m;
+}
+
+}  // namespace
+
+TEST(PoseStrip, AStretchedForearmIsRedOnTheBodysOwnSideWhicheverWayItFaces) {
+  auto dir = test::temp_dir("pose_strip");
+  for (bool turned : {false, true}) {
+    JointPositions m = t_pose(60);
+    // Frame 30: the left forearm 0.25 -> 0.35 m (+40%); the median over 60 frames stays 0.25.
+    m.at(30, smpl22::kLeftWrist)[0] += 0.1f;
+    if (turned)  // a quarter turn about y: facing +x, the body's left is now -z
+      for (int t = 0; t < 60; ++t)
+        for (int k = 0; k < 22; ++k) {
+          float* p = m.at(t, k);
+          const float x = p[0], z = p[2];
+          p[0] = z, p[2] = -x;
+        }
+    PoseStrip s;
+    s.rows = {{&m, "t-pose", PoseView::kFront}};
+    s.frames = {10, 30};
+    const auto r = render_pose_strip(s, dir / "front.png");
+    EXPECT_EQ(r.stretched_bones, 1);
+    EXPECT_NEAR(r.max_change, 0.4, 1e-5);
+    ASSERT_EQ(r.frames.size(), 1u);
+    EXPECT_EQ(r.frames[0], (std::vector<int>{10, 30}));
+    Image im = read_png(dir / "front.png");
+    const StripLayout l = strip_layout(s);
+    auto at = [&](int slot, double u, double y) {
+      const Point q = l.pixel(0, slot, u, y);
+      return im.at(int(std::lround(q[0])), int(std::lround(q[1])));
+    };
+    // Left forearm mid-bone: x = 0.08 + 0.1 + 0.28 + half the forearm, at the arms' height 1.41 m.
+    // Seen from the front the body's left is on the picture's right.
+    EXPECT_TRUE(close_to(at(1, 0.46 + 0.175, 1.41), kStretchedBoneColour)) << "turned " << turned;
+    EXPECT_TRUE(close_to(at(0, 0.46 + 0.125, 1.41), kLeftLimbColour)) << "turned " << turned;
+    EXPECT_TRUE(close_to(at(1, -(0.46 + 0.125), 1.41), kRightLimbColour)) << "turned " << turned;
+    EXPECT_TRUE(close_to(at(1, 0.3, 0.6), {1, 1, 1, 1}));  // beside the legs: background
+  }
+}
+
+TEST(PoseStrip, SeenFromTheRightTheRightFootIsInFrontAndPointsForward) {
+  auto dir = test::temp_dir("pose_strip_side");
+  JointPositions m = t_pose(20);
+  PoseStrip s;
+  s.rows = {{&m, "side", PoseView::kSide}};
+  s.poses = 3;
+  const auto r = render_pose_strip(s, dir / "side.png");
+  EXPECT_EQ(r.stretched_bones, 0);
+  EXPECT_EQ(r.frames[0], (std::vector<int>{0, 10, 19}));
+  Image im = read_png(dir / "side.png");
+  const StripLayout l = strip_layout(s);
+  // Ankle -> foot runs forward 0.12 m and down 0.05 m from y = 0.10: mid-bone (0.06, 0.075), both
+  // feet at the same place, the right one drawn over the left.
+  const Point q = l.pixel(0, 1, 0.06, 0.075);
+  EXPECT_TRUE(close_to(im.at(int(std::lround(q[0])), int(std::lround(q[1]))), kRightLimbColour));
+  const Point behind = l.pixel(0, 1, -0.06, 0.075);  // a mirror image would put the foot here
+  EXPECT_TRUE(close_to(im.at(int(std::lround(behind[0])), int(std::lround(behind[1]))), {1, 1, 1, 1}));
+}
+
+TEST(PoseStrip, BadRequestsAreRefusedAndWriteNothing) {
+  auto dir = test::temp_dir("pose_strip_bad");
+  JointPositions m = t_pose(5), wrong = JointPositions::zeros(5, 21);
+  PoseStrip none;
+  EXPECT_THROW(render_pose_strip(none, dir / "a.png"), Error);
+  PoseStrip bad_joints;
+  bad_joints.rows = {{&wrong, "x", PoseView::kSide}};
+  EXPECT_THROW(render_pose_strip(bad_joints, dir / "a.png"), Error);
+  PoseStrip bad_frames;
+  bad_frames.rows = {{&m, "x", PoseView::kSide}};
+  bad_frames.frames = {-1};
+  EXPECT_THROW(render_pose_strip(bad_frames, dir / "a.png"), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "a.png"));
+  // A frame past the end shows the last one.
+  PoseStrip past;
+  past.rows = {{&m, "x", PoseView::kSide}};
+  past.frames = {2, 99};
+  EXPECT_EQ(strip_frames(past, m.frames), (std::vector<int>{2, 4}));
 }

@@ -186,6 +186,8 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   gc->add_option("--fit-focus-above", gj->options.fit_focus_above, "skeleton fit: refit frames with a joint farther than this from its target, weighting it up (metres, 0 = off)")->capture_default_str();
   gc->add_option("--fit-focus-rounds", gj->options.fit_focus_rounds, "skeleton fit: reweighted solves per such frame at most")->capture_default_str();
   gc->add_option("--fit-iterations", gj->options.fit_iterations, "skeleton fit: solver iterations per frame and pass")->capture_default_str();
+  gc->add_option("--pictures", gj->options.pictures, "draw the first samples into this folder as pose strips (capture, network, fitted)");
+  gc->add_option("--picture-count", gj->options.picture_count, "how many samples --pictures draws")->capture_default_str();
   add_report_options(gc, *gen_report);
   run_on_callback(gc, gj, gen_report, g, cmd,
                   "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers");

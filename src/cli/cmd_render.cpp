@@ -7,6 +7,7 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/render/motion_picture.hpp"
+#include "maskctl/render/pose_strip.hpp"
 #include "maskctl/skeleton/motion_export.hpp"
 
 namespace maskctl::cli {
@@ -40,6 +41,10 @@ void add_render(CLI::App& app, Globals& g) {
   struct Opts {
     std::string motion, goals, out, json, title;
     int width = 1400, height = 700;
+    int poses = 0;
+    std::vector<int> frames;
+    std::string views = "both";
+    double stretch = render::PoseStrip{}.stretch_tolerance;
   };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("render", "picture of a motion (PNG): top view with the scene, paths, route, regions, waypoints, "
@@ -51,8 +56,34 @@ void add_render(CLI::App& app, Globals& g) {
   c->add_option("--title", o->title, "title (default: the motion's file name)");
   c->add_option("--width", o->width, "pixels")->capture_default_str();
   c->add_option("--height", o->height, "pixels")->capture_default_str();
+  c->add_option("--poses", o->poses, "draw a strip of this many stick figures at evenly spaced frames instead (bones off their median "
+                                      "length in red; a person judges bodies on it)")
+      ->check(CLI::Range(1, 64));
+  c->add_option("--frames", o->frames, "the strip's frames instead of evenly spaced ones, comma-separated")->delimiter(',');
+  c->add_option("--views", o->views, "the strip's rows: side, front or both")
+      ->check(CLI::IsMember({"side", "front", "both"}))
+      ->capture_default_str();
+  c->add_option("--stretch", o->stretch, "the strip draws bones more than this fraction off their median length in red")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   c->callback([o, &g] {
     JointPositions m = read_joints_npy(o->motion);
+    const std::string title = o->title.empty() ? std::filesystem::path(o->motion).filename().string() : o->title;
+    if (o->poses > 0 || !o->frames.empty()) {
+      render::PoseStrip s;
+      if (o->views != "front") s.rows.push_back({&m, "motion", render::PoseView::kSide});
+      if (o->views != "side") s.rows.push_back({&m, "motion", render::PoseView::kFront});
+      s.frames = o->frames;
+      if (o->poses > 0) s.poses = o->poses;
+      s.stretch_tolerance = o->stretch;
+      s.title = title;
+      if (o->width != 1400) s.width = o->width;
+      const auto r = render::render_pose_strip(s, o->out);
+      if (!g.quiet)
+        std::cout << o->out << ": " << r.frames.front().size() << " poses of " << m.frames << " frames, " << r.stretched_bones
+                  << " bones drawn more than " << o->stretch * 100 << "% off their median length (largest " << r.max_change * 100 << "%)\n";
+      return;
+    }
     std::unique_ptr<goals::CompiledGoals> compiled;
     if (!o->goals.empty()) compiled = std::make_unique<goals::CompiledGoals>(goals::compile_goals(o->goals, m.frames, g.threads));
     render::MotionPicture p;
@@ -61,7 +92,7 @@ void add_render(CLI::App& app, Globals& g) {
     p.scene = compiled ? compiled->scene() : nullptr;
     std::filesystem::path json = o->json.empty() ? std::filesystem::path(o->motion).replace_extension(".json") : std::filesystem::path(o->json);
     p.route = route_from_json(json, m.frames);
-    p.title = o->title.empty() ? std::filesystem::path(o->motion).filename().string() : o->title;
+    p.title = title;
     p.width = o->width;
     p.height = o->height;
     const int bad = render::render_motion_picture(p, o->out);

@@ -95,10 +95,9 @@ double vertical_speed_quantile(const std::vector<JointPositions>& motions, int j
   return nearest_rank(v, q);
 }
 
-double max_bone_length_change(const JointPositions& j) {
+std::vector<double> bone_length_changes(const JointPositions& j) {
   require_22(j, "bone length change");
-  double worst = 0;
-  std::vector<double> len(size_t(j.frames));
+  std::vector<double> change(size_t(j.frames) * smpl22::kJoints, 0.0), len(size_t(j.frames));
   for (int k = 1; k < smpl22::kJoints; ++k) {
     const int p = smpl22::kParents[size_t(k)];
     for (int t = 0; t < j.frames; ++t) len[size_t(t)] = (joint_position(j, t, k) - joint_position(j, t, p)).norm();
@@ -107,8 +106,14 @@ double max_bone_length_change(const JointPositions& j) {
     const size_t mid = (sorted.size() - 1) / 2;
     std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(mid), sorted.end());
     const double median = std::max(1e-4, sorted[mid]);
-    for (double l : len) worst = std::max(worst, std::abs(l / median - 1));
+    for (int t = 0; t < j.frames; ++t) change[size_t(t) * smpl22::kJoints + size_t(k)] = len[size_t(t)] / median - 1;
   }
+  return change;
+}
+
+double max_bone_length_change(const JointPositions& j) {
+  double worst = 0;
+  for (double c : bone_length_changes(j)) worst = std::max(worst, std::abs(c));
   return worst;
 }
 

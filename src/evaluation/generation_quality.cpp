@@ -11,6 +11,9 @@
 #include "maskctl/skeleton/fit_residual_bound.hpp"
 #include "maskctl/skeleton/self_collision.hpp"
 #include "maskctl/features/joint_tensor.hpp"
+#if MASKCTL_HAVE_GEOMETRY
+#include "maskctl/render/pose_strip.hpp"
+#endif
 
 namespace maskctl::evaluation {
 
@@ -22,8 +25,38 @@ std::string GenerationQualityOptions::Validate() const {
   if (fit_iterations < 0 || fit_iterations > 1000) return "--fit-iterations must be in 0..1000";
   if (!(fit_focus_above >= 0)) return "--fit-focus-above must be >= 0 metres";
   if (fit_focus_rounds < 0 || fit_focus_rounds > 100) return "--fit-focus-rounds must be in 0..100";
+  if (picture_count < 0 || picture_count > 1000) return "--picture-count must be in 0..1000";
+#if !MASKCTL_HAVE_GEOMETRY
+  if (!pictures.empty()) return "--pictures needs the geometry build (Cairo)";
+#endif
   return "";
 }
+
+namespace {
+
+// One sample as a pose strip: what the network made beside the capture, before and after the fit.
+std::string draw_sample(const std::filesystem::path& dir, int index, const std::string& caption, const JointPositions& truth,
+                        const JointPositions& raw, const JointPositions& fitted) {
+#if MASKCTL_HAVE_GEOMETRY
+  std::ostringstream name;
+  name << std::setw(3) << std::setfill('0') << index << ".png";
+  const std::filesystem::path png = dir / name.str();
+  render::PoseStrip s;
+  s.rows = {{&truth, "capture", render::PoseView::kSide},
+            {&raw, "network", render::PoseView::kSide},
+            {&fitted, "fitted", render::PoseView::kSide},
+            {&raw, "network", render::PoseView::kFront}};
+  s.title = "\"" + caption + "\"";
+  s.row_height = 240;
+  render::render_pose_strip(s, png);
+  return png.string();
+#else
+  (void)dir, (void)index, (void)caption, (void)truth, (void)raw, (void)fitted;
+  return "";
+#endif
+}
+
+}  // namespace
 
 nlohmann::json GenerationQuality::to_json() const {
   return {{"samples", samples},           {"fid_k", fid_k},
@@ -37,7 +70,8 @@ nlohmann::json GenerationQuality::to_json() const {
           {"fit_max_within_3cm", fit_within_3cm}, {"fit_bound_within_3cm", fit_bound_within_3cm}, {"fid_k_raw", fid_k_raw}, {"fid_g_raw", fid_g_raw},
           {"foot_skate_raw", foot_skate_raw},      {"self_penetration_ground_truth_m", self_penetration_gt},
           {"self_penetration_generated_m", self_penetration_gen}, {"residual_layers", options.residual_layers},
-          {"foot_lock", options.foot_lock}, {"foot_lock_shift_max_mean_m", foot_lock_shift_mean}, {"seconds", seconds}};
+          {"foot_lock", options.foot_lock}, {"foot_lock_shift_max_mean_m", foot_lock_shift_mean}, {"seconds", seconds},
+          {"pictures", pictures}};
 }
 
 std::string GenerationQuality::to_markdown(const std::string& command, const std::string& machine) const {
@@ -61,6 +95,7 @@ std::string GenerationQuality::to_markdown(const std::string& command, const std
     << "| foot lock: largest horizontal move of a foot (mean over samples, m) | | " << (options.foot_lock ? std::to_string(foot_lock_shift_mean) : std::string("off")) << " |\n"
     << "| raw joints: FID_k / FID_g / foot skating | | " << fid_k_raw << " / " << fid_g_raw << " / " << foot_skate_raw << " |\n"
     << "| generation latency (ms/sample, batch " << options.batch << ") | | " << std::setprecision(1) << ms_per_sample << " |\n";
+  if (!pictures.empty()) o << "\nPose strips of the first " << pictures.size() << " samples (capture, network, fitted): " << options.pictures.string() << "\n";
   return o.str();
 }
 
@@ -74,6 +109,7 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
   if (samples.size() < 2) throw Error("eval generate: fewer than 2 clips in the " + options.clips.split + " split");
   GenerationQuality r;
   r.options = options;
+  if (!options.pictures.empty()) std::filesystem::create_directories(options.pictures);
   eval::PairedMotionFeatures pairs, raw_pairs;
   double gen_seconds = 0;
   Progress bar("eval generate", int64_t(samples.size()), options.progress);
@@ -117,6 +153,8 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
       r.self_penetration_gen += skeleton::max_self_penetration(q);
       r.max_accel_gt += eval::max_acceleration(g);
       r.max_accel_gen += eval::max_acceleration(q);
+      if (!options.pictures.empty() && r.samples < options.picture_count)
+        r.pictures.push_back(draw_sample(options.pictures, r.samples, samples[b0 + k].caption, g, out[k].raw_joints, q));
       ++r.samples;
     }
     bar.advance(int64_t(out.size()));

@@ -31,6 +31,10 @@ double max_vertical_speed(const JointPositions& j, int joint);
 // The q-quantile of one joint's |y[t+1] - y[t]| over every frame of every motion (metres per frame).
 double vertical_speed_quantile(const std::vector<JointPositions>& motions, int joint, double q);
 
+// Each bone's signed relative change from its median length over the motion's frames, [T * 22]
+// row-major with the bone named by its child joint (the pelvis's entry is 0): +0.2 = 20% too long.
+std::vector<double> bone_length_changes(const JointPositions& j);
+
 // Largest relative change of any bone (SMPL-22 parent to child) from its median length over the
 // motion's frames (0.05 = 5%): what a fixed skeleton would have to absorb.
 double max_bone_length_change(const JointPositions& j);

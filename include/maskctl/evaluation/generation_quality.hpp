@@ -5,6 +5,7 @@
 // generation latency per sample.
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -28,6 +29,11 @@ struct GenerationQualityOptions {
   double fit_focus_above = SkeletonFitOptions{}.focus_above;
   int fit_focus_rounds = SkeletonFitOptions{}.focus_rounds;
   bool progress = true;
+  // When set, the first `picture_count` samples are drawn there as pose strips
+  // (render/pose_strip.hpp): the capture, the network's joints and the fitted output from the
+  // side, and the network's joints from the front. Needs the geometry build.
+  std::filesystem::path pictures;
+  int picture_count = 6;
   std::string Validate() const;
 };
 
@@ -53,6 +59,7 @@ struct GenerationQuality {
   double self_penetration_gt = 0, self_penetration_gen = 0;
   double fid_k_raw = 0, fid_g_raw = 0, foot_skate_raw = 0;
   double ms_per_sample = 0, seconds = 0;
+  std::vector<std::string> pictures;  // PNGs written, in sample order
   nlohmann::json to_json() const;
   std::string to_markdown(const std::string& command, const std::string& machine) const;
 };
