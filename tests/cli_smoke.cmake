@@ -102,8 +102,8 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks forward" --length 60 --seed 1
       --scene ${SRC}/scenes/meshes/obstacle_course_boxes.obj --avoid --arrive 3,0 --picture
       --final-iterations 10 --retry-iterations-per-step 0 --fit-rounds 0 --out ${OUT}/bare)
-  if(NOT EXISTS ${OUT}/bare.png)
-    message(FATAL_ERROR "generate --picture wrote no bare.png")
+  if(NOT EXISTS ${OUT}/bare.png OR NOT EXISTS ${OUT}/bare_poses.png)
+    message(FATAL_ERROR "generate --picture wrote no bare.png or bare_poses.png")
   endif()
   file(READ ${OUT}/bare.png png_head LIMIT 4 HEX)
   if(NOT png_head STREQUAL "89504e47")

@@ -19,6 +19,7 @@
 #include "maskctl/control/route_objective.hpp"
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/render/motion_picture.hpp"
+#include "maskctl/render/pose_strip.hpp"
 #endif
 
 namespace maskctl::cli {
@@ -95,7 +96,7 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--model", o->model, "model folder with tokenizer.ckpt, t2m.ckpt, residual.ckpt");
   c->add_flag("--json", o->json, "print a JSON summary");
 #ifdef MASKCTL_HAVE_GEOMETRY
-  c->add_flag("--picture", o->picture, "also draw each sample as OUT.png (maskctl render): the scene, goals, planned route and violations");
+  c->add_flag("--picture", o->picture, "also draw each sample as OUT.png (maskctl render): the scene, goals, planned route and violations; and its poses as OUT_poses.png");
 #endif
   c->add_option("--waypoint", o->waypoints, "joint target JOINT:FRAME:X,Y,Z (SMPL name or index, frame at 20 fps, metres; repeatable)");
 #ifdef MASKCTL_HAVE_GEOMETRY
@@ -229,12 +230,19 @@ void add_generate(CLI::App& app, Globals& g) {
         const std::filesystem::path png = stem + ".png";
         render::render_motion_picture(pic, png);
         row["picture"] = png.string();
+        render::PoseStrip strip;
+        strip.rows = {{&m.joints, "motion", render::PoseView::kSide}, {&m.joints, "motion", render::PoseView::kFront}};
+        strip.title = "'" + m.prompt + "': poses";
+        const std::filesystem::path poses = stem + "_poses.png";
+        render::render_pose_strip(strip, poses);
+        row["poses_picture"] = poses.string();
       }
 #endif
       summary.push_back(row);
       if (!g.quiet && !o->json) std::cout << paths.npy.string() << ": '" << m.prompt << "', " << m.joints.frames << " frames\n";
       if (!reports.empty() && !o->json) std::cout << "  " << reports[i].one_line() << "\n";
-      if (row.contains("picture") && !g.quiet && !o->json) std::cout << "  picture: " << row["picture"].get<std::string>() << "\n";
+      if (row.contains("picture") && !g.quiet && !o->json)
+        std::cout << "  picture: " << row["picture"].get<std::string>() << ", poses: " << row["poses_picture"].get<std::string>() << "\n";
     }
     if (o->json) std::cout << nlohmann::json{{"samples", summary}, {"seconds", secs}}.dump(2) << "\n";
     else if (!g.quiet) std::cout << "generated " << motions.size() << " motion(s) in " << secs << " s\n";
