@@ -8,6 +8,7 @@
 #include "maskctl/evaluation/hsi_benchmark.hpp"
 #include "maskctl/render/canvas.hpp"
 #include "maskctl/render/motion_picture.hpp"
+#include "maskctl/render/pose_strip.hpp"
 #include "tiny_model.hpp"
 
 using namespace maskctl;
@@ -86,6 +87,9 @@ TEST(HsiBenchmark, RunsEveryTaskOnATinyModel) {
   auto png = render::read_png(p.tasks[0].picture);
   EXPECT_EQ(png.width, render::MotionPicture{}.width);
   EXPECT_NE(p.to_markdown("c", "m").find("](hsi_hsi_3_limited_space.png)"), std::string::npos);
+  EXPECT_EQ(p.tasks[0].poses_picture, (dir / "hsi_hsi_3_limited_space_poses.png").string());
+  EXPECT_EQ(render::read_png(p.tasks[0].poses_picture).width, render::PoseStrip{}.width);
+  EXPECT_NE(p.to_markdown("c", "m").find("](hsi_hsi_3_limited_space_poses.png)"), std::string::npos);
   std::filesystem::remove_all(dir);
   o.picture_prefix.clear();
   o.tasks = {"hsi4"};

@@ -1,6 +1,7 @@
 #include "maskctl/evaluation/hsi_benchmark.hpp"
 
 #include <algorithm>
+#include <tuple>
 #include <cctype>
 #include <chrono>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/model/runtime.hpp"
 #include "maskctl/render/motion_picture.hpp"
+#include "maskctl/render/pose_strip.hpp"
 #include "maskctl/skeleton/self_collision.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
@@ -182,9 +184,10 @@ void measure_quality(const Embedded& e, const std::vector<std::vector<double>>& 
 
 }  // namespace
 
-// The first sample of a task as a picture a person can judge: PREFIX_<task, lower case, _>.png.
-static std::string draw_sample(const std::string& prefix, const std::string& task, const goals::CompiledGoals& goals, const JointPositions& j,
-                        const control::GoalGeneration& run) {
+// The first sample of a task as pictures a person can judge: PREFIX_<task, lower case, _>.png (the
+// goals) and PREFIX_<task>_poses.png (the body, controlled and unconstrained).
+static std::pair<std::string, std::string> draw_sample(const std::string& prefix, const std::string& task, const goals::CompiledGoals& goals,
+                                                       const JointPositions& j, const JointPositions& plain, const control::GoalGeneration& run) {
   std::string slug;
   for (char c : task) slug += std::isalnum(static_cast<unsigned char>(c)) ? char(std::tolower(static_cast<unsigned char>(c))) : '_';
   render::MotionPicture pic;
@@ -195,7 +198,13 @@ static std::string draw_sample(const std::string& prefix, const std::string& tas
   pic.title = task + ": '" + run.controlled[0].motion.prompt + "', " + (run.controlled[0].report.all_met ? "all goals met" : "NOT all goals met");
   const std::string path = prefix + "_" + slug + ".png";
   render::render_motion_picture(pic, path);
-  return path;
+  render::PoseStrip strip;
+  strip.rows = {{&j, "controlled", render::PoseView::kSide}, {&j, "controlled", render::PoseView::kFront}, {&plain, "unconstrained", render::PoseView::kSide}};
+  strip.title = task + ": '" + run.controlled[0].motion.prompt + "': poses, controlled and unconstrained";
+  strip.row_height = 240;
+  const std::string poses = prefix + "_" + slug + "_poses.png";
+  render::render_pose_strip(strip, poses);
+  return {path, poses};
 }
 
 HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>& prompts, const std::vector<HeadTargets>& head,
@@ -393,7 +402,8 @@ HsiResult run_hsi_benchmark(model::Generator& gen, const std::vector<HsiPrompt>&
       acc.skate += o.row.foot_skate;
       acc.skate_plain += o.row.foot_skate_unconstrained;
       if (opt.quality.evaluator) acc.made.push_back(o.made), acc.plain.push_back(o.plain), acc.texts.push_back(o.row.prompt);
-      if (i == 0 && !opt.picture_prefix.empty()) acc.r.picture = draw_sample(opt.picture_prefix, task.name, *o.goals, o.made, o.run);
+      if (i == 0 && !opt.picture_prefix.empty())
+        std::tie(acc.r.picture, acc.r.poses_picture) = draw_sample(opt.picture_prefix, task.name, *o.goals, o.made, o.plain, o.run);
       ++acc.r.samples;
     }
     acc.finish();
@@ -453,6 +463,7 @@ nlohmann::json HsiTaskResult::to_json() const {
           {"decoder_passes_per_sample", decoder_passes},
           {"routes_planned", routes_planned},
           {"picture", picture},
+          {"poses_picture", poses_picture},
           {"notes", notes},
           {"mm_dist", mm_dist},
           {"mm_dist_unconstrained", mm_dist_unconstrained},
@@ -520,6 +531,7 @@ std::string HsiResult::to_markdown(const std::string& command, const std::string
       if (!any) o << "\nThe first sample of each task (top view: scene, pelvis and feet, route, violations in red; side view: heights):\n\n";
       any = true;
       o << "![" << r.name << "](" << std::filesystem::path(r.picture).filename().string() << ")\n";
+      if (!r.poses_picture.empty()) o << "![" << r.name << ": poses](" << std::filesystem::path(r.poses_picture).filename().string() << ")\n";
     }
   return o.str();
 }

@@ -68,7 +68,8 @@ struct HsiOptions {
   std::vector<std::filesystem::path> scene_specs;  // one task each (objectives/*.yaml): "scene NAME" with a scene, "goals NAME" without
   std::vector<std::string> tasks;                   // subset of hsi1, hsi2, hsi2_literal, hsi3, scenes; empty = all
   // When set, the first sample of each task is drawn there (render/motion_picture.hpp) as
-  // PREFIX_<task>.png: its goals, scene, planned route and violations.
+  // PREFIX_<task>.png: its goals, scene, planned route and violations; and its poses beside the
+  // unconstrained motion's (render/pose_strip.hpp) as PREFIX_<task>_poses.png.
   std::string picture_prefix;
   // Motion quality beside the goals (issue 15: controlled FID against the unconstrained model's):
   // every controlled and unconstrained motion and its prompt through the learnt evaluator.
@@ -105,6 +106,7 @@ struct HsiTaskResult {
   // a rough figure (HsiResult's pooled one is steadier).
   double mm_dist = -1, mm_dist_unconstrained = -1, fid = -1, fid_unconstrained = -1;
   std::string picture;              // the first sample's picture, when one was asked for
+  std::string poses_picture;        // and its pose strip
   std::vector<std::string> notes;
   // One row per sample (JSON only): seed, prompt, what failed and the figures the verdict used.
   struct Sample {
