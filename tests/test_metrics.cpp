@@ -87,6 +87,42 @@ TEST(VerticalSpeed, NamesTheSquatAndRiseThatAccelerationMisses) {
   EXPECT_GT(eval::max_vertical_speed(j, smpl22::kPelvis), goals::physical::kDataPelvisVerticalSpeedPerFrame999);
 }
 
+TEST(StepWidth, AnklesAcrossTheHipsAxisWhicheverWayTheBodyFaces) {
+  // Hips 0.2 m apart along the body's left axis; ankles 0.3 m apart for 3 frames, then crossed
+  // by 0.1 m for 1: mean (3 * 0.3 - 0.1) / 4 = 0.2 m, crossed 1/4. The same body turned to face
+  // +x (its left is then -z) reads the same.
+  for (bool turned : {false, true}) {
+    auto j = still(4);
+    auto put = [&](int t, int k, double across) {
+      float* p = j.at(t, k);
+      if (turned) p[2] = float(-across);
+      else p[0] = float(across);
+    };
+    for (int t = 0; t < 4; ++t) {
+      put(t, smpl22::kLeftHip, 0.1), put(t, smpl22::kRightHip, -0.1);
+      put(t, smpl22::kLeftAnkle, t < 3 ? 0.15 : -0.05), put(t, smpl22::kRightAnkle, t < 3 ? -0.15 : 0.05);
+    }
+    const eval::StepWidth w = eval::step_width(j);
+    EXPECT_NEAR(w.mean_m, 0.2, 1e-6) << turned;
+    EXPECT_NEAR(w.crossed_fraction, 0.25, 1e-12) << turned;
+  }
+}
+
+TEST(BoneLengthChanges, EachBoneAgainstItsOwnMedianSigned) {
+  // Joint k at x = 0.1 k: every bone has a length of its own. The left forearm (elbow x = 1.8 ->
+  // wrist) is 0.2 m in frames 0-3 and 0.3 m in frame 4: median 0.2, so frame 4 reads +0.5 and
+  // every other entry 0.
+  auto j = still(5);
+  for (int t = 0; t < 5; ++t)
+    for (int k = 0; k < 22; ++k) j.at(t, k)[0] = 0.1f * float(k);
+  for (int t = 0; t < 5; ++t) j.at(t, smpl22::kLeftWrist)[0] = 1.8f + (t < 4 ? 0.2f : 0.3f);
+  const auto c = eval::bone_length_changes(j);
+  ASSERT_EQ(c.size(), size_t(5 * 22));
+  for (int t = 0; t < 5; ++t)
+    for (int k = 0; k < 22; ++k) EXPECT_NEAR(c[size_t(t * 22 + k)], t == 4 && k == smpl22::kLeftWrist ? 0.5 : 0.0, 1e-5) << t << " " << k;
+  EXPECT_NEAR(eval::max_bone_length_change(j), 0.5, 1e-5);
+}
+
 TEST(KineticFeatures, ConstantVelocityHasKnownEnergyAndNoAcceleration) {
   auto j = still(30);
   for (int t = 0; t < 30; ++t)

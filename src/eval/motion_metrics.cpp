@@ -117,6 +117,23 @@ double max_bone_length_change(const JointPositions& j) {
   return worst;
 }
 
+StepWidth step_width(const JointPositions& j) {
+  require_22(j, "step width");
+  StepWidth w;
+  if (j.frames < 1) return w;
+  for (int t = 0; t < j.frames; ++t) {
+    Eigen::Vector3d left = joint_position(j, t, smpl22::kLeftHip) - joint_position(j, t, smpl22::kRightHip);
+    left.y() = 0;
+    if (left.norm() < 1e-9) continue;
+    left.normalize();
+    const double across = (joint_position(j, t, smpl22::kLeftAnkle) - joint_position(j, t, smpl22::kRightAnkle)).dot(left);
+    w.mean_m += across;
+    w.crossed_fraction += across < 0 ? 1 : 0;
+  }
+  w.mean_m /= j.frames, w.crossed_fraction /= j.frames;
+  return w;
+}
+
 std::vector<double> kinetic_features(const JointPositions& j) {
   require_22(j, "kinetic features");
   std::vector<double> f(size_t(3 * j.joints), 0.0);
@@ -222,6 +239,9 @@ void PairedMotionFeatures::add(const JointPositions& reference, const JointPosit
   geometric_made.push_back(geometric_features(made));
   foot_skate_ref_sum += foot_skating_ratio(reference);
   foot_skate_made_sum += foot_skating_ratio(made);
+  const StepWidth wr = step_width(reference), wm = step_width(made);
+  step_width_ref_sum += wr.mean_m, step_width_made_sum += wm.mean_m;
+  crossed_ref_sum += wr.crossed_fraction, crossed_made_sum += wm.crossed_fraction;
 }
 
 }  // namespace maskctl::eval

@@ -71,7 +71,8 @@ nlohmann::json GenerationQuality::to_json() const {
           {"foot_skate_raw", foot_skate_raw},      {"self_penetration_ground_truth_m", self_penetration_gt},
           {"self_penetration_generated_m", self_penetration_gen}, {"residual_layers", options.residual_layers},
           {"foot_lock", options.foot_lock}, {"foot_lock_shift_max_mean_m", foot_lock_shift_mean}, {"seconds", seconds},
-          {"pictures", pictures}};
+          {"step_width_ground_truth_m", step_width_gt}, {"step_width_generated_m", step_width_gen},
+          {"crossed_legs_ground_truth", crossed_gt}, {"crossed_legs_generated", crossed_gen}, {"pictures", pictures}};
 }
 
 std::string GenerationQuality::to_markdown(const std::string& command, const std::string& machine) const {
@@ -94,6 +95,8 @@ std::string GenerationQuality::to_markdown(const std::string& command, const std
     << "| motions with max residual <= 3 cm: fitted / the bound's best | | " << fit_within_3cm << " / " << fit_bound_within_3cm << " |\n"
     << "| foot lock: largest horizontal move of a foot (mean over samples, m) | | " << (options.foot_lock ? std::to_string(foot_lock_shift_mean) : std::string("off")) << " |\n"
     << "| raw joints: FID_k / FID_g / foot skating | | " << fid_k_raw << " / " << fid_g_raw << " / " << foot_skate_raw << " |\n"
+    << "| step width: ankles apart across the body (mean, m) / share of frames with crossed legs | " << step_width_gt << " / " << crossed_gt
+    << " | " << step_width_gen << " / " << crossed_gen << " |\n"
     << "| generation latency (ms/sample, batch " << options.batch << ") | | " << std::setprecision(1) << ms_per_sample << " |\n";
   if (!pictures.empty()) o << "\nPose strips of the first " << pictures.size() << " samples (capture, network, fitted): " << options.pictures.string() << "\n";
   return o.str();
@@ -163,6 +166,8 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
   r.fid_k = pairs.fid_k();
   r.fid_g = pairs.fid_g();
   r.foot_skate_gt = pairs.foot_skate_ref(), r.foot_skate_gen = pairs.foot_skate_made();
+  r.step_width_gt = pairs.step_width_ref(), r.step_width_gen = pairs.step_width_made();
+  r.crossed_gt = pairs.crossed_ref(), r.crossed_gen = pairs.crossed_made();
   r.max_accel_gt /= r.samples, r.max_accel_gen /= r.samples;
   r.self_penetration_gt /= r.samples, r.self_penetration_gen /= r.samples;
   r.bone_change_raw /= r.samples, r.bone_change_gen /= r.samples;

@@ -39,6 +39,15 @@ std::vector<double> bone_length_changes(const JointPositions& j);
 // motion's frames (0.05 = 5%): what a fixed skeleton would have to absorb.
 double max_bone_length_change(const JointPositions& j);
 
+// How far apart the ankles are across the body (along the hips' left-right axis, horizontal), mean
+// over frames in metres, and the share of frames in which the legs cross: the left ankle to the
+// right of the right one. A narrow "catwalk" gait, which a pose strip's front view shows, reads
+// here as a small width and crossed frames.
+struct StepWidth {
+  double mean_m = 0, crossed_fraction = 0;
+};
+StepWidth step_width(const JointPositions& j);
+
 // Kinetic features, 3 per joint (66): mean horizontal and vertical kinetic energy per unit mass
 // (0.5 v^2, m^2/s^2) and mean acceleration magnitude (m/s^2).
 std::vector<double> kinetic_features(const JointPositions& j);
@@ -64,7 +73,12 @@ double frechet_distance(const std::vector<std::vector<double>>& a, const std::ve
 struct PairedMotionFeatures {
   std::vector<std::vector<double>> kinetic_ref, kinetic_made, geometric_ref, geometric_made;
   double foot_skate_ref_sum = 0, foot_skate_made_sum = 0;
+  double step_width_ref_sum = 0, step_width_made_sum = 0, crossed_ref_sum = 0, crossed_made_sum = 0;
   void add(const JointPositions& reference, const JointPositions& made);
+  double step_width_ref() const { return step_width_ref_sum / double(kinetic_ref.size()); }
+  double step_width_made() const { return step_width_made_sum / double(kinetic_ref.size()); }
+  double crossed_ref() const { return crossed_ref_sum / double(kinetic_ref.size()); }
+  double crossed_made() const { return crossed_made_sum / double(kinetic_ref.size()); }
   double fid_k() const { return frechet_distance(kinetic_ref, kinetic_made); }
   double fid_g() const { return frechet_distance(geometric_ref, geometric_made); }
   double foot_skate_ref() const { return foot_skate_ref_sum / double(kinetic_ref.size()); }

@@ -58,6 +58,9 @@ struct GenerationQuality {
   // Deepest self-penetration per motion (skeleton/self_collision.hpp), m, mean over samples.
   double self_penetration_gt = 0, self_penetration_gen = 0;
   double fid_k_raw = 0, fid_g_raw = 0, foot_skate_raw = 0;
+  // Gait width (eval::step_width): mean ankle separation across the body (m) and the share of
+  // frames with crossed legs, mean over samples.
+  double step_width_gt = 0, step_width_gen = 0, crossed_gt = 0, crossed_gen = 0;
   double ms_per_sample = 0, seconds = 0;
   std::vector<std::string> pictures;  // PNGs written, in sample order
   nlohmann::json to_json() const;
