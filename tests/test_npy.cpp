@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
+
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/npy.hpp"
 #include "test_util.hpp"
@@ -45,4 +48,53 @@ TEST(Npy, RejectsBadInput) {
     EXPECT_NE(std::string(e.what()).find("big.npy"), std::string::npos);
     EXPECT_NE(std::string(e.what()).find("limit"), std::string::npos);
   }
+}
+
+namespace {
+// A .npy file written by hand: the header numpy 1.x writes, then the raw bytes.
+std::string npy_bytes(const std::string& descr, bool fortran, const std::string& shape, const std::string& payload) {
+  std::string h = "{'descr': '" + descr + "', 'fortran_order': " + (fortran ? "True" : "False") + ", 'shape': " + shape + ", }";
+  h += std::string(63 - (10 + h.size()) % 64, ' ') + "\n";
+  return std::string("\x93NUMPY\x01\x00", 8) + char(h.size() & 0xff) + char(h.size() >> 8) + h + payload;
+}
+}  // namespace
+
+TEST(Npy, FortranOrderAndBigEndianReadAsTheSameArray) {
+  // [[1, 2, 3], [4, 5, 6]] as float32: column-major the file holds 1 4 2 5 3 6.
+  auto f32 = [](std::initializer_list<float> v) {
+    std::string s;
+    for (float f : v) s.append(reinterpret_cast<const char*>(&f), 4);
+    return s;
+  };
+  const std::vector<float> want = {1, 2, 3, 4, 5, 6};
+  NpyArray f = parse_npy(npy_bytes("<f4", true, "(2, 3)", f32({1, 4, 2, 5, 3, 6})), "f.npy");
+  EXPECT_EQ(f.shape, (std::vector<int64_t>{2, 3}));
+  EXPECT_EQ(f.data, want);
+  // Big-endian float32 1.0 is 3f 80 00 00; 2.0 is 40 00 00 00; -0.5 is bf 00 00 00.
+  NpyArray be = parse_npy(npy_bytes(">f4", false, "(3,)", std::string("\x3f\x80\x00\x00\x40\x00\x00\x00\xbf\x00\x00\x00", 12)), "be.npy");
+  EXPECT_EQ(be.data, (std::vector<float>{1, 2, -0.5f}));
+  // Big-endian float64 in Fortran order, rank 3 [2, 2, 2]: element (i, j, k) = 100 i + 10 j + k.
+  std::string payload;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 2; ++i) {
+        double d = 100 * i + 10 * j + k;
+        char raw[8];
+        std::memcpy(raw, &d, 8);
+        std::reverse(raw, raw + 8);
+        payload.append(raw, 8);
+      }
+  NpyArray r3 = parse_npy(npy_bytes(">f8", true, "(2, 2, 2)", payload), "r3.npy");
+  EXPECT_EQ(r3.data, (std::vector<float>{0, 1, 10, 11, 100, 101, 110, 111}));
+  // What is still refused names the key and what it found.
+  try {
+    parse_npy(npy_bytes("<i8", false, "(1,)", std::string(8, '\0')), "i.npy");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'<i8'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("descr"), std::string::npos) << e.what();
+  }
+  std::string maybe = npy_bytes("<f4", false, "(1,)", f32({1}));
+  maybe.replace(maybe.find("False"), 5, "Maybe");
+  EXPECT_THROW(parse_npy(maybe, "m.npy"), Error);
 }

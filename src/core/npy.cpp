@@ -1,5 +1,6 @@
 #include "maskctl/core/npy.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <sstream>
 
@@ -43,15 +44,20 @@ NpyArray parse_npy(const std::string& b, const std::string& name, const NpyLimit
   }
   if (hlen > 65536 || off + hlen > b.size()) throw Error({name}, "truncated or oversized .npy header");
   std::string h = b.substr(off, hlen);
-  std::string descr = dict_value(h, "descr", name);
-  bool f32 = descr.find("<f4") != std::string::npos && descr.find("<f4") < descr.find(',');
-  bool f64 = descr.find("<f8") != std::string::npos && descr.find("<f8") < descr.find(',');
-  if (!f32 && !f64)
-    throw Error({name, 0, 0, "descr"}, "dtype must be little-endian float32 '<f4' or float64 '<f8'");
+  // The dtype string, '<f4' say: byte order, kind, size. numpy writes '<' on little-endian machines
+  // and '>' for arrays it was handed big-endian; '=' (native) does not reach files but is read as '<'.
+  const std::string dv = dict_value(h, "descr", name);
+  const auto q0 = dv.find_first_of("'\""), q1 = q0 == std::string::npos ? q0 : dv.find(dv[q0], q0 + 1);
+  const std::string dtype = q1 == std::string::npos ? std::string() : dv.substr(q0 + 1, q1 - q0 - 1);
+  const bool f32 = dtype.size() == 3 && dtype.substr(1) == "f4", f64 = dtype.size() == 3 && dtype.substr(1) == "f8";
+  if ((!f32 && !f64) || (dtype[0] != '<' && dtype[0] != '>' && dtype[0] != '='))
+    throw Error({name, 0, 0, "descr"}, "dtype must be float32 or float64 ('<f4', '<f8', '>f4', '>f8'), found '" + dtype + "'");
+  const bool big_endian = dtype[0] == '>';
   std::string fo = dict_value(h, "fortran_order", name);
   auto fpos = fo.find_first_not_of(' ');
-  if (fpos == std::string::npos || fo.compare(fpos, 5, "False") != 0)
-    throw Error({name, 0, 0, "fortran_order"}, "Fortran order is not supported (C order expected)");
+  const bool fortran = fpos != std::string::npos && fo.compare(fpos, 4, "True") == 0;
+  if (!fortran && (fpos == std::string::npos || fo.compare(fpos, 5, "False") != 0))
+    throw Error({name, 0, 0, "fortran_order"}, "True or False expected");
   std::string sh = dict_value(h, "shape", name);
   auto lp = sh.find('('), rp = sh.find(')');
   if (lp == std::string::npos || rp == std::string::npos || rp < lp)
@@ -83,14 +89,39 @@ NpyArray parse_npy(const std::string& b, const std::string& name, const NpyLimit
     throw Error({name}, "file holds " + std::to_string((b.size() - data_off) / esz) + " elements, shape needs " +
                             std::to_string(n) + " (truncated?)");
   a.data.resize(size_t(n));
-  if (f32) {
-    // An empty array has no buffer: memcpy with a null pointer is undefined even for 0 bytes.
-    if (n > 0) std::memcpy(a.data.data(), b.data() + data_off, size_t(n) * 4);
-  } else {
-    for (int64_t i = 0; i < n; ++i) {
-      double d;
-      std::memcpy(&d, b.data() + data_off + size_t(i) * 8, 8);
-      a.data[size_t(i)] = static_cast<float>(d);
+  auto element = [&](int64_t i) {
+    unsigned char bytes[8];
+    std::memcpy(bytes, b.data() + data_off + size_t(i) * esz, esz);
+    if (big_endian) std::reverse(bytes, bytes + esz);
+    if (f32) {
+      float f;
+      std::memcpy(&f, bytes, 4);
+      return f;
+    }
+    double d;
+    std::memcpy(&d, bytes, 8);
+    return static_cast<float>(d);
+  };
+  if (!fortran) {
+    if (f32 && !big_endian) {
+      // An empty array has no buffer: memcpy with a null pointer is undefined even for 0 bytes.
+      if (n > 0) std::memcpy(a.data.data(), b.data() + data_off, size_t(n) * 4);
+    } else {
+      for (int64_t i = 0; i < n; ++i) a.data[size_t(i)] = element(i);
+    }
+    return a;
+  }
+  // Fortran order (numpy writes it for a transposed array): the first index runs fastest. Walk
+  // the C-order indices and read each from its column-major offset.
+  std::vector<int64_t> index(a.shape.size(), 0), stride(a.shape.size(), 1);
+  for (size_t d = 1; d < a.shape.size(); ++d) stride[d] = stride[d - 1] * a.shape[d - 1];
+  for (int64_t i = 0; i < n; ++i) {
+    int64_t offset = 0;
+    for (size_t d = 0; d < index.size(); ++d) offset += index[d] * stride[d];
+    a.data[size_t(i)] = element(offset);
+    for (size_t d = index.size(); d-- > 0;) {
+      if (++index[d] < a.shape[d]) break;
+      index[d] = 0;
     }
   }
   return a;

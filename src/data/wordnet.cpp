@@ -13,7 +13,8 @@
 
 namespace maskctl::data {
 
-namespace {
+// Named, not anonymous: WordNet::Files (external linkage) holds these types.
+namespace wordnet_detail {
 
 constexpr std::array<char, 4> kPos = {'n', 'v', 'a', 'r'};
 const char* pos_name(char p) { return p == 'n' ? "noun" : p == 'v' ? "verb" : p == 'a' ? "adj" : "adv"; }
@@ -59,7 +60,8 @@ struct Synset {
   std::vector<std::pair<std::string, std::pair<long, char>>> pointers;  // symbol, (offset, pos)
 };
 
-}  // namespace
+}  // namespace wordnet_detail
+using namespace wordnet_detail;
 
 struct WordNet::Files {
   std::map<char, SortedLines> index, exceptions;

@@ -1,6 +1,7 @@
 #pragma once
-// NumPy .npy files (format 1.0/2.0/3.0), little-endian float32/float64 in C order: what numpy
-// writes by default. Other dtypes and Fortran order are refused with a clear error.
+// NumPy .npy files (format 1.0/2.0/3.0): float32 or float64, either byte order, C or Fortran
+// order (numpy writes the latter for a transposed array) are read; other dtypes are refused with a
+// clear error. Written files are little-endian float32 in C order, numpy's default.
 #include <cstdint>
 #include <filesystem>
 #include <string>
