@@ -76,9 +76,9 @@ std::vector<Case> cases() {
     c.push_back({"npy", what, [bytes] { parse_npy(bytes, "joints.npy"); }, expect});
   };
   npy("not an npy file", "hello world", {"joints.npy", "magic"});
-  npy("big-endian dtype", npy_bytes("{'descr': '>f4', 'fortran_order': False, 'shape': (2, 3), }", 24), {"joints.npy", "descr", "'<f4'"});
-  npy("integer dtype", npy_bytes("{'descr': '<i8', 'fortran_order': False, 'shape': (2, 3), }", 48), {"joints.npy", "descr"});
-  npy("Fortran order", npy_bytes("{'descr': '<f4', 'fortran_order': True, 'shape': (2, 3), }", 24), {"joints.npy", "fortran_order", "C order"});
+  npy("integer dtype", npy_bytes("{'descr': '<i8', 'fortran_order': False, 'shape': (2, 3), }", 48), {"joints.npy", "descr", "'<i8'"});
+  npy("a `fortran_order` that is neither True nor False", npy_bytes("{'descr': '<f4', 'fortran_order': 1, 'shape': (2, 3), }", 24),
+      {"joints.npy", "fortran_order", "True or False"});
   npy("negative dimension", npy_bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (-2, 3), }", 24), {"joints.npy", "shape", "non-negative"});
   npy("payload shorter than the shape", npy_bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (200, 22, 3), }", 24), {"joints.npy", "elements, shape needs"});
   npy("huge shape (allocation bomb)", npy_bytes("{'descr': '<f4', 'fortran_order': False, 'shape': (100000000000, 22, 3), }", 8), {"joints.npy", "limit"});
