@@ -97,7 +97,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_option("--split", o->split, "train, val or test")->capture_default_str();
   c->add_option("--samples", o->job.samples, "samples per task")->capture_default_str();
   c->add_flag("--quick", o->quick, "4 samples per task (a quick look; CI runs 1 with --samples 1)");
-  c->add_option("--seed", o->job.seed, "first seed (sample i uses seed + i)")->capture_default_str();
+  c->add_option("--seed", o->job.seed, "first seed (sample i uses seed + i)")->check(integer_at_least(0))->capture_default_str();
   add_workers_option(c, o->workers, "samples");
   c->add_option("--tasks", o->job.tasks, "hsi1, hsi2, hsi2_literal, hsi3, scenes (comma-separated; default all)")->delimiter(',');
   add_body_options(c, o->job.body);
@@ -174,7 +174,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   gc->add_option("--split", gj->options.clips.split, "train, val or test")->capture_default_str();
   gc->add_option("--samples", gj->options.clips.count, "clips to generate for (0 = all)")->capture_default_str();
   gc->add_option("--batch", gj->options.batch, "prompts per generation batch")->capture_default_str();
-  gc->add_option("--seed", gj->options.seed, "random seed")->capture_default_str();
+  gc->add_option("--seed", gj->options.seed, "random seed")->check(integer_at_least(0))->capture_default_str();
   gc->add_option("--cfg", gj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   gc->add_option("--residual-layers", gj->options.residual_layers, "residual layers drawn and decoded (-1 = all)")->capture_default_str();
   gc->add_flag("--no-foot-lock{false}", gj->options.foot_lock, "fit outputs without locking planted feet");
@@ -206,7 +206,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   rc->add_option("--cfg", rj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   rc->add_option("--batches", rj->options.batches, "batches per mask ratio")->capture_default_str();
   rc->add_option("--batch", rj->options.batch, "clips per batch")->capture_default_str();
-  rc->add_option("--seed", rj->options.seed, "random seed")->capture_default_str();
+  rc->add_option("--seed", rj->options.seed, "random seed")->check(integer_at_least(0))->capture_default_str();
   add_report_options(rc, *reg_report);
   run_on_callback(rc, rj, reg_report, g, cmd, "this project's model and data; not HumanML3D numbers");
 
@@ -222,7 +222,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   tc->add_option("--gen-batch", tj->options.gen_batch, "prompts per generation call")->capture_default_str();
   tc->add_option("--samples", tj->options.clips.count, "pairs per repeat (0 = the whole split, in whole batches)")->capture_default_str();
   tc->add_option("--diversity-pairs", tj->options.diversity_pairs, "random pairs for diversity")->capture_default_str();
-  tc->add_option("--seed", tj->options.seed, "random seed")->capture_default_str();
+  tc->add_option("--seed", tj->options.seed, "random seed")->check(integer_at_least(0))->capture_default_str();
   tc->add_option("--cfg", tj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   add_report_options(tc, *tm_report);
   run_on_callback(tc, tj, tm_report, g, cmd, "this project's evaluator trained on this project's data; not HumanML3D numbers");
@@ -237,7 +237,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   cc->add_option("--joints", cj->options.joints, "pelvis, left_foot, right_foot, head, left_wrist, right_wrist or cross")->capture_default_str();
   cc->add_option("--densities", cj->options.densities, "keyframe counts N or percentages P%, comma-separated")->delimiter(',')->capture_default_str();
   cc->add_option("--tolerance", cj->options.tolerance, "a motion is within tolerance when every target is this close (metres); the optimiser stops at half of it")->capture_default_str();
-  cc->add_option("--seed", cj->options.seed, "random seed")->capture_default_str();
+  cc->add_option("--seed", cj->options.seed, "random seed")->check(integer_at_least(0))->capture_default_str();
   cc->add_option("--cfg", cj->options.cfg, "classifier-free guidance scale")->capture_default_str();
   auto ctl_workers = std::make_shared<int>(-1);
   add_workers_option(cc, *ctl_workers, "clips");

@@ -83,9 +83,10 @@ void add_generate(CLI::App& app, Globals& g) {
   auto* p1 = c->add_option("--prompt", o->prompt, "text prompt");
   auto* p2 = c->add_option("--prompts", o->prompts, "file with one text#length per line (#NA: the model chooses)");
   p1->excludes(p2);
-  c->add_option("--length", o->length, "frames at 20 fps (4..196 with the shipped model); default: the model chooses");
-  c->add_option("--seconds", o->seconds, "length in seconds (alternative to --length)");
-  c->add_option("--seed", o->gen.seed, "random seed")->capture_default_str();
+  auto* len = c->add_option("--length", o->length, "frames at 20 fps (4..196 with the shipped model); default: the model chooses")
+                  ->check(integer_at_least(1));
+  c->add_option("--seconds", o->seconds, "length in seconds (alternative to --length)")->check(positive_finite())->excludes(len);
+  c->add_option("--seed", o->gen.seed, "random seed")->check(integer_at_least(0))->capture_default_str();
   c->add_option("--num-samples", o->samples, "samples per prompt")->capture_default_str();
   c->add_option("--cfg", o->gen.cfg, "classifier-free guidance scale")->capture_default_str();
   c->add_option("--cfg-residual", o->gen.cfg_residual, "CFG scale of the residual layers")->capture_default_str();

@@ -17,7 +17,7 @@ static void add_common(CLI::App* c, model::TrainOptions& o) {
   c->add_option("--batch", o.batch, "batch size")->capture_default_str();
   c->add_option("--lr", o.lr, "peak learning rate (warm-up, then cosine to 10%)")->capture_default_str();
   c->add_option("--warmup", o.warmup, "warm-up steps")->capture_default_str();
-  c->add_option("--seed", o.seed, "random seed")->capture_default_str();
+  c->add_option("--seed", o.seed, "random seed")->check(integer_at_least(0))->capture_default_str();
   c->add_option("--save-every", o.save_every, "checkpoint every N steps")->capture_default_str();
   c->add_option("--eval-every", o.eval_every, "validate every N steps")->capture_default_str();
   c->add_option("--log-every", o.log_every, "CSV log row every N steps")->capture_default_str();

@@ -2,12 +2,42 @@
 // Each CLI subcommand registers itself on the app; the library does the work.
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
+#include <cmath>
 #include <string>
 
 namespace maskctl::cli {
 
 // A file shipped with maskctl (models/default, data/captions/...), wherever maskctl runs from.
 std::string shipped_path(const std::string& relative);
+
+// A number above 0 that is not infinite or NaN (CLI::PositiveNumber lets NaN through).
+inline CLI::Validator positive_finite() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (end == s.c_str() || *end != '\0' || !std::isfinite(v) || !(v > 0)) return "a finite number above 0 expected, found '" + s + "'";
+        return "";
+      },
+      "POSITIVE");
+}
+
+// An integer of at least `least` (a seed: 0; a length: 1), said plainly (CLI11's ranges print 1.8e308).
+inline CLI::Validator integer_at_least(unsigned least) {
+  return CLI::Validator(
+      [least](std::string& s) -> std::string {
+        // Unsigned, so every 64-bit seed passes; strtoull would wrap a minus sign round.
+        const auto first = s.find_first_not_of(" \t");
+        char* end = nullptr;
+        errno = 0;
+        const unsigned long long v = first == std::string::npos || s[first] == '-' ? 0 : std::strtoull(s.c_str(), &end, 10);
+        if (!end || end == s.c_str() || *end != '\0' || errno == ERANGE || v < static_cast<unsigned long long>(least))
+          return "an integer of at least " + std::to_string(least) + " expected, found '" + s + "'";
+        return "";
+      },
+      "INT>=" + std::to_string(least));
+}
 
 struct Globals {
   int threads = 0;

@@ -176,6 +176,7 @@ struct RoundScore {
 std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<model::GenerateRequest>& reqs, const model::GenerateOptions& opt,
                                                             const ControlSchedule& schedule, const std::vector<JointObjective>& objectives) {
   if (auto why = schedule.Validate(); !why.empty()) throw Error("control schedule: " + why);
+  if (auto why = opt.Validate(); !why.empty()) throw Error("generate: " + why);
   if (reqs.empty()) return {};
   const int F = reqs[0].frames;
   for (const auto& r : reqs)

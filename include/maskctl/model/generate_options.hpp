@@ -41,6 +41,8 @@ struct GenerateOptions {
   // controlled generation sets `fit.foot_lock.enabled` itself, the same for the unconstrained
   // reference and the controlled motion.
   SkeletonFitOptions fit{.foot_lock = {}};
+  // "" when usable. A NaN guidance scale reached torch's sampler as NaN probabilities before.
+  std::string Validate() const;
 };
 
 struct GenerateRequest {
