@@ -8,6 +8,7 @@
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/render/motion_picture.hpp"
 #include "maskctl/render/pose_strip.hpp"
+#include "maskctl/skeleton/bvh_to_smpl.hpp"
 #include "maskctl/skeleton/motion_export.hpp"
 
 namespace maskctl::cli {
@@ -49,7 +50,7 @@ void add_render(CLI::App& app, Globals& g) {
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("render", "picture of a motion (PNG): top view with the scene, paths, route, regions, waypoints, "
                                          "violations in red; side view with head height, targets and ceilings");
-  c->add_option("--motion", o->motion, "joints .npy [T,22,3]")->required();
+  c->add_option("--motion", o->motion, "joints .npy [T,22,3], or a .bvh (retargeted by the map its joint names pick, as convert does)")->required();
   c->add_option("--goals", o->goals, "goal spec YAML (its scene, regions, waypoints and targets are drawn)");
   c->add_option("--route-json", o->json, "the motion's JSON with a planned route (default: the .json beside the .npy, if any)");
   c->add_option("--out", o->out, "PNG to write")->required();
@@ -67,7 +68,7 @@ void add_render(CLI::App& app, Globals& g) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   c->callback([o, &g] {
-    JointPositions m = read_joints_npy(o->motion);
+    JointPositions m = read_motion_file(o->motion);
     const std::string title = o->title.empty() ? std::filesystem::path(o->motion).filename().string() : o->title;
     if (o->poses > 0 || !o->frames.empty()) {
       render::PoseStrip s;

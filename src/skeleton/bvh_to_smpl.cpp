@@ -1,6 +1,10 @@
 #include "maskctl/skeleton/bvh_to_smpl.hpp"
 
+#include <algorithm>
+#include <cctype>
+
 #include "maskctl/skeleton/forward_kinematics.hpp"
+#include "maskctl/skeleton/motion_export.hpp"
 
 namespace maskctl {
 
@@ -15,6 +19,13 @@ JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, const Retar
 JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, float fps, RetargetReport* report) {
   const BvhClip clip = read_bvh(path);
   return bvh_to_smpl22(clip, builtin_map_for(clip.skeleton, path.string()), fps, report);
+}
+
+JointPositions read_motion_file(const std::filesystem::path& path, RetargetReport* report) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".bvh") return bvh_file_to_smpl22(path, kMotionFps, report);
+  return read_joints_npy(path);
 }
 
 }  // namespace maskctl

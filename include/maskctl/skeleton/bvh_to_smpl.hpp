@@ -15,4 +15,8 @@ JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, const Retar
 // The same with the built-in map the file's joint names pick (builtin_map_for).
 JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, float fps = kMotionFps, RetargetReport* report = nullptr);
 
+// Joints from either file a user holds: a .npy [T, 22, 3] (what generate and convert write) or a
+// .bvh retargeted by the built-in map its names pick, at the model's 20 fps.
+JointPositions read_motion_file(const std::filesystem::path& path, RetargetReport* report = nullptr);
+
 }  // namespace maskctl
