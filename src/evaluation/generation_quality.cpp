@@ -98,7 +98,15 @@ std::string GenerationQuality::to_markdown(const std::string& command, const std
     << "| step width: ankles apart across the body (mean, m) / share of frames with crossed legs | " << step_width_gt << " / " << crossed_gt
     << " | " << step_width_gen << " / " << crossed_gen << " |\n"
     << "| generation latency (ms/sample, batch " << options.batch << ") | | " << std::setprecision(1) << ms_per_sample << " |\n";
-  if (!pictures.empty()) o << "\nPose strips of the first " << pictures.size() << " samples (capture, network, fitted): " << options.pictures.string() << "\n";
+  if (!pictures.empty()) {
+    // Linked as seen from a report written beside the pictures' folder (bench/results/).
+    o << "\nPose strips of the first " << pictures.size() << " samples (" << options.pictures.string()
+      << "): the capture, the network's joints and the fitted output from the side, the network's joints from the front.\n\n";
+    for (const auto& p : pictures) {
+      const std::filesystem::path png(p);
+      o << "![" << png.stem().string() << "](" << (options.pictures.filename() / png.filename()).string() << ")\n";
+    }
+  }
   return o.str();
 }
 
