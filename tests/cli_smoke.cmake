@@ -139,6 +139,16 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   if(NOT js MATCHES "\"error_m\"")
     message(FATAL_ERROR "goals eval printed no errors: ${js} ${err}")
   endif()
+  # The same motion as its BVH (the export reproduces the fitted joints): the same error, to 4 digits.
+  execute_process(COMMAND ${MASKCTL} -q goals eval --goals ${SRC}/objectives/hsi3_region.yaml --motion ${OUT}/gen.bvh --json
+                  RESULT_VARIABLE rc_bvh OUTPUT_VARIABLE js_bvh ERROR_VARIABLE err_bvh)
+  string(JSON e_npy GET "${js}" goals 0 error_m)
+  string(JSON e_bvh GET "${js_bvh}" goals 0 error_m)
+  string(SUBSTRING "${e_npy}" 0 6 e_npy)
+  string(SUBSTRING "${e_bvh}" 0 6 e_bvh)
+  if(NOT e_npy STREQUAL e_bvh)
+    message(FATAL_ERROR "goals eval on gen.bvh reads ${e_bvh}, on gen.npy ${e_npy}: ${err_bvh}")
+  endif()
 endif()
 # The text-motion evaluator end to end on a dataset built from the sample clips: the metrics
 # JSON must hold ground truth and generated R-precision in [0, 1].

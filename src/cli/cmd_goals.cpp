@@ -5,7 +5,7 @@
 #include "commands.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/objectives.hpp"
-#include "maskctl/skeleton/motion_export.hpp"
+#include "maskctl/skeleton/bvh_to_smpl.hpp"
 
 namespace maskctl::cli {
 
@@ -19,10 +19,10 @@ void add_goals(CLI::App& app, Globals& g) {
   auto o = std::make_shared<Opts>();
   auto* e = s->add_subcommand("eval", "evaluate every objective of a goal spec on a joints file [T,22,3]");
   e->add_option("--goals", o->goals, "goal spec YAML")->required();
-  e->add_option("--motion", o->motion, "joints .npy [T,22,3]")->required();
+  e->add_option("--motion", o->motion, "joints .npy [T,22,3], or a .bvh (retargeted by the map its joint names pick, at 20 fps)")->required();
   e->add_flag("--json", o->json, "JSON output");
   e->callback([o, &g] {
-    JointPositions j = read_joints_npy(o->motion);
+    JointPositions j = read_motion_file(o->motion);
     auto compiled = goals::compile_goals(o->goals, j.frames, g.threads);
     torch::Tensor t = features::joints_to_tensor(j).unsqueeze(0);
     auto ev = compiled.evaluate(t);
