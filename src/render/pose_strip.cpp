@@ -137,7 +137,7 @@ PoseStripResult render_pose_strip(const PoseStrip& strip, const std::filesystem:
   }
   std::ostringstream legend;
   legend << "left limbs blue, right orange; bones more than " << std::fixed << std::setprecision(0) << 100 * strip.stretch_tolerance
-         << "% off their median length red; under each figure its frame (20 fps) and its largest bone-length change";
+         << "% off their median length red; under each figure its frame (" << kMotionFps << " fps) and its largest bone-length change";
   c.text({12, double(strip_height(strip) - 8)}, legend.str(), kStripInk, 11, strip.width - 24);
   c.save_png(png);
   return result;
