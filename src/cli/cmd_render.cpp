@@ -41,7 +41,7 @@ std::vector<std::array<double, 2>> route_from_json(const std::filesystem::path& 
 void add_render(CLI::App& app, Globals& g) {
   struct Opts {
     std::string motion, goals, out, json, title;
-    int width = 1400, height = 700;
+    int width = 0, height = 700;
     int poses = 0;
     std::vector<int> frames;
     std::string views = "both";
@@ -55,7 +55,7 @@ void add_render(CLI::App& app, Globals& g) {
   c->add_option("--route-json", o->json, "the motion's JSON with a planned route (default: the .json beside the .npy, if any)");
   c->add_option("--out", o->out, "PNG to write")->required();
   c->add_option("--title", o->title, "title (default: the motion's file name)");
-  c->add_option("--width", o->width, "pixels")->capture_default_str();
+  c->add_option("--width", o->width, "pixels (default 1400, or 1600 for a pose strip)");
   c->add_option("--height", o->height, "pixels")->capture_default_str();
   c->add_option("--poses", o->poses, "draw a strip of this many stick figures at evenly spaced frames instead (bones off their median "
                                       "length in red; a person judges bodies on it)")
@@ -65,10 +65,12 @@ void add_render(CLI::App& app, Globals& g) {
       ->check(CLI::IsMember({"side", "front", "both"}))
       ->capture_default_str();
   c->add_option("--stretch", o->stretch, "the strip draws bones more than this fraction off their median length in red")
-      ->check(CLI::PositiveNumber)
+      ->check(positive_finite())
       ->capture_default_str();
   c->callback([o, &g] {
-    JointPositions m = read_motion_file(o->motion);
+    RetargetReport retarget;
+    JointPositions m = read_motion_file(o->motion, &retarget);
+    for (const auto& w : retarget.warnings) std::cerr << "maskctl: warning: " << o->motion << ": " << w << "\n";
     const std::string title = o->title.empty() ? std::filesystem::path(o->motion).filename().string() : o->title;
     if (o->poses > 0 || !o->frames.empty()) {
       render::PoseStrip s;
@@ -78,7 +80,7 @@ void add_render(CLI::App& app, Globals& g) {
       if (o->poses > 0) s.poses = o->poses;
       s.stretch_tolerance = o->stretch;
       s.title = title;
-      if (o->width != 1400) s.width = o->width;
+      if (o->width > 0) s.width = o->width;
       const auto r = render::render_pose_strip(s, o->out);
       if (!g.quiet)
         std::cout << o->out << ": " << r.frames.front().size() << " poses of " << m.frames << " frames, " << r.stretched_bones
@@ -94,7 +96,7 @@ void add_render(CLI::App& app, Globals& g) {
     std::filesystem::path json = o->json.empty() ? std::filesystem::path(o->motion).replace_extension(".json") : std::filesystem::path(o->json);
     p.route = route_from_json(json, m.frames);
     p.title = title;
-    p.width = o->width;
+    if (o->width > 0) p.width = o->width;
     p.height = o->height;
     const int bad = render::render_motion_picture(p, o->out);
     if (!g.quiet)
