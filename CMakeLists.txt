@@ -127,7 +127,7 @@ target_link_libraries(maskctl INTERFACE ${MASKCTL_LIBS})
 
 if(MASKCTL_WITH_TORCH)
   find_package(CLI11 REQUIRED)
-  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp src/cli/cmd_train.cpp src/cli/cmd_generate.cpp src/cli/cmd_eval.cpp src/cli/shipped_path.cpp src/cli/schedule_options.cpp src/cli/body_options.cpp)
+  add_executable(maskctl_cli src/cli/main.cpp src/cli/cmd_convert.cpp src/cli/cmd_data.cpp src/cli/cmd_export.cpp src/cli/cmd_train.cpp src/cli/cmd_generate.cpp src/cli/cmd_eval.cpp src/cli/shipped_path.cpp src/cli/schedule_options.cpp src/cli/body_options.cpp src/cli/motion_input.cpp)
   set_target_properties(maskctl_cli PROPERTIES OUTPUT_NAME maskctl)
   target_compile_definitions(maskctl_cli PRIVATE MASKCTL_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   target_compile_options(maskctl_cli PRIVATE ${MASKCTL_WARNINGS})

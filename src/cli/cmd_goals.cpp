@@ -5,7 +5,6 @@
 #include "commands.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/objectives.hpp"
-#include "maskctl/skeleton/bvh_to_smpl.hpp"
 
 namespace maskctl::cli {
 
@@ -22,9 +21,7 @@ void add_goals(CLI::App& app, Globals& g) {
   e->add_option("--motion", o->motion, "joints .npy [T,22,3], or a .bvh (retargeted by the map its joint names pick, at 20 fps)")->required();
   e->add_flag("--json", o->json, "JSON output");
   e->callback([o, &g] {
-    RetargetReport retarget;
-    JointPositions j = read_motion_file(o->motion, &retarget);
-    for (const auto& w : retarget.warnings) std::cerr << "maskctl: warning: " << o->motion << ": " << w << "\n";
+    JointPositions j = read_motion_input(o->motion);
     auto compiled = goals::compile_goals(o->goals, j.frames, g.threads);
     torch::Tensor t = features::joints_to_tensor(j).unsqueeze(0);
     auto ev = compiled.evaluate(t);

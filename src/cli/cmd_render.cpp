@@ -8,8 +8,6 @@
 #include "maskctl/goals/objectives.hpp"
 #include "maskctl/render/motion_picture.hpp"
 #include "maskctl/render/pose_strip.hpp"
-#include "maskctl/skeleton/bvh_to_smpl.hpp"
-#include "maskctl/skeleton/motion_export.hpp"
 
 namespace maskctl::cli {
 
@@ -68,9 +66,7 @@ void add_render(CLI::App& app, Globals& g) {
       ->check(positive_finite())
       ->capture_default_str();
   c->callback([o, &g] {
-    RetargetReport retarget;
-    JointPositions m = read_motion_file(o->motion, &retarget);
-    for (const auto& w : retarget.warnings) std::cerr << "maskctl: warning: " << o->motion << ": " << w << "\n";
+    JointPositions m = read_motion_input(o->motion);
     const std::string title = o->title.empty() ? std::filesystem::path(o->motion).filename().string() : o->title;
     if (o->poses > 0 || !o->frames.empty()) {
       render::PoseStrip s;

@@ -6,10 +6,16 @@
 #include <cmath>
 #include <string>
 
+#include "maskctl/skeleton/motion.hpp"
+
 namespace maskctl::cli {
 
 // A file shipped with maskctl (models/default, data/captions/...), wherever maskctl runs from.
 std::string shipped_path(const std::string& relative);
+
+// A --motion argument: a .npy of joints or a .bvh (skeleton::read_motion_file), the retarget's
+// warnings printed as convert prints them.
+JointPositions read_motion_input(const std::string& path);
 
 // A number above 0 that is not infinite or NaN (CLI::PositiveNumber lets NaN through).
 inline CLI::Validator positive_finite() {

@@ -15,17 +15,12 @@
 
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/core/file_extension.hpp"
 #include "maskctl/scene/polygon_triangulation.hpp"
 
 namespace maskctl::scene {
 namespace fs = std::filesystem;
 using OMesh = OpenMesh::TriMesh_ArrayKernelT<>;
-
-static std::string lower_ext(const fs::path& p) {
-  std::string e = p.extension().string();
-  for (auto& c : e) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return e;
-}
 
 // OpenMesh trusts header counts; a quick look at the header bounds them by the file size first.
 static void check_header_counts(const fs::path& path, const std::string& ext, const MeshLimits& lim) {
@@ -313,7 +308,7 @@ class SoupImporter final : public OpenMesh::IO::BaseImporter {
 
 TriangleMesh read_mesh(const fs::path& path, const MeshLimits& lim) {
   if (!fs::exists(path)) throw Error({path.string()}, "mesh file not found");
-  std::string ext = lower_ext(path);
+  std::string ext = lower_extension(path);
   if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
     throw Error({path.string()}, "unsupported mesh format '" + ext + "' (OBJ, PLY, OFF or STL expected)");
   check_header_counts(path, ext, lim);
@@ -335,7 +330,7 @@ TriangleMesh read_mesh(const fs::path& path, const MeshLimits& lim) {
 }
 
 void write_mesh(const fs::path& path, const TriangleMesh& mesh) {
-  std::string ext = lower_ext(path);
+  std::string ext = lower_extension(path);
   if (ext == ".obj") {
     std::string s;
     char buf[96];

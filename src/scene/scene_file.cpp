@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "maskctl/core/atomic_file.hpp"
+#include "maskctl/core/file_extension.hpp"
 #include "maskctl/core/yaml_util.hpp"
 #include "maskctl/scene/mesh_io.hpp"
 #include "maskctl/scene/primitives.hpp"
@@ -244,8 +245,7 @@ Scene scene_from_mesh(const fs::path& mesh, const std::string& units, const std:
 
 Scene read_scene_or_mesh(const fs::path& path, const std::string& units, const std::string& up_axis,
                          const std::vector<std::array<double, 2>>& also_cover, bool self_intersections) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = lower_extension(path);
   if (ext == ".yaml" || ext == ".yml") return read_scene(path, self_intersections);
   if (ext == ".obj" || ext == ".ply" || ext == ".off" || ext == ".stl") return scene_from_mesh(path, units, up_axis, also_cover, self_intersections);
   throw Error({path.string()}, "a scene is a .yaml file or a mesh (.obj, .ply, .off, .stl), found '" + ext + "'");

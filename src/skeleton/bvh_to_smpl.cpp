@@ -1,8 +1,6 @@
 #include "maskctl/skeleton/bvh_to_smpl.hpp"
 
-#include <algorithm>
-#include <cctype>
-
+#include "maskctl/core/file_extension.hpp"
 #include "maskctl/skeleton/forward_kinematics.hpp"
 #include "maskctl/skeleton/motion_export.hpp"
 
@@ -22,9 +20,7 @@ JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, float fps, 
 }
 
 JointPositions read_motion_file(const std::filesystem::path& path, RetargetReport* report) {
-  std::string ext = path.extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  if (ext == ".bvh") return bvh_file_to_smpl22(path, kMotionFps, report);
+  if (lower_extension(path) == ".bvh") return bvh_file_to_smpl22(path, kMotionFps, report);
   return read_joints_npy(path);
 }
 
