@@ -124,6 +124,46 @@ TEST(Bvh, MalformedFilesNameFileAndLine) {
   EXPECT_NE(error_of(nan).find("non-finite"), std::string::npos);
 }
 
+TEST(Bvh, ByteOrderMarkAndKeywordCaseAreThoseOfOtherExporters) {
+  // A Windows tool's UTF-8 mark, "End site", lower-case keywords and channel names: the same clip.
+  std::string odd = "\xEF\xBB\xBF" + std::string(kTwoJoint);
+  for (const char* kw : {"HIERARCHY", "ROOT", "JOINT", "OFFSET", "CHANNELS", "MOTION", "Frames", "Frame Time"}) {
+    for (size_t at = odd.find(kw); at != std::string::npos; at = odd.find(kw, at + 1))
+      for (size_t i = 0; i < std::string(kw).size(); ++i) odd[at + i] = char(std::tolower(static_cast<unsigned char>(odd[at + i])));
+  }
+  odd.replace(odd.find("End Site"), 8, "End site");
+  odd.replace(odd.find("Xrotation Yrotation Zrotation"), 9, "XROTATION");
+  ASSERT_EQ(odd.find("HIERARCHY"), std::string::npos);
+  BvhClip a = parse_bvh(kTwoJoint, "a.bvh"), b = parse_bvh(odd, "b.bvh");
+  ASSERT_EQ(b.skeleton.joints.size(), a.skeleton.joints.size());
+  EXPECT_TRUE(b.skeleton.joints[2].end_site);
+  EXPECT_EQ(b.skeleton.joints[1].channels, a.skeleton.joints[1].channels);
+  EXPECT_EQ(b.values, a.values);
+  EXPECT_EQ(b.frames, 2);
+  EXPECT_EQ(b.source, "b.bvh");
+}
+
+TEST(Bvh, ValuesTooLargeForSinglePrecisionJointsAreRefused) {
+  // 1e300 is a finite double but inf as the float joints hold it, and NaN after FK.
+  std::string s = kTwoJoint;
+  s.replace(s.rfind("10 20 30"), 2, "1e300");
+  std::string e = error_of(s);
+  EXPECT_NE(e.find("bad.bvh:20"), std::string::npos) << e;
+  EXPECT_NE(e.find("out of range"), std::string::npos) << e;
+  std::string off = kTwoJoint;
+  off.replace(off.find("OFFSET 1 0 0"), 12, "OFFSET 1 -2e7 0");
+  e = error_of(off);
+  EXPECT_NE(e.find("bad.bvh:8"), std::string::npos) << e;
+  EXPECT_NE(e.find("OFFSET"), std::string::npos) << e;
+  std::string count = kTwoJoint;
+  count.replace(count.find("CHANNELS 3"), 10, "CHANNELS 2.5");
+  EXPECT_NE(error_of(count).find("an integer in 0..6, found 2.5"), std::string::npos) << error_of(count);
+  // A value at the bound still reads.
+  std::string edge = kTwoJoint;
+  edge.replace(edge.rfind("10 20 30"), 2, "1e7");
+  EXPECT_DOUBLE_EQ(parse_bvh(edge, "edge.bvh").values[9], 1e7);
+}
+
 TEST(Bvh, ReadsRealSampleClips) {
   auto dir = test::sample_dir();
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no data at " << dir;

@@ -60,11 +60,12 @@ std::vector<Case> cases() {
   };
   bvh("empty file", "", {"clip.bvh", "HIERARCHY"});
   bvh("missing HIERARCHY keyword", "ROOT Hips\n{\n}\n", {"clip.bvh:1", "HIERARCHY"});
-  bvh("channel count out of range", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 9 Xposition\n}\n", {"clip.bvh:5", "channel count must be 0..6"});
+  bvh("channel count out of range", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 9 Xposition\n}\n", {"clip.bvh:5", "channel count must be an integer in 0..6, found 9"});
   bvh("unknown channel name", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 1 Wrotation\n}\n", {"clip.bvh:5", "Wrotation"});
   bvh("joint without OFFSET", "HIERARCHY\nROOT Hips\n{\n CHANNELS 0\n}\nMOTION\nFrames: 0\nFrame Time: 0.1\n", {"clip.bvh", "has no OFFSET"});
   bvh("malformed number in OFFSET", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 x 0\n}\n", {"clip.bvh:4", "expected an OFFSET coordinate", "'x'"});
   bvh("non-finite value", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 nan 0\n}\n", {"clip.bvh:4", "non-finite"});
+  bvh("value too large for single precision", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 1e300 0\n}\n", {"clip.bvh:4", "out of range", "an OFFSET coordinate"});
   bvh("negative frame count", kBvhHead + "MOTION\nFrames: -3\nFrame Time: 0.0333\n", {"clip.bvh:12", "non-negative integer"});
   bvh("frame count over the limit", kBvhHead + "MOTION\nFrames: 99999999999\nFrame Time: 0.0333\n", {"clip.bvh:12", "exceeds the limit"});
   bvh("zero frame time", kBvhHead + "MOTION\nFrames: 1\nFrame Time: 0\n0 0 0 0 0 0\n", {"clip.bvh", "frame time must be in (0, 10]"});

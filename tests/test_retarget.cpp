@@ -114,6 +114,22 @@ TEST(Retarget, ResamplesTo20FpsAndKeepsBonesRigid) {
   for (int t = 0; t < j.frames; t += 3) EXPECT_NEAR(len(t), len(0), 0.01);
 }
 
+TEST(Retarget, ASkeletonWithoutFramesIsRefusedNamingTheFile) {
+  auto dir = test::sample_dir();
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no data";
+  BvhClip c = read_bvh(dir / "dataset-2_walk_normal_001.bvh");
+  c.frames = 0;
+  c.values.clear();
+  try {
+    bvh_to_smpl22(c, bandai_namco_map(), 20.f);
+    FAIL() << "an empty motion was converted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.where().file, c.source);
+    EXPECT_NE(std::string(e.what()).find("no motion"), std::string::npos) << e.what();
+  }
+  EXPECT_NE(c.source.find("dataset-2_walk_normal_001.bvh"), std::string::npos);
+}
+
 TEST(Retarget, MapErrors) {
   try {
     parse_retarget_map("name: x\nunits_per_metre: 100\njoints:\n  pelvs: Hips\n", "m.yaml");

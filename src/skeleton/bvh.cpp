@@ -1,9 +1,10 @@
 #include "maskctl/skeleton/bvh.hpp"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
-#include <functional>
 #include <cstdlib>
+#include <functional>
 #include <iomanip>
 #include <sstream>
 
@@ -26,6 +27,20 @@ int Skeleton::find(const std::string& name) const {
 
 namespace {
 
+// Keywords are matched without case, as Blender's importer matches them: some exporters write
+// "End site" or "hierarchy".
+bool same_word(const std::string& a, const char* b) {
+  size_t i = 0;
+  for (; i < a.size() && b[i]; ++i)
+    if (std::tolower(static_cast<unsigned char>(a[i])) != std::tolower(static_cast<unsigned char>(b[i]))) return false;
+  return i == a.size() && !b[i];
+}
+
+// Beyond this a number is taken as corrupt rather than as a unit: ten kilometres in millimetres,
+// or a spin of more than 27,000 turns in degrees. Larger values turn into inf and NaN in the
+// single-precision joints.
+constexpr double kLargestBvhValue = 1e7;
+
 struct Token {
   std::string text;
   int line;
@@ -33,7 +48,10 @@ struct Token {
 
 class Lexer {
  public:
-  Lexer(const std::string& text, std::string name) : s_(text), name_(std::move(name)) {}
+  // A UTF-8 byte-order mark, which Windows tools write, is skipped.
+  Lexer(const std::string& text, std::string name) : s_(text), name_(std::move(name)) {
+    if (s_.compare(0, 3, "\xEF\xBB\xBF") == 0) p_ = 3;
+  }
 
   bool eof() {
     skip();
@@ -67,7 +85,7 @@ class Lexer {
   }
   void expect(const std::string& word) {
     Token t = next(("'" + word + "'").c_str());
-    if (t.text != word) fail(t, "expected '" + word + "'");
+    if (!same_word(t.text, word.c_str())) fail(t, "expected '" + word + "'");
   }
   double number(const char* what) {
     skip();
@@ -83,7 +101,19 @@ class Lexer {
     p_ += size_t(end - begin);
     if (p_ < s_.size() && !std::isspace(static_cast<unsigned char>(s_[p_])))
       throw Error({name_, ln}, std::string("malformed number, expected ") + what);
-    if (!std::isfinite(v)) throw Error({name_, ln}, std::string("non-finite value, expected finite ") + what);
+    if (!std::isfinite(v)) throw Error({name_, ln}, std::string("non-finite value, expected ") + what);
+    return v;
+  }
+  // An OFFSET coordinate or a channel value: bounded, unlike a count.
+  double value(const char* what) {
+    skip();
+    const int ln = line_;
+    const double v = number(what);
+    if (std::abs(v) > kLargestBvhValue) {
+      char shown[64];
+      std::snprintf(shown, sizeof shown, "%g", v);
+      throw Error({name_, ln}, std::string(shown) + " is out of range (|value| <= 1e7 expected), expected " + what);
+    }
     return v;
   }
   [[noreturn]] void fail(const Token& t, const std::string& msg) const {
@@ -110,7 +140,7 @@ class Lexer {
 Channel parse_channel(Lexer& lx, const Token& t) {
   static const char* names[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
   for (int i = 0; i < 6; ++i)
-    if (t.text == names[i]) return Channel(i);
+    if (same_word(t.text, names[i])) return Channel(i);
   lx.fail(t, "expected a channel name (Xposition..Zrotation)");
 }
 
@@ -130,25 +160,28 @@ void parse_joint(Lexer& lx, Skeleton& sk, int parent, std::string name, bool end
   for (;;) {
     Token t = lx.next("OFFSET, CHANNELS, JOINT, End Site or '}'");
     if (t.text == "}") break;
-    if (t.text == "OFFSET") {
-      for (int c = 0; c < 3; ++c) sk.joints[size_t(self)].offset[size_t(c)] = lx.number("an OFFSET coordinate");
+    if (same_word(t.text, "OFFSET")) {
+      for (int c = 0; c < 3; ++c) sk.joints[size_t(self)].offset[size_t(c)] = lx.value("an OFFSET coordinate");
       have_offset = true;
-    } else if (t.text == "CHANNELS") {
+    } else if (same_word(t.text, "CHANNELS")) {
       if (end_site) lx.fail(t, "End Site cannot have CHANNELS");
       if (!sk.joints[size_t(self)].channels.empty()) lx.fail(t, "second CHANNELS line for one joint");
       double n = lx.number("a channel count");
-      if (n != 0 && n != 3 && n != 6 && n != 1 && n != 2 && n != 4 && n != 5)
-        throw Error({lx.name(), t.line}, "channel count must be 0..6, found " + std::to_string(n));
+      if (!(n >= 0 && n <= 6 && n == std::floor(n))) {
+        char shown[64];
+        std::snprintf(shown, sizeof shown, "%.10g", n);
+        throw Error({lx.name(), t.line}, std::string("channel count must be an integer in 0..6, found ") + shown);
+      }
       for (int c = 0; c < int(n); ++c) {
         Token ct = lx.next("a channel name");
         sk.joints[size_t(self)].channels.push_back(parse_channel(lx, ct));
       }
-    } else if (t.text == "JOINT") {
+    } else if (same_word(t.text, "JOINT")) {
       if (end_site) lx.fail(t, "End Site cannot have children");
       Token nm = lx.name("a joint name");
       if (nm.text == "{" || nm.text == "}") lx.fail(nm, "expected a joint name");
       parse_joint(lx, sk, self, nm.text, false, lim, depth + 1);
-    } else if (t.text == "End") {
+    } else if (same_word(t.text, "End")) {
       if (end_site) lx.fail(t, "End Site cannot have children");
       lx.expect("Site");
       parse_joint(lx, sk, self, sk.joints[size_t(self)].name + "_end", true, lim, depth + 1);
@@ -164,19 +197,20 @@ void parse_joint(Lexer& lx, Skeleton& sk, int parent, std::string name, bool end
 BvhClip parse_bvh(const std::string& text, const std::string& name, const BvhLimits& lim) {
   Lexer lx(text, name);
   BvhClip clip;
+  clip.source = name;
   lx.expect("HIERARCHY");
   Token t = lx.next("ROOT");
-  if (t.text != "ROOT") lx.fail(t, "expected 'ROOT'");
+  if (!same_word(t.text, "ROOT")) lx.fail(t, "expected 'ROOT'");
   for (;;) {
     Token nm = lx.name("a root joint name");
     parse_joint(lx, clip.skeleton, -1, nm.text, false, lim, 0);
     Token k = lx.next("'MOTION' or another 'ROOT'");
-    if (k.text == "MOTION") break;
-    if (k.text != "ROOT") lx.fail(k, "expected 'MOTION'");
+    if (same_word(k.text, "MOTION")) break;
+    if (!same_word(k.text, "ROOT")) lx.fail(k, "expected 'MOTION'");
   }
   Token f = lx.next("'Frames:'");
-  if (f.text == "Frames") lx.expect(":");
-  else if (f.text != "Frames:") lx.fail(f, "expected 'Frames:'");
+  if (same_word(f.text, "Frames")) lx.expect(":");
+  else if (!same_word(f.text, "Frames:")) lx.fail(f, "expected 'Frames:'");
   double frames = lx.number("a frame count");
   if (frames < 0 || frames != std::floor(frames)) throw Error({name, lx.line()}, "frame count must be a non-negative integer");
   if (frames > double(lim.max_frames))
@@ -187,13 +221,17 @@ BvhClip parse_bvh(const std::string& text, const std::string& name, const BvhLim
     throw Error({name, lx.line()}, std::string("Frames: ") + shown + " exceeds the limit of " + std::to_string(lim.max_frames));
   }
   Token ft = lx.next("'Frame Time:'");
-  if (ft.text != "Frame") lx.fail(ft, "expected 'Frame Time:'");
+  if (!same_word(ft.text, "Frame")) lx.fail(ft, "expected 'Frame Time:'");
   Token ft2 = lx.next("'Time:'");
-  if (ft2.text == "Time") lx.expect(":");
-  else if (ft2.text != "Time:") lx.fail(ft2, "expected 'Time:'");
+  if (same_word(ft2.text, "Time")) lx.expect(":");
+  else if (!same_word(ft2.text, "Time:")) lx.fail(ft2, "expected 'Time:'");
   clip.frame_time = lx.number("a frame time in seconds");
   if (!(clip.frame_time > 0) || clip.frame_time > 10)
-    throw Error({name, lx.line()}, "frame time must be in (0, 10] seconds, found " + std::to_string(clip.frame_time));
+  {
+    char shown[64];
+    std::snprintf(shown, sizeof shown, "%g", clip.frame_time);
+    throw Error({name, lx.line()}, std::string("frame time must be in (0, 10] seconds, found ") + shown);
+  }
   int nch = clip.skeleton.channel_count();
   // Each value takes at least 2 bytes ("0 "): a larger claim than the file can hold is refused
   // before the buffer is allocated.
@@ -208,7 +246,7 @@ BvhClip parse_bvh(const std::string& text, const std::string& name, const BvhLim
       throw Error({name, lx.line()}, "file ends in frame " + std::to_string(i / size_t(std::max(nch, 1)) + 1) + " of " +
                                          std::to_string(clip.frames) + ": " + std::to_string(nch) +
                                          " channel values per frame expected");
-    clip.values[i] = lx.number("a channel value");
+    clip.values[i] = lx.value("a channel value");
   }
   if (!lx.eof()) {
     Token extra = lx.next("end of file");

@@ -1,5 +1,9 @@
 #include "maskctl/skeleton/bvh_to_smpl.hpp"
 
+#include <cmath>
+#include <string>
+
+#include "maskctl/core/error.hpp"
 #include "maskctl/core/file_extension.hpp"
 #include "maskctl/skeleton/forward_kinematics.hpp"
 #include "maskctl/skeleton/motion_export.hpp"
@@ -7,7 +11,17 @@
 namespace maskctl {
 
 JointPositions bvh_to_smpl22(const BvhClip& clip, const RetargetMap& map, float fps, RetargetReport* report) {
-  return resample(apply_retarget(map, clip.skeleton, forward_kinematics(clip), report), fps);
+  // A skeleton-only file is valid BVH but no motion: said here rather than as an empty array
+  // that every later step would refuse with less to go on.
+  if (clip.frames == 0) throw Error({clip.source}, "Frames: 0: the file holds a skeleton but no motion");
+  JointPositions out = resample(apply_retarget(map, clip.skeleton, forward_kinematics(clip), report), fps);
+  for (int t = 0; t < out.frames; ++t)
+    for (int j = 0; j < out.joints; ++j)
+      for (int c = 0; c < 3; ++c)
+        if (!std::isfinite(out.at(t, j)[c]))
+          throw Error({clip.source}, "forward kinematics gave a non-finite position for joint " + std::to_string(j) +
+                                         " in frame " + std::to_string(t) + " (values too large for single precision?)");
+  return out;
 }
 
 JointPositions bvh_file_to_smpl22(const std::filesystem::path& path, const RetargetMap& map, float fps, RetargetReport* report) {

@@ -26,6 +26,7 @@ struct Skeleton {
 // Channel values for all frames of one skeleton: frames * channel_count() doubles, in file
 // order (degrees for rotations).
 struct BvhClip {
+  std::string source;  // the file it was read from, for messages ("" when built in memory)
   Skeleton skeleton;
   double frame_time = 1.0 / 30.0;
   int frames = 0;
