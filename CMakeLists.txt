@@ -85,7 +85,7 @@ if(MASKCTL_WITH_GEOMETRY)
   endif()
   # Scene and goal specs: no libtorch, so the sanitizer build covers them.
   add_library(maskctl_geometry STATIC
-    src/scene/mesh.cpp src/scene/mesh_io.cpp src/scene/primitives.cpp src/scene/scene_file.cpp
+    src/scene/mesh.cpp src/scene/mesh_io.cpp src/scene/off_reader.cpp src/scene/primitives.cpp src/scene/scene_file.cpp
     src/scene/embree_scene.cpp src/scene/winding_number.cpp src/scene/signed_distance_grid.cpp src/scene/bake.cpp src/scene/baked_scene.cpp
     src/goals/goal_spec.cpp src/goals/route_planner.cpp src/goals/region_loop.cpp src/goals/ceres/route_smoothing.cpp
     src/render/motion_picture.cpp src/render/pose_strip.cpp src/render/cairo/canvas.cpp)

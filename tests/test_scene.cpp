@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <sstream>
 
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
@@ -125,6 +126,77 @@ TEST(MeshIo, AWronglyWoundQuadKeepsEveryTriangleInEveryFormat) {
     for (const auto& r : rep.repairs) turned |= r.find("turned 2 faces") != std::string::npos || r.find("turned 10 faces") != std::string::npos;
     EXPECT_TRUE(turned) << name << ": " << (rep.repairs.empty() ? "no repairs" : rep.repairs[0]);
   }
+}
+
+// Forms real files take that OpenMesh misreads: an OFF comment after the keyword (no faces at all),
+// counts on the keyword's line or glued to it (ModelNet), colours after vertices and faces; an OBJ
+// with a byte-order mark (its first vertex dropped, every index shifted) or a continued line; an
+// ASCII STL in capitals. Each must read as the same 1 x 0.8 x 1 box: volume 0.8 by hand.
+TEST(MeshIo, FormsOtherToolsWriteReadAsTheSameBox) {
+  auto dir = test::temp_dir("meshforms");
+  const float p[8][3] = {{1, 0, -0.5f}, {2, 0, -0.5f}, {2, 0.8f, -0.5f}, {1, 0.8f, -0.5f}, {1, 0, 0.5f}, {2, 0, 0.5f}, {2, 0.8f, 0.5f}, {1, 0.8f, 0.5f}};
+  const int quads[6][4] = {{4, 3, 2, 1}, {5, 6, 7, 8}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 4, 8, 7}, {4, 1, 5, 8}};
+  auto coords = [&](int i) {
+    std::ostringstream o;
+    o << p[i][0] << ' ' << p[i][1] << ' ' << p[i][2];
+    return o.str();
+  };
+  auto off_body = [&](const std::string& vertex_tail, const std::string& face_tail) {
+    std::string s;
+    for (int i = 0; i < 8; ++i) s += coords(i) + vertex_tail + "\n";
+    for (const auto& q : quads)
+      s += "4 " + std::to_string(q[0] - 1) + " " + std::to_string(q[1] - 1) + " " + std::to_string(q[2] - 1) + " " +
+           std::to_string(q[3] - 1) + face_tail + "\n";
+    return s;
+  };
+  std::string obj = "\xEF\xBB\xBF# exported on Windows\n";
+  for (int i = 0; i < 8; ++i) obj += "v " + coords(i) + "\n";
+  for (const auto& q : quads)
+    obj += "f " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " \\\n  " + std::to_string(q[2]) + " " + std::to_string(q[3]) + "\n";
+  std::string stl = "SOLID BOX\n";
+  for (const auto& q : quads)
+    for (int k : {1, 2}) {
+      stl += "  FACET NORMAL 0 0 0\n    OUTER LOOP\n";
+      for (int c : {q[0], q[k], q[k + 1]}) stl += "      VERTEX " + coords(c - 1) + "\n";
+      stl += "    ENDLOOP\n  ENDFACET\n";
+    }
+  stl += "ENDSOLID BOX\n";
+  const std::vector<std::pair<std::string, std::string>> files = {
+      {"comment.off", "OFF\n# written by a scanner\n8 6 0 # counts\n" + off_body(" # a vertex", "")},
+      {"one_line.off", "OFF 8 6 0\n" + off_body("", "")},
+      {"modelnet.off", "OFF8 6 0\n" + off_body("", "")},
+      {"colours.off", "COFF\n8 6 12\n" + off_body(" 255 128 0 255", " 200 10 10")},
+      {"bom_continued.obj", obj},
+      {"capitals.stl", stl},
+  };
+  for (const auto& [name, text] : files) {
+    write_text_atomically(dir / name, text);
+    TriangleMesh read = read_mesh(dir / name), fixed;
+    EXPECT_EQ(read.faces.size(), 12u) << name;
+    MeshReport rep = check_and_repair(read, fixed);
+    EXPECT_TRUE(rep.closed) << name;
+    EXPECT_NEAR(std::abs(signed_volume(fixed)), 0.8, 1e-5) << name;
+  }
+  // Still refused, naming the line: a binary OFF, a vertex line short of a coordinate, a face
+  // index past the vertices.
+  auto error_of = [&](const std::string& name, const std::string& text) {
+    write_text_atomically(dir / name, text);
+    try {
+      read_mesh(dir / name);
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_NE(error_of("binary.off", "OFF BINARY\n").find("binary OFF is not supported"), std::string::npos);
+  std::string e = error_of("short.off", "OFF\n# c\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(e.find("short.off:5"), std::string::npos) << e;
+  EXPECT_NE(e.find("three finite coordinates"), std::string::npos) << e;
+  e = error_of("index.off", "OFF 3 1\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n");
+  EXPECT_NE(e.find("index.off:5"), std::string::npos) << e;
+  EXPECT_NE(e.find("0..2"), std::string::npos) << e;
+  e = error_of("ends.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
+  EXPECT_NE(e.find("after 1 of 2 faces"), std::string::npos) << e;
 }
 
 // Unsigned area of triangles (m^2): a triangulation that strays outside its polygon covers more.

@@ -9,6 +9,7 @@
 #include <cctype>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string_view>
 #include <algorithm>
@@ -17,78 +18,49 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/file_extension.hpp"
 #include "maskctl/scene/polygon_triangulation.hpp"
+#include "off_reader.hpp"
 
 namespace maskctl::scene {
 namespace fs = std::filesystem;
 using OMesh = OpenMesh::TriMesh_ArrayKernelT<>;
 
+// A UTF-8 byte-order mark (Windows tools write one) and a line continued by a trailing '\' are
+// OBJ's, but OpenMesh reads the first line's keyword as "\xEF\xBB\xBFv", drops that vertex and
+// shifts every index after it. Returns the text with both undone, or nothing when it has neither.
+static std::optional<std::string> normalized_obj(const std::string& text) {
+  const bool bom = text.compare(0, 3, "\xEF\xBB\xBF") == 0;
+  if (!bom && text.find("\\\n") == std::string::npos && text.find("\\\r\n") == std::string::npos) return std::nullopt;
+  std::string out;
+  out.reserve(text.size());
+  for (size_t i = bom ? 3 : 0; i < text.size(); ++i) {
+    if (text[i] == '\\' && i + 1 < text.size() && text[i + 1] == '\n') {
+      out += ' ', ++i;
+    } else if (text[i] == '\\' && i + 2 < text.size() && text[i + 1] == '\r' && text[i + 2] == '\n') {
+      out += ' ', i += 2;
+    } else {
+      out += text[i];
+    }
+  }
+  return out;
+}
+
+// ASCII STL in capitals ("SOLID", "FACET NORMAL", as some CAD tools write it) is read by OpenMesh
+// only in lower case, and looks like a corrupt binary file otherwise.
+static bool is_upper_case_ascii_stl(const std::string& head) {
+  auto p = head.find_first_not_of(" \t\r\n");
+  return p != std::string::npos && head.compare(p, 5, "SOLID") == 0 && head.find("FACET", p) != std::string::npos;
+}
+
 // OpenMesh trusts header counts; a quick look at the header bounds them by the file size first.
-static void check_header_counts(const fs::path& path, const std::string& ext, const MeshLimits& lim) {
+// Returns the text OpenMesh should read instead of the file, when the file needs undoing first.
+static std::optional<std::string> check_header_counts(const fs::path& path, const std::string& ext, const MeshLimits& lim) {
   auto size = fs::file_size(path);
   std::ifstream in(path, std::ios::binary);
   auto refuse = [&](const std::string& what, unsigned long long n, unsigned long long limit) {
     throw Error({path.string()}, what + " count " + std::to_string(n) + " exceeds " + std::to_string(limit) +
                                      " (the file size or the limit; raise MeshLimits if this mesh is real)");
   };
-  if (ext == ".off") {
-    // Parsed as strictly as OpenMesh reads it: a lone keyword, then three plain integers
-    // (OpenMesh reads looser headers differently and would reserve whatever it finds).
-    static const std::vector<std::string> magics = {"OFF", "COFF", "NOFF", "CNOFF", "STOFF", "STCOFF", "STNOFF", "STCNOFF"};
-    std::string line, magic, extra;
-    int ln = 0;
-    auto next_line = [&] {
-      while (std::getline(in, line)) {
-        ++ln;
-        auto p = line.find_first_not_of(" \t\r");
-        if (p != std::string::npos && line[p] != '#') return true;
-      }
-      return false;
-    };
-    if (!next_line()) throw Error({path.string(), 1}, "empty OFF file");
-    std::istringstream ms(line);
-    ms >> magic;
-    if (std::find(magics.begin(), magics.end(), magic) == magics.end() || (ms >> extra))
-      throw Error({path.string(), ln}, "OFF file must start with a line 'OFF' (or COFF, NOFF, ...), found '" + line + "'");
-    if (!next_line()) throw Error({path.string(), ln}, "OFF header: vertex, face and edge counts expected");
-    std::istringstream cs(line);
-    std::vector<std::string> tok;
-    for (std::string t; cs >> t;) tok.push_back(t);
-    auto digits = [](const std::string& t) { return !t.empty() && t.size() < 19 && t.find_first_not_of("0123456789") == std::string::npos; };
-    if (tok.size() != 3 || !digits(tok[0]) || !digits(tok[1]) || !digits(tok[2]))
-      throw Error({path.string(), ln}, "OFF header: three non-negative integers (vertices faces edges) expected, found '" + line + "'");
-    unsigned long long nv = std::stoull(tok[0]), nf = std::stoull(tok[1]);
-    if (nv > lim.max_vertices || nv * 6 > size) refuse("vertex", nv, std::min<unsigned long long>(lim.max_vertices, size / 6));
-    if (nf > lim.max_faces || nf * 8 > size) refuse("face", nf, std::min<unsigned long long>(lim.max_faces, size / 8));
-    // OpenMesh reads each face line's corner count and then reads (and stores) that many indices
-    // even past the line's end, so a corrupt count is a multi-gigabyte allocation: check every
-    // face line's count first. Lines are counted as OpenMesh does: blank and '#' lines skipped.
-    for (unsigned long long v = 0; v < nv && next_line(); ++v) {
-      std::istringstream vs(line);
-      double x, y, z;
-      if (!(vs >> x >> y >> z))
-        throw Error({path.string(), ln}, "OFF vertex: three coordinates expected, found '" + line + "'");
-    }
-    // Each face: a corner count, then that many distinct vertex indices in 0..nv-1 (a colour may
-    // follow). OpenMesh hangs or reads out of range on faces that break this.
-    const unsigned long long max_corners = std::max<unsigned long long>(3, std::min<unsigned long long>(nv, lim.max_face_vertices));
-    for (unsigned long long f = 0; f < nf && next_line(); ++f) {
-      std::istringstream fs(line);
-      std::string count;
-      fs >> count;
-      if (!digits(count) || std::stoull(count) < 3 || std::stoull(count) > max_corners)
-        throw Error({path.string(), ln}, "OFF face: a corner count in 3.." + std::to_string(max_corners) +
-                                             " expected first (at most the vertex count and MeshLimits::max_face_vertices), found '" + count + "'");
-      std::vector<unsigned long long> corners;
-      for (unsigned long long k = 0, n = std::stoull(count); k < n; ++k) {
-        std::string t;
-        if (!(fs >> t) || !digits(t) || std::stoull(t) >= nv ||
-            std::find(corners.begin(), corners.end(), std::stoull(t)) != corners.end())
-          throw Error({path.string(), ln}, "OFF face: " + count + " distinct vertex indices in 0.." + std::to_string(nv ? nv - 1 : 0) +
-                                               " expected, found '" + line + "'");
-        corners.push_back(std::stoull(t));
-      }
-    }
-  } else if (ext == ".obj") {
+  if (ext == ".obj") {
     // OpenMesh's OBJ reader asserts (aborts) on a face corner without a vertex index ("f /1 2 3")
     // and indexes out of range on index 0 or a reference past the vertices: every face corner
     // is checked first. Corners are v, v/t, v//n or v/t/n; v counts from 1, or back from -1.
@@ -97,6 +69,8 @@ static void check_header_counts(const fs::path& path, const std::string& ext, co
     std::string text(size, '\0');
     in.read(text.data(), std::streamsize(size));
     text.resize(size_t(in.gcount()));
+    std::optional<std::string> normalized = normalized_obj(text);
+    if (normalized) text = *normalized;
     unsigned long long seen = 0;
     struct Forward {
       int line;
@@ -161,6 +135,7 @@ static void check_header_counts(const fs::path& path, const std::string& ext, co
     if (seen > lim.max_vertices) refuse("vertex", seen, lim.max_vertices);
     for (const auto& f : forward)
       if (f.index > seen) corner_error(f.line, f.corner, seen, f.seen);
+    return normalized;
   } else if (ext == ".ply") {
     // OpenMesh's PLY reader trusts the header's structure (a property before any element crashes
     // it), so the header is validated here first, line by line.
@@ -220,12 +195,18 @@ static void check_header_counts(const fs::path& path, const std::string& ext, co
     char head[80];
     uint32_t n = 0;
     if (in.read(head, 80) && in.read(reinterpret_cast<char*>(&n), 4) && std::string(head, 5) != "solid") {
+      if (is_upper_case_ascii_stl(std::string(head, 80))) {
+        std::string text = read_text_file(path);
+        std::transform(text.begin(), text.end(), text.begin(), [](char c) { return char(std::tolower(static_cast<unsigned char>(c))); });
+        return text;
+      }
       if (84 + uint64_t(n) * 50 != size)
         throw Error({path.string()}, "binary STL claims " + std::to_string(n) + " triangles but the file holds " +
                                          std::to_string((size - 84) / 50) + " (truncated?)");
       if (n > lim.max_faces) refuse("STL triangle", n, lim.max_faces);
     }
   }
+  return std::nullopt;
 }
 
 namespace {
@@ -311,15 +292,25 @@ TriangleMesh read_mesh(const fs::path& path, const MeshLimits& lim) {
   std::string ext = lower_extension(path);
   if (ext != ".obj" && ext != ".ply" && ext != ".off" && ext != ".stl")
     throw Error({path.string()}, "unsupported mesh format '" + ext + "' (OBJ, PLY, OFF or STL expected)");
-  check_header_counts(path, ext, lim);
   TriangleMesh out;
-  SoupImporter soup(out);
-  OpenMesh::IO::Options opt;
-  // OpenMesh prints its own complaints to std::cerr; we report one clear error instead.
-  std::streambuf* old = std::cerr.rdbuf(nullptr);
-  bool ok = OpenMesh::IO::IOManager().read(path.string(), soup, opt);
-  std::cerr.rdbuf(old);
-  if (!ok) throw Error({path.string()}, "cannot parse mesh (malformed " + ext.substr(1) + " file)");
+  if (ext == ".off") {
+    out = read_off(path, read_text_file(path), lim);
+  } else {
+    const std::optional<std::string> text = check_header_counts(path, ext, lim);
+    SoupImporter soup(out);
+    OpenMesh::IO::Options opt;
+    // OpenMesh prints its own complaints to std::cerr; we report one clear error instead.
+    std::streambuf* old = std::cerr.rdbuf(nullptr);
+    bool ok = false;
+    if (text) {
+      std::istringstream is(*text);
+      ok = OpenMesh::IO::IOManager().read(is, ext, soup, opt);
+    } else {
+      ok = OpenMesh::IO::IOManager().read(path.string(), soup, opt);
+    }
+    std::cerr.rdbuf(old);
+    if (!ok) throw Error({path.string()}, "cannot parse mesh (malformed " + ext.substr(1) + " file)");
+  }
   if (out.vertices.size() > lim.max_vertices) throw Error({path.string()}, "too many vertices");
   if (out.faces.size() > lim.max_faces) throw Error({path.string()}, "too many triangles");
   for (size_t v = 0; v < out.vertices.size(); ++v)

@@ -1,5 +1,6 @@
 #pragma once
-// Mesh files through OpenMesh's readers: OBJ, PLY, OFF, STL (ASCII and binary), read as a polygon
+// Mesh files through OpenMesh's readers: OBJ, PLY, STL (ASCII and binary), and OFF through our own
+// (src/scene/off_reader.hpp says why), read as a polygon
 // soup (no connectivity, so no face is dropped for clashing with another). Polygons are triangulated
 // (polygon_triangulation.hpp); counts are checked against documented limits before use.
 #include <filesystem>
