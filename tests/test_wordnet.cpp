@@ -4,6 +4,7 @@
 // (index search, data offsets, morphy, pointers) against the database.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <set>
 
 #include "maskctl/data/wordnet.hpp"
@@ -37,6 +38,31 @@ TEST(WordNet, ParaphrasesMapOntoTheCaptionsWords) {
     EXPECT_EQ(m->known, expect) << word << " (" << m->how << ")";
   }
   EXPECT_FALSE(data::map_to_known(*wordnet(), "xqzzy", known));  // not a word at all
+}
+
+// The captions' light verbs ("shows", "puts", "takes", "points", "makes") sit in some synset of
+// almost any verb's, through a sense no user means: "sits" as in "sits for a portrait" -> "model"
+// -> "show"; "down" as the verb of "down a drink". A wrong reading changes the motion, so no
+// reading is the right answer; a word's everyday senses still map.
+TEST(WordNet, ARareSenseOrPartOfSpeechGivesNoReading) {
+  if (!wordnet()) GTEST_SKIP() << "WordNet is not installed (Debian: wordnet-base)";
+  if (!std::filesystem::exists(data::WordNet::default_dir() / "cntlist.rev")) GTEST_SKIP() << "no cntlist.rev (sense counts)";
+  std::set<std::string> with_light_verbs = kKnown;
+  for (const char* w : {"shows", "puts", "takes", "points", "makes", "come", "back", "runs", "dances", "sprints", "jogs", "person", "strikes"})
+    with_light_verbs.insert(w);
+  auto known = [&](const std::string& w) { return with_light_verbs.count(w) > 0; };
+  for (const char* word : {"sits", "sitting", "stands", "lies", "down", "defends", "blocks", "balances"}) {
+    auto m = data::map_to_known(*wordnet(), word, known);
+    EXPECT_FALSE(m) << word << " read as '" << m->known << "' (" << m->how << ")";
+  }
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"spins", "turns"}, {"jog", "jogs"}, {"sprint", "sprints"}, {"dance", "dances"}, {"quickly", "fast"},
+      {"strolls", "walks"}, {"hops", "moves"}, {"lady", "woman"}, {"somebody", "person"}};
+  for (const auto& [word, expect] : cases) {
+    auto m = data::map_to_known(*wordnet(), word, known);
+    ASSERT_TRUE(m) << word;
+    EXPECT_EQ(m->known, expect) << word << " (" << m->how << ")";
+  }
 }
 
 TEST(WordNet, MorphyFindsBaseFormsFromRulesAndExceptions) {

@@ -109,7 +109,9 @@ std::vector<std::string> tokenize_words(const std::string& text) {
   std::string w;
   for (char c : text) {
     unsigned char u = static_cast<unsigned char>(c);
-    if (std::isalnum(u) || c == '\'') w += char(std::tolower(u));
+    // Bytes of a multi-byte UTF-8 letter stay in their word: "läuft" is one unknown word, not
+    // "l" and "uft".
+    if (std::isalnum(u) || c == '\'' || u >= 0x80) w += char(std::tolower(u));
     else if (!w.empty()) words.push_back(w), w.clear();
   }
   if (!w.empty()) words.push_back(w);

@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <map>
+#include <numeric>
 #include <set>
 #include <sstream>
 
@@ -17,6 +18,13 @@ namespace maskctl::data {
 namespace wordnet_detail {
 
 constexpr std::array<char, 4> kPos = {'n', 'v', 'a', 'r'};
+// A sense tagged less than this share as often as the lemma's most frequent one is not what a
+// user means by the word ("sits" as in "sits for a portrait" reads as "shows").
+constexpr double kDominantShare = 0.2;
+// A part of speech tagged less than this share as often as the word's most frequent one.
+constexpr double kMinorPartOfSpeech = 0.1;
+// Fewer tags than this (on a lemma's most frequent sense) say nothing about which sense is meant.
+constexpr int kMinEvidence = 5;
 const char* pos_name(char p) { return p == 'n' ? "noun" : p == 'v' ? "verb" : p == 'a' ? "adj" : "adv"; }
 
 // A sorted WordNet text file (index.*, *.exc): binary search on the first field of its lines.
@@ -43,8 +51,23 @@ struct SortedLines {
       else hi = mid;
     }
     if (lo == starts.size() || key(lo) != k) return "";
-    const size_t e = text.find('\n', starts[lo]);
-    return text.substr(starts[lo], (e == std::string::npos ? text.size() : e) - starts[lo]);
+    return line(lo);
+  }
+  // Every line whose first field starts with `prefix`, in order.
+  std::vector<std::string> with_prefix(const std::string& prefix) const {
+    size_t lo = 0, hi = starts.size();
+    while (lo < hi) {
+      const size_t mid = (lo + hi) / 2;
+      if (key(mid) < prefix) lo = mid + 1;
+      else hi = mid;
+    }
+    std::vector<std::string> out;
+    for (; lo < starts.size() && key(lo).substr(0, prefix.size()) == prefix; ++lo) out.push_back(line(lo));
+    return out;
+  }
+  std::string line(size_t i) const {
+    const size_t e = text.find('\n', starts[i]);
+    return text.substr(starts[i], (e == std::string::npos ? text.size() : e) - starts[i]);
   }
 };
 
@@ -66,6 +89,52 @@ using namespace wordnet_detail;
 struct WordNet::Files {
   std::map<char, SortedLines> index, exceptions;
   std::map<char, std::filesystem::path> data;
+  // cntlist.rev: how often each sense was tagged in the Brown corpus; empty when the file is absent.
+  SortedLines counts{std::string()};
+
+  // The synset offsets of `lemma`'s senses, sense 1 first (WordNet's frequency order).
+  std::vector<long> senses(const std::string& lemma, char pos) const {
+    // index line: lemma pos synset_cnt p_cnt [ptr_symbol...] sense_cnt tagsense_cnt offsets...
+    const std::vector<std::string> v = fields(index.at(pos).find(lemma));
+    std::vector<long> offsets;
+    if (v.size() < 4) return offsets;
+    const int synsets = std::atoi(v[2].c_str()), pointer_kinds = std::atoi(v[3].c_str());
+    for (size_t i = 4 + size_t(pointer_kinds) + 2; i < v.size() && int(offsets.size()) < synsets; ++i) offsets.push_back(std::atol(v[i].c_str()));
+    return offsets;
+  }
+  // Tag counts of `lemma`'s senses as a `pos`, by sense number - 1 (0 where untagged).
+  std::vector<int> sense_counts(const std::string& lemma, char pos) const {
+    // A sense key is lemma%ss_type:...; ss_type 1 noun, 2 verb, 3 adjective, 4 adverb, 5 satellite.
+    std::vector<std::string> types = {pos == 'n' ? "1" : pos == 'v' ? "2" : pos == 'a' ? "3" : "4"};
+    if (pos == 'a') types.push_back("5");
+    std::vector<int> out;
+    for (const auto& t : types)
+      for (const auto& line : counts.with_prefix(lemma + "%" + t + ":")) {
+        const std::vector<std::string> f = fields(line);
+        if (f.size() < 3) continue;
+        const int sense = std::atoi(f[1].c_str()), n = std::atoi(f[2].c_str());
+        if (sense < 1 || sense > 1000) continue;
+        if (out.size() < size_t(sense)) out.resize(size_t(sense), 0);
+        out[size_t(sense) - 1] += n;
+      }
+    return out;
+  }
+  // Whether sense `sense` (1-based) of `lemma` is one a reader would take it in: its first, or
+  // one tagged at least kDominantShare as often as its most frequent. With too few counts (no
+  // cntlist.rev, or "gal", tagged once, as a unit of acceleration), every sense: nothing says
+  // which is meant.
+  bool common_sense(const std::string& lemma, char pos, size_t sense) const {
+    if (counts.starts.empty() || sense == 1) return true;
+    const std::vector<int> c = sense_counts(lemma, pos);
+    const int most = c.empty() ? 0 : *std::max_element(c.begin(), c.end());
+    if (most < kMinEvidence) return true;
+    if (sense > c.size() || c[sense - 1] == 0) return false;
+    return c[sense - 1] >= kDominantShare * most;
+  }
+  int total_count(const std::string& lemma, char pos) const {
+    const std::vector<int> c = sense_counts(lemma, pos);
+    return std::accumulate(c.begin(), c.end(), 0);
+  }
 
   // A synset from its data file: "offset lex ss_type w_cnt(hex) word lex_id ... p_cnt ptr..."
   Synset synset(char pos, long offset) const {
@@ -108,6 +177,7 @@ std::optional<WordNet> WordNet::open(const std::filesystem::path& dir) try {
     const auto exc = dir / (std::string(pos_name(p)) + ".exc");
     files->exceptions.emplace(p, SortedLines(std::filesystem::exists(exc) ? read_text_file(exc) : std::string()));
   }
+  if (const auto counts = dir / "cntlist.rev"; std::filesystem::exists(counts)) files->counts = SortedLines(read_text_file(counts));
   WordNet w;
   w.files_ = std::move(files);
   return w;
@@ -147,33 +217,42 @@ std::vector<WordNet::Base> WordNet::base_forms(const std::string& word) const {
 
 std::vector<WordNet::Candidate> WordNet::related(const std::string& word) const {
   std::vector<Candidate> out;
-  std::set<std::string> seen{word};
-  auto offer = [&](const std::vector<std::string>& lemmas, const std::string& how, const std::string& removed) {
-    for (const auto& l : lemmas)
+  // The word itself is a candidate too: its other inflections may be known ("kick" -> "kicks").
+  std::set<std::string> seen;
+  auto offer = [&](const Synset& synset, const std::string& how, const std::string& removed) {
+    for (const auto& l : synset.lemmas)
       if (l.find('_') == std::string::npos && seen.insert(l).second) out.push_back({l, how, removed});
   };
-  for (const Base& b : base_forms(word)) {
-    // index line: lemma pos synset_cnt p_cnt [ptr_symbol...] sense_cnt tagsense_cnt offsets...
-    const std::vector<std::string> v = fields(files_->index.at(b.pos).find(b.lemma));
-    if (v.size() < 4) continue;
-    const int synsets = std::atoi(v[2].c_str()), pointer_kinds = std::atoi(v[3].c_str());
-    std::vector<long> offsets;
-    for (size_t i = 4 + size_t(pointer_kinds) + 2; i < v.size() && int(offsets.size()) < synsets; ++i) offsets.push_back(std::atol(v[i].c_str()));
-    // Sense by sense (WordNet orders them by frequency): its synonyms, the lemmas its
-    // derivational and pertainym pointers reach ("quickly" -> "quick"), then its hypernyms.
-    offer({b.lemma}, "base form", b.removed);  // "waving" -> "wave" -> "waves" before any synonym
-    for (long o : offsets) {
-      const Synset sense = files_->synset(b.pos, o);
-      offer(sense.lemmas, "synonym", b.removed);
+  std::vector<Base> bases = base_forms(word);
+  // A part of speech the word is seldom used in is dropped: "down" is an adverb 122 times in the
+  // counts and a verb ("to down a drink") 5, and as that verb it would read as "takes".
+  std::vector<int> totals;
+  for (const Base& b : bases) totals.push_back(files_->total_count(b.lemma, b.pos));
+  const int most = totals.empty() ? 0 : *std::max_element(totals.begin(), totals.end());
+  for (size_t i = 0; i < bases.size(); ++i) {
+    const Base& b = bases[i];
+    if (most >= 10 * kMinEvidence && totals[i] < kMinorPartOfSpeech * most) continue;
+    const std::vector<long> offsets = files_->senses(b.lemma, b.pos);
+    if (offsets.empty()) continue;
+    // Sense by sense (WordNet orders them by frequency): its synonyms, the lemmas its derivational
+    // and pertainym pointers reach ("quickly" -> "quick"), then, for its common senses only, its
+    // hypernyms. A rare sense's synonyms and stems still say what the word means ("quickly" ->
+    // "fast" is an untagged sense's); its hypernyms generalise a meaning nobody intended ("sits"
+    // as in "sits for a portrait" -> "model" -> "show").
+    if (seen.insert(b.lemma).second) out.push_back({b.lemma, "base form", b.removed});  // "waving" -> "wave" -> "waves" first
+    for (size_t k = 0; k < offsets.size(); ++k) {
+      const Synset sense = files_->synset(b.pos, offsets[k]);
+      offer(sense, "synonym", b.removed);
       for (const auto& [sym, to] : sense.pointers)
-        if (sym == "+" || sym == "\\") offer(files_->synset(to.second, to.first).lemmas, "derivation", b.removed);
+        if (sym == "+" || sym == "\\") offer(files_->synset(to.second, to.first), "derivation", b.removed);
+      if (!files_->common_sense(b.lemma, b.pos, k + 1)) continue;
       std::vector<Synset> level{sense};
       for (int depth = 0; depth < 2; ++depth) {
         std::vector<Synset> next;
         for (const Synset& s : level)
           for (const auto& [sym, to] : s.pointers)
             if (sym == "@" || sym == "@i") next.push_back(files_->synset(to.second, to.first));
-        for (const Synset& s : next) offer(s.lemmas, "hypernym", b.removed);
+        for (const Synset& s : next) offer(s, "hypernym", b.removed);
         level = std::move(next);
       }
     }

@@ -9,6 +9,11 @@
 // frequency order) its synonyms, the lemmas its derivational and pertainym pointers reach, and its
 // hypernyms breadth-first (two levels). A candidate is tried with the word's own inflection first
 // ("strolls" -> "walk" -> "walks"), then the other regular ones.
+//
+// Hypernyms are taken only from a word's common senses, and parts of speech it is seldom used in
+// are skipped, by the sense counts of cntlist.rev (the Brown corpus's tags): a wrong reading
+// changes the motion, where a dropped word only loses it ("down", an adverb 122 times and a verb
+// 5, would read as "takes").
 #include <filesystem>
 #include <functional>
 #include <memory>
