@@ -74,7 +74,7 @@ if(MASKCTL_WITH_GEOMETRY)
   pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
   # CGAL forces -frounding-math on whatever links it: it lives in its own internal target.
   add_library(maskctl_cgal STATIC src/scene/cgal/mesh_checks.cpp src/scene/cgal/aabb_distance.cpp src/scene/cgal/polygon_triangulation.cpp
-                                  src/goals/cgal/polygon_distance.cpp)
+                                  src/goals/cgal/polygon_distance.cpp src/goals/cgal/simple_polygon.cpp)
   target_include_directories(maskctl_cgal PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(maskctl_cgal PRIVATE CGAL::CGAL)
   # TBB (a dependency of Debian's CGAL and Embree) lets CGAL's self-intersection test use both

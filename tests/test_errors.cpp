@@ -125,6 +125,9 @@ std::vector<Case> cases() {
   goals("length out of range", "length: 1\n", {"goals.yaml:1", "length must be"});
   goals("box max below min", top + "  - type: region\n    box: {min: [1, 0, 1], max: [0, 2, 0]}\n", {"goals.yaml:5", "max is below min"});
   goals("polygon with two vertices", top + "  - type: region\n    polygon: [[0, 0], [1, 1]]\n", {"goals.yaml:5", "at least 3"});
+  goals("polygon whose edges cross (a bow tie)", top + "  - type: region\n    polygon: [[0, 0], [1, 1], [1, 0], [0, 1]]\n", {"goals.yaml:5", "cross or touch"});
+  goals("a key given twice", top + "  - type: waypoint\n    type: region\n    position: [0, 0, 0]\n    frame: 1\n", {"goals.yaml:5", "'type' is given twice"});
+  goals("two time windows", top + "  - type: waypoint\n    position: [0, 0, 0]\n    frame: 1\n    time: 2\n", {"goals.yaml:7", "not both 'frame' and 'time'"});
   goals("trajectory file missing", top + "  - type: trajectory\n    file: nowhere.csv\n", {"goals.yaml:5", "not found"});
   goals("negative weight", top + "  - type: waypoint\n    position: [0, 0, 0]\n    frame: 1\n    weight: -1\n", {"goals.yaml:7", "weight must be >= 0"});
   goals("waypoint without a time", top + "  - type: waypoint\n    position: [0, 0, 0]\n", {"goals.yaml:4", "frames"});
@@ -146,6 +149,7 @@ std::vector<Case> cases() {
   scn("missing mesh file", "objects:\n  - mesh: nowhere.obj\n", {"nowhere.obj"});
   scn("negative voxel size", "voxel: -0.1\nobjects: []\n", {"room.yaml:1", "voxel"});
   scn("unknown sign method", "sign: magic\nobjects: []\n", {"room.yaml:1", "sign"});
+  scn("a key given twice", "voxel: 0.02\nvoxel: 0.04\nobjects: []\n", {"room.yaml:2", "'voxel' is given twice"});
   scn("box with two sizes", "objects:\n  - box: {size: [1, 2]}\n", {"room.yaml:2", "size"});
 
   auto mesh = [&](std::string what, std::string name, std::string text, std::vector<std::string> expect) {

@@ -265,6 +265,37 @@ TEST(GoalSpec, ErrorsCarryLineColumnAndSuggestions) {
   EXPECT_NE(e.find("bad.yaml:1"), std::string::npos) << e;
 }
 
+// A spec that could be read two ways is refused, naming the key, rather than read one way.
+TEST(GoalSpec, ASpecReadableTwoWaysIsRefused) {
+  const std::string head = "length: 10\ngoals:\n  - type: ";
+  // yaml-cpp keeps a key given twice and returns the first: this goal was silently a waypoint.
+  std::string e = spec_error(head + "waypoint\n    type: region\n    frame: 3\n    position: [0, 0, 0]\n");
+  EXPECT_NE(e.find("bad.yaml:4:5"), std::string::npos) << e;
+  EXPECT_NE(e.find("'type' is given twice"), std::string::npos) << e;
+  e = spec_error(head + "waypoint\n    frame: 3\n    frames: all\n    position: [0, 0, 0]\n");
+  EXPECT_NE(e.find("not both 'frame' and 'frames'"), std::string::npos) << e;
+  e = spec_error("length: 10\nseconds: 4\ngoals: []\n");
+  EXPECT_NE(e.find("bad.yaml:2"), std::string::npos) << e;
+  EXPECT_NE(e.find("not both"), std::string::npos) << e;
+  // Every axis free: the goal held at every frame whatever the body did.
+  e = spec_error(head + "waypoint\n    frame: 3\n    position: [null, null, null]\n");
+  EXPECT_NE(e.find("at least one coordinate"), std::string::npos) << e;
+  // A bow tie has two insides; a corner visited twice pinches the ring into two.
+  const std::string region = head + "region\n    polygon: ";
+  e = spec_error(region + "[[-1, -1], [1, 1], [1, -1], [-1, 1]]\n");
+  EXPECT_NE(e.find("bad.yaml:4:14"), std::string::npos) << e;
+  EXPECT_NE(e.find("cross or touch"), std::string::npos) << e;
+  EXPECT_NE(spec_error(region + "[[0, 0], [2, 0], [1, 1], [2, 2], [0, 2], [1, 1]]\n").find("cross or touch"), std::string::npos);
+  EXPECT_NE(spec_error(region + "[[0, 0], [1, 0], [0, 0]]\n").find("3 distinct"), std::string::npos);
+  // The first corner repeated to close the ring, as GIS tools write it, and a corner given twice
+  // in a row are the square of four corners.
+  for (const char* ring : {"[[-1, -1], [1, -1], [1, 1], [-1, 1], [-1, -1]]", "[[-1, -1], [1, -1], [1, -1], [1, 1], [-1, 1]]"}) {
+    GoalSpec spec = parse_goal_spec(region + ring + "\n", "ring.yaml");
+    ASSERT_EQ(spec.goals.size(), 1u);
+    EXPECT_EQ(spec.goals[0].polygon.size(), 4u) << ring;
+  }
+}
+
 TEST(GoalSpec, ShippedSpecsCompile) {
   fs::path dir = fs::path(MASKCTL_SOURCE_DIR) / "objectives";
   int n = 0;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <set>
 
 #include "maskctl/core/atomic_file.hpp"
 
@@ -16,12 +17,38 @@ Where where(const std::string& file, const YAML::Node& node, const std::string& 
   return w;
 }
 
+// yaml-cpp keeps both entries of a key given twice and returns the first, so a goal with two
+// 'type' lines is silently the first type. Every map in the document is checked; a map reached
+// again through an alias is checked once (an alias bomb must not make this exponential).
+static void refuse_duplicate_keys(const std::string& file, const YAML::Node& root) {
+  std::vector<YAML::Node> todo{root};
+  std::set<int> seen_maps;  // by the position of the map in the text
+  while (!todo.empty()) {
+    YAML::Node n = todo.back();
+    todo.pop_back();
+    if (n.IsSequence()) {
+      for (const auto& child : n) todo.push_back(child);
+    } else if (n.IsMap()) {
+      if (!seen_maps.insert(n.Mark().pos).second) continue;
+      std::set<std::string> keys;
+      for (auto it = n.begin(); it != n.end(); ++it) {
+        if (it->first.IsScalar() && !keys.insert(it->first.Scalar()).second)
+          throw Error(where(file, it->first, it->first.Scalar()), "key '" + it->first.Scalar() + "' is given twice in one mapping");
+        todo.push_back(it->second);
+      }
+    }
+  }
+}
+
 YAML::Node load(const std::string& text, const std::string& file) {
+  YAML::Node root;
   try {
-    return YAML::Load(text);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     throw Error({file, e.mark.line + 1, e.mark.column + 1}, "YAML syntax error: " + e.msg);
   }
+  refuse_duplicate_keys(file, root);
+  return root;
 }
 
 YAML::Node load_file(const std::string& path) { return load(read_text_file(path), path); }

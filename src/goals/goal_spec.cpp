@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <set>
 #include <sstream>
 
@@ -13,6 +14,7 @@
 #include "maskctl/core/npy.hpp"
 #include "maskctl/core/yaml_util.hpp"
 #include "maskctl/goals/physical_limits.hpp"
+#include "maskctl/goals/simple_polygon.hpp"
 #include "maskctl/skeleton/motion.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
@@ -101,8 +103,11 @@ int frame_value(const Ctx& c, const YAML::Node& n, const std::string& key) {
 int second_value(const Ctx& c, const YAML::Node& n, const std::string& key) {
   double s = yaml::number(c.file, n, key);
   int f = int(std::lround(s * kMotionFps));
-  if (f < 0 || f >= c.length)
-    throw Error(yaml::where(c.file, n, key), "time " + n.Scalar() + " s is outside the motion's " + std::to_string((c.length - 1) / kMotionFps) + " s");
+  if (f < 0 || f >= c.length) {
+    char shown[32];
+    std::snprintf(shown, sizeof shown, "%.2f", double(c.length - 1) / kMotionFps);
+    throw Error(yaml::where(c.file, n, key), "time " + n.Scalar() + " s is outside the motion's " + shown + " s");
+  }
   return f;
 }
 
@@ -117,6 +122,13 @@ std::vector<int> range(const Ctx& c, const YAML::Node& n, const std::string& key
 }
 
 std::vector<int> frame_list(const Ctx& c, const YAML::Node& g, bool default_all) {
+  // Exactly one window key: with two, one would silently win.
+  std::vector<std::string> given;
+  for (const char* k : {"frame", "time", "frames", "seconds"})
+    if (g[k]) given.push_back(k);
+  if (given.size() > 1)
+    throw Error(yaml::where(c.file, g[given[1]], given[1]), "give one of 'frame', 'time', 'frames' or 'seconds', not both '" + given[0] + "' and '" +
+                                                                given[1] + "'");
   std::vector<int> v;
   if (g["frame"]) v = {frame_value(c, g["frame"], "frame")};
   else if (g["time"]) v = {second_value(c, g["time"], "time")};
@@ -290,8 +302,15 @@ Goal parse_goal(const Ctx& c, const YAML::Node& g, int index) {
       if (p.size() > c.lim.max_list) throw Error(yaml::where(c.file, p, "polygon"), "polygon longer than the limit");
       for (const auto& v : p) {
         auto xy = yaml::numbers(c.file, v, "polygon", 2);
-        o.polygon.push_back({xy[0], xy[1]});
+        // A corner given twice in a row, or the first repeated at the end to close the ring (as
+        // GIS tools write it), is one corner.
+        if (o.polygon.empty() || o.polygon.back() != std::array<double, 2>{xy[0], xy[1]}) o.polygon.push_back({xy[0], xy[1]});
       }
+      if (o.polygon.size() > 1 && o.polygon.front() == o.polygon.back()) o.polygon.pop_back();
+      if (o.polygon.size() < 3) throw Error(yaml::where(c.file, p, "polygon"), "a polygon needs at least 3 distinct [x, z] vertices");
+      if (!is_simple_polygon(o.polygon))
+        throw Error(yaml::where(c.file, p, "polygon"),
+                    "the polygon's edges cross or touch (a bow tie, or a corner visited twice): one ring that bounds one region expected");
     } else {
       throw Error(yaml::where(c.file, g, "region"), "a region needs 'box' or 'polygon'");
     }
@@ -334,6 +353,8 @@ Goal parse_goal(const Ctx& c, const YAML::Node& g, int index) {
     o.joints = {g["joint"] ? joint_index(c, g["joint"]) : int(smpl22::kPelvis)};
     o.frames = frame_list(c, g, false);
     auto p = point3(c, yaml::require(c.file, g, "position"), "position", &o.axes, 0.0);
+    if (!o.axes[0] && !o.axes[1] && !o.axes[2])
+      throw Error(yaml::where(c.file, g["position"], "position"), "every axis of 'position' is null: a waypoint needs at least one coordinate");
     o.targets.assign(o.frames.size(), p);
     if (!g["tolerance"]) o.tolerance = 0.05;
   } else {  // trajectory
@@ -365,6 +386,8 @@ static GoalSpec parse_goal_spec_impl(const std::string& text, const fs::path& pa
   GoalSpec s;
   s.file = path;
   if (root["prompt"]) s.prompt = yaml::string(file, root["prompt"], "prompt");
+  if (root["length"] && root["seconds"])
+    throw Error(yaml::where(file, root["seconds"], "seconds"), "give 'length' (frames) or 'seconds', not both");
   if (root["length"]) s.length = yaml::integer(file, root["length"], "length");
   else if (root["seconds"]) s.length = int(std::lround(yaml::number(file, root["seconds"], "seconds") * kMotionFps));
   if (length_override > 0) s.length = length_override;

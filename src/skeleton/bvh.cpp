@@ -226,8 +226,7 @@ BvhClip parse_bvh(const std::string& text, const std::string& name, const BvhLim
   if (same_word(ft2.text, "Time")) lx.expect(":");
   else if (!same_word(ft2.text, "Time:")) lx.fail(ft2, "expected 'Time:'");
   clip.frame_time = lx.number("a frame time in seconds");
-  if (!(clip.frame_time > 0) || clip.frame_time > 10)
-  {
+  if (!(clip.frame_time > 0) || clip.frame_time > 10) {
     char shown[64];
     std::snprintf(shown, sizeof shown, "%g", clip.frame_time);
     throw Error({name, lx.line()}, std::string("frame time must be in (0, 10] seconds, found ") + shown);
