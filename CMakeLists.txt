@@ -55,7 +55,7 @@ add_library(maskctl_base STATIC
   src/skeleton/smpl22.cpp src/skeleton/motion.cpp src/skeleton/bvh.cpp
   src/skeleton/forward_kinematics.cpp src/skeleton/retarget.cpp src/skeleton/smpl_bvh.cpp
   src/skeleton/body_pose.cpp src/skeleton/self_collision.cpp src/skeleton/ceres/skeleton_fit.cpp src/skeleton/foot_lock.cpp src/skeleton/fit_residual_bound.cpp
-  src/skeleton/bvh_to_smpl.cpp src/skeleton/motion_export.cpp src/features/recover_cpu.cpp
+  src/skeleton/bvh_to_smpl.cpp src/skeleton/motion_export.cpp src/skeleton/joints_plausibility.cpp src/features/recover_cpu.cpp
   src/features/humanml3d.cpp
   src/data/captions.cpp src/data/wordnet.cpp src/data/dataset_file.cpp src/data/build_dataset.cpp
   src/data/humanml3d_source.cpp src/eval/motion_metrics.cpp src/eval/text_motion_metrics.cpp src/eval/control_metrics.cpp

@@ -2,9 +2,13 @@
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/npy.hpp"
+#include "maskctl/skeleton/joints_plausibility.hpp"
+#include "maskctl/skeleton/motion_export.hpp"
+#include "maskctl/skeleton/smpl22.hpp"
 #include "test_util.hpp"
 
 using namespace maskctl;
@@ -97,4 +101,59 @@ TEST(Npy, FortranOrderAndBigEndianReadAsTheSameArray) {
   std::string maybe = npy_bytes("<f4", false, "(1,)", f32({1}));
   maybe.replace(maybe.find("False"), 5, "Maybe");
   EXPECT_THROW(parse_npy(maybe, "m.npy"), Error);
+}
+
+namespace {
+// A body of SMPL-22 joints, pelvis at hip height and head 0.47 m above it (the capture's median),
+// walking along +z; the other joints at the pelvis (the check reads pelvis and head only).
+JointPositions standing_body(int frames) {
+  JointPositions j = JointPositions::zeros(frames, smpl22::kJoints);
+  for (int t = 0; t < frames; ++t)
+    for (int k = 0; k < smpl22::kJoints; ++k) {
+      float* p = j.at(t, k);
+      p[0] = 0.1f, p[1] = k == smpl22::kHead ? 1.37f : 0.9f, p[2] = 0.05f * float(t);
+    }
+  return j;
+}
+JointPositions transformed(JointPositions j, const std::function<void(float*)>& f) {
+  for (int t = 0; t < j.frames; ++t)
+    for (int k = 0; k < j.joints; ++k) f(j.at(t, k));
+  return j;
+}
+bool says(const std::vector<std::string>& warnings, const std::string& what) {
+  return std::any_of(warnings.begin(), warnings.end(), [&](const std::string& w) { return w.find(what) != std::string::npos; });
+}
+}  // namespace
+
+// A user's joints in centimetres or Z up read without error and then score every goal wrongly;
+// the readers say so. By hand: 0.47 m is 47 cm, 470 mm, 18.5 in.
+TEST(JointsPlausibility, UnitsAndUpAxisOfAUsersJointsAreSaid) {
+  const JointPositions m = standing_body(30);
+  EXPECT_TRUE(joints_plausibility_warnings(m).empty());
+  auto scaled = [&](float k) { return transformed(m, [k](float* p) { p[0] *= k, p[1] *= k, p[2] *= k; }); };
+  EXPECT_TRUE(joints_plausibility_warnings(scaled(1.8f)).empty());  // a tall body is still metres
+  EXPECT_TRUE(says(joints_plausibility_warnings(scaled(100.f)), "centimetres"));
+  EXPECT_TRUE(says(joints_plausibility_warnings(scaled(1000.f)), "millimetres"));
+  EXPECT_TRUE(says(joints_plausibility_warnings(scaled(1.f / 0.0254f)), "inches"));
+  auto w = joints_plausibility_warnings(transformed(m, [](float* p) { std::swap(p[1], p[2]), p[1] = -p[1]; }));  // (x, y, z) -> (x, -z, y)
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("+z"), std::string::npos) << w[0];
+  EXPECT_TRUE(says(joints_plausibility_warnings(transformed(m, [](float* p) { p[1] = -p[1]; })), "-y"));
+  EXPECT_TRUE(says(joints_plausibility_warnings(JointPositions::zeros(5, smpl22::kJoints)), "one point"));
+}
+
+TEST(JointsPlausibility, CoordinatesBeyondTenKilometresAreRefusedByTheReader) {
+  auto dir = test::temp_dir("npy_far");
+  JointPositions m = standing_body(3);
+  m.at(1, smpl22::kLeftWrist)[1] = 1e30f;
+  write_npy(dir / "far.npy", {3, 22, 3}, m.xyz.data());
+  try {
+    read_joints_npy(dir / "far.npy");
+    FAIL() << "read";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("frame 1, joint 20"), std::string::npos) << e.what();
+  }
+  m.at(1, smpl22::kLeftWrist)[1] = 9e3f;  // 9 km: far, but a coordinate
+  write_npy(dir / "near.npy", {3, 22, 3}, m.xyz.data());
+  EXPECT_EQ(read_joints_npy(dir / "near.npy").frames, 3);
 }

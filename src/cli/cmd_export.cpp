@@ -19,6 +19,7 @@ void add_export(CLI::App& app, Globals& g) {
   c->add_flag("--raw-joints", o->raw, "keep the joints as they are (no skeleton fit); the BVH then differs where bones change length");
   c->callback([o, &g] {
     JointPositions j = read_joints_npy(o->motion, o->fps);
+    warn_if_implausible(o->motion, j);
     if (o->raw) {
       auto p = export_motion(o->out, j);
       if (!g.quiet) std::cout << "wrote " << p.npy.string() << ", " << p.bvh.string() << ", " << p.json.string() << " (raw joints)\n";

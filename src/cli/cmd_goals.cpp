@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "maskctl/core/error.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/objectives.hpp"
 
@@ -22,6 +23,7 @@ void add_goals(CLI::App& app, Globals& g) {
   e->add_flag("--json", o->json, "JSON output");
   e->callback([o, &g] {
     JointPositions j = read_motion_input(o->motion);
+    if (j.frames < 2) throw maskctl::Error({o->motion}, "1 frame: goals are evaluated on motions of at least 2 frames");
     auto compiled = goals::compile_goals(o->goals, j.frames, g.threads);
     torch::Tensor t = features::joints_to_tensor(j).unsqueeze(0);
     auto ev = compiled.evaluate(t);

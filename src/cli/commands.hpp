@@ -16,6 +16,8 @@ std::string shipped_path(const std::string& relative);
 // A --motion argument: a .npy of joints or a .bvh (skeleton::read_motion_file), the retarget's
 // warnings printed as convert prints them.
 JointPositions read_motion_input(const std::string& path);
+// Prints joints_plausibility_warnings for a user's joints file.
+void warn_if_implausible(const std::string& path, const JointPositions& joints);
 
 // A number above 0 that is not infinite or NaN (CLI::PositiveNumber lets NaN through).
 inline CLI::Validator positive_finite() {

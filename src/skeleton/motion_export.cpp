@@ -1,6 +1,7 @@
 #include "maskctl/skeleton/motion_export.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
@@ -21,8 +22,16 @@ JointPositions read_joints_npy(const std::filesystem::path& path, float fps) {
   if (a.shape.size() != 3 || a.shape[2] != 3 || a.shape[1] != 22 || a.shape[0] < 1)
     throw Error({path.string()}, "joints array [T,22,3] expected, found shape of rank " + std::to_string(a.shape.size()) +
                                      (a.shape.size() == 3 ? " [" + std::to_string(a.shape[0]) + "," + std::to_string(a.shape[1]) + "," + std::to_string(a.shape[2]) + "]" : ""));
-  for (float v : a.data)
-    if (!std::isfinite(v)) throw Error({path.string()}, "joints array holds a non-finite value");
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    if (!std::isfinite(a.data[i])) throw Error({path.string()}, "joints array holds a non-finite value");
+    // Beyond 10 km no motion is meant (and the skeleton fit's solver fails on it).
+    if (std::abs(a.data[i]) > 1e4f) {
+      char shown[160];
+      std::snprintf(shown, sizeof shown, "joint coordinate %g (frame %zu, joint %zu) is more than 10 km from the origin: metres expected",
+                    double(a.data[i]), i / 66, i / 3 % 22);
+      throw Error({path.string()}, shown);
+    }
+  }
   JointPositions p;
   p.frames = int(a.shape[0]);
   p.joints = 22;
