@@ -50,3 +50,17 @@ TEST(Captions, TokenizeAndTableErrors) {
     EXPECT_NE(std::string(e.what()).find("did you mean 'styles'"), std::string::npos) << e.what();
   }
 }
+
+TEST(Captions, MultiByteLettersStayInTheirWord) {
+  EXPECT_EQ(data::tokenize_words("ÜBER fast läuft"), (std::vector<std::string>{"\xc3\x9c" "ber", "fast", "l\xc3\xa4" "uft"}));
+  EXPECT_EQ(data::tokenize_words("走る, walks!"), (std::vector<std::string>{"走る", "walks"}));
+}
+
+// Against the Unicode standard's table of well-formed byte sequences (Table 3-7), by hand.
+TEST(Captions, Utf8IsCheckedByTheStandardsTable) {
+  for (const char* good : {"", "a person walks", "l\xc3\xa4uft", "\xe8\xb5\xb0", "\xf0\x9f\x8f\x83", "\xef\xbf\xbd", "\xf4\x8f\xbf\xbf"})
+    EXPECT_TRUE(data::is_utf8(good)) << good;
+  for (const char* bad : {"\xff\xfe bad", "\x80", "caf\xe9", "\xc0\xaf", "\xe0\x80\xaf", "\xed\xa0\x80", "\xf4\x90\x80\x80", "\xc3", "\xe8\xb5",
+                          "\xf0\x9f\x8f"})
+    EXPECT_FALSE(data::is_utf8(bad)) << testing::PrintToString(std::string(bad));
+}

@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "body_options.hpp"
 #include "schedule_options.hpp"
+#include "maskctl/core/json_text.hpp"
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/evaluation/generation_quality.hpp"
 #include "maskctl/evaluation/joint_control.hpp"
@@ -40,10 +41,10 @@ void emit_report(const Report& rep, nlohmann::json j, const std::string& cmd, co
   j["machine"] = runtime;
   j["note"] = note;
   if (!rep.out.empty()) {
-    write_text_atomically(rep.out + ".json", j.dump(2) + "\n");
+    write_text_atomically(rep.out + ".json", json_text(j) + "\n");
     write_text_atomically(rep.out + ".md", md);
   }
-  std::cout << (rep.json ? j.dump(2) + "\n" : md);
+  std::cout << (rep.json ? json_text(j) + "\n" : md);
 }
 
 std::string command_line(int argc, char** argv) {

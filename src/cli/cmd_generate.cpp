@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "body_options.hpp"
 #include "schedule_options.hpp"
+#include "maskctl/core/json_text.hpp"
 #include "maskctl/control/controlled_generator.hpp"
 #include "maskctl/control/objectives_for.hpp"
 #include "maskctl/core/atomic_file.hpp"
@@ -25,7 +26,8 @@
 
 namespace maskctl::cli {
 
-// `text#length` lines (length in frames, or NA for the model's choice).
+// `text#length` lines (length in frames, or NA for the model's choice); blank lines and lines that
+// start with '#' are skipped.
 static std::vector<model::GenerateRequest> read_prompts(const std::string& path, const model::Generator& gen) {
   std::istringstream in(read_text_file(path));
   std::vector<model::GenerateRequest> r;
@@ -34,7 +36,9 @@ static std::vector<model::GenerateRequest> read_prompts(const std::string& path,
   while (std::getline(in, line)) {
     ++ln;
     if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    const size_t first = line.find_first_not_of(" \t");
+    if (first == std::string::npos || line[first] == '#') continue;
+    if (!data::is_utf8(line)) throw Error({path, ln}, "prompt is not UTF-8 text (save the file as UTF-8)");
     auto h = line.rfind('#');
     model::GenerateRequest q;
     q.prompt = line.substr(0, h);
@@ -43,7 +47,7 @@ static std::vector<model::GenerateRequest> read_prompts(const std::string& path,
       if (len != "NA") {
         char* end = nullptr;
         long v = std::strtol(len.c_str(), &end, 10);
-        if (len.empty() || *end || !gen.check_frames(int(v)).empty())
+        if (len.empty() || *end || v < 0 || v > 1'000'000 || !gen.check_frames(int(v)).empty())
           throw Error({path, ln}, "length must be a frame count in " + std::to_string(model::kMinFrames) + ".." +
                                       std::to_string(gen.max_frames()) + " or NA, found '" + len + "'");
         q.frames = int(v);
@@ -144,6 +148,7 @@ void add_generate(CLI::App& app, Globals& g) {
     }
 #endif
     if (o->prompt.empty() && o->prompts.empty()) throw Error("generate: give --prompt TEXT or --prompts FILE");
+    if (!data::is_utf8(o->prompt)) throw Error("generate: the prompt is not UTF-8 text");
     if (o->samples < 1 || o->samples > 1024) throw Error("--num-samples must be in 1..1024");
     o->gen.fit_skeleton = !o->raw_joints;
     o->gen.fit.foot_lock.enabled = o->foot_lock == "on" || (o->foot_lock == "auto" && !o->controlled());
@@ -252,7 +257,7 @@ void add_generate(CLI::App& app, Globals& g) {
       if (row.contains("picture") && !g.quiet && !o->json)
         std::cout << "  picture: " << row["picture"].get<std::string>() << ", poses: " << row["poses_picture"].get<std::string>() << "\n";
     }
-    if (o->json) std::cout << nlohmann::json{{"samples", summary}, {"seconds", secs}}.dump(2) << "\n";
+    if (o->json) std::cout << json_text(nlohmann::json{{"samples", summary}, {"seconds", secs}}) << "\n";
     else if (!g.quiet) std::cout << "generated " << motions.size() << " motion(s) in " << secs << " s\n";
   });
 }

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "maskctl/core/json_text.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/features/joint_tensor.hpp"
 #include "maskctl/goals/objectives.hpp"
@@ -36,7 +37,7 @@ void add_goals(CLI::App& app, Globals& g) {
                      {"pass", pass}, {"outside_grid", r.outside_grid}});
     }
     if (o->json) {
-      std::cout << nlohmann::json{{"goals", out}, {"all_pass", all}, {"frames", j.frames}}.dump(2) << "\n";
+      std::cout << json_text(nlohmann::json{{"goals", out}, {"all_pass", all}, {"frames", j.frames}}) << "\n";
     } else {
       std::cout << std::left << std::setw(28) << "goal" << std::setw(16) << "type" << std::setw(12) << "error (m)" << std::setw(12) << "worst (m)" << std::setw(10) << "tol" << "result\n";
       for (const auto& r : out)

@@ -2,6 +2,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "maskctl/core/json_text.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/npy.hpp"
 #include "maskctl/goals/scene_fields.hpp"
@@ -40,7 +41,7 @@ void add_scene(CLI::App& app, Globals& g) {
     }
     j["triangles"] = tris;
     if (*json) {
-      std::cout << j.dump(2) << "\n";
+      std::cout << json_text(j) << "\n";
       return;
     }
     std::cout << checked->path << ": " << baked->scene.objects.size() << " objects, " << tris << " triangles\n";

@@ -17,6 +17,7 @@
 #include "maskctl/core/npy.hpp"
 #include "maskctl/core/progress.hpp"
 #include "maskctl/core/stable_hash.hpp"
+#include "maskctl/core/json_text.hpp"
 #include "maskctl/data/captions.hpp"
 #include "maskctl/data/humanml3d_source.hpp"
 #include "maskctl/features/humanml3d.hpp"
@@ -235,7 +236,7 @@ BuildReport build_dataset(const BuildOptions& opt) {
   nlohmann::json sk = nlohmann::json::array();
   for (const auto& [f, w] : rep.skipped) sk.push_back({{"file", f}, {"reason", w}});
   meta["skipped"] = sk;
-  write_text_atomically(opt.out / "meta.json", meta.dump(2) + "\n");
+  write_text_atomically(opt.out / "meta.json", json_text(meta) + "\n");
   return rep;
 }
 

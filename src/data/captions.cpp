@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cstdint>
 #include <set>
 
 #include "maskctl/core/atomic_file.hpp"
@@ -116,6 +117,24 @@ std::vector<std::string> tokenize_words(const std::string& text) {
   }
   if (!w.empty()) words.push_back(w);
   return words;
+}
+
+bool is_utf8(std::string_view s) {
+  static const uint32_t smallest[] = {0, 0x80, 0x800, 0x10000};  // below these, an overlong form
+  for (size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    const int n = c < 0x80 ? 0 : (c >> 5) == 0x6 ? 1 : (c >> 4) == 0xE ? 2 : (c >> 3) == 0x1E ? 3 : -1;  // continuation bytes
+    if (n < 0 || i + size_t(n) >= s.size() + (n == 0)) return false;
+    uint32_t cp = n == 0 ? c : n == 1 ? c & 0x1Fu : n == 2 ? c & 0x0Fu : c & 0x07u;
+    for (int k = 1; k <= n; ++k) {
+      const unsigned char d = static_cast<unsigned char>(s[i + size_t(k)]);
+      if ((d >> 6) != 0x2) return false;
+      cp = (cp << 6) | (d & 0x3Fu);
+    }
+    if (cp < smallest[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += size_t(n) + 1;
+  }
+  return true;
 }
 
 }  // namespace maskctl::data

@@ -6,6 +6,7 @@
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/npy.hpp"
+#include "maskctl/core/json_text.hpp"
 #include "maskctl/skeleton/bvh.hpp"
 #include "maskctl/skeleton/body_pose.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
@@ -89,7 +90,7 @@ ExportPaths export_motion(const std::filesystem::path& stem, const JointPosition
   if (fit) s["skeleton_fit"] = skeleton_fit_json(*fit);
   for (auto it = extra.begin(); it != extra.end(); ++it) s[it.key()] = it.value();
   s["files"] = {{"npy", p.npy.filename().string()}, {"bvh", p.bvh.filename().string()}};
-  write_text_atomically(p.json, s.dump(2) + "\n");
+  write_text_atomically(p.json, json_text(s) + "\n");
   return p;
 }
 

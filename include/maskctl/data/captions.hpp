@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace maskctl::data {
@@ -31,5 +32,9 @@ std::string swap_left_right(const std::string& text);
 
 // Lower-cased words of a caption (letters, digits and apostrophes).
 std::vector<std::string> tokenize_words(const std::string& text);
+
+// Whether `text` is well-formed UTF-8 (no stray continuation byte, overlong form, surrogate or
+// code point past U+10FFFF): a prompt goes into JSON, which must be UTF-8.
+bool is_utf8(std::string_view text);
 
 }  // namespace maskctl::data
