@@ -150,6 +150,11 @@ std::vector<Case> cases() {
   scn("negative voxel size", "voxel: -0.1\nobjects: []\n", {"room.yaml:1", "voxel"});
   scn("unknown sign method", "sign: magic\nobjects: []\n", {"room.yaml:1", "sign"});
   scn("a key given twice", "voxel: 0.02\nvoxel: 0.04\nobjects: []\n", {"room.yaml:2", "'voxel' is given twice"});
+  scn("a billion sphere segments (a 12 GB mesh)", "objects:\n  - sphere: {radius: 1, segments: 1000000000}\n", {"room.yaml:2", "'segments' must be an integer in 3..1024"});
+  scn("a scale with a zero", "objects:\n  - box: {size: [1, 1, 1]}\n    scale: [1, 0, 1]\n", {"room.yaml:3", "must not be 0"});
+  scn("rotate_y and rotate", "objects:\n  - box: {size: [1, 1, 1]}\n    rotate_y: 10\n    rotate: [0, 20, 0]\n", {"room.yaml:4", "not both"});
+  scn("voxel coarser than a limb", "voxel: 2\nobjects: []\n", {"room.yaml:1", "at most 0.5 m"});
+  scn("negative padding", "padding: -1\nobjects: []\n", {"room.yaml:1", "'padding' must be >= 0"});
   scn("box with two sizes", "objects:\n  - box: {size: [1, 2]}\n", {"room.yaml:2", "size"});
 
   auto mesh = [&](std::string what, std::string name, std::string text, std::vector<std::string> expect) {

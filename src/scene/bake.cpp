@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <thread>
 
@@ -86,7 +87,13 @@ SignedDistanceGrid sdf_grid_frame(const std::vector<SdfObject>& objects, const B
     g.dims[c] = std::max(2, int(std::ceil((box.max[c] - box.min[c]) / opt.voxel)) + 1);
     total *= size_t(g.dims[c]);
   }
-  if (total > size_t(1) << 31) throw Error("SDF bake: grid of " + std::to_string(total) + " voxels is too large; use a larger voxel");
+  if (total > size_t(1) << 31) {
+    char extent[160];
+    std::snprintf(extent, sizeof extent, "%.4g x %.4g x %.4g m", double(box.max[0] - box.min[0]), double(box.max[1] - box.min[1]),
+                  double(box.max[2] - box.min[2]));
+    throw Error("SDF bake: grid of " + std::to_string(total) + " voxels is too large: the scene spans " + extent +
+                " with padding (an object far from the others, or in other units?); use a larger voxel or 'bounds'");
+  }
   return g;
 }
 

@@ -65,6 +65,15 @@ float positive(const std::string& file, const YAML::Node& n, const std::string& 
   return float(v);
 }
 
+// A primitive's resolution: bounded, since a billion segments is a 12 GB mesh before any check.
+int resolution(const std::string& file, const YAML::Node& n, const std::string& key, int lo, int hi) {
+  const int v = yaml::integer(file, n, key);
+  if (v < lo || v > hi)
+    throw Error(yaml::where(file, n, key), "'" + key + "' must be an integer in " + std::to_string(lo) + ".." + std::to_string(hi) + ", found " + n.Scalar());
+  return v;
+}
+constexpr int kMaxSegments = 1024, kMaxSubdivisions = 256;
+
 // Rotation from Euler angles in degrees, applied x, then y, then z (R = Rz Ry Rx).
 std::array<float, 9> rotation(float ax, float ay, float az) {
   float a = ax * float(M_PI) / 180, b = ay * float(M_PI) / 180, c = az * float(M_PI) / 180;
@@ -90,7 +99,10 @@ static Scene parse_scene_impl(const std::string& text, const fs::path& path, boo
     z_up = up == "z";
   }
   if (root["voxel"]) s.bake.voxel = positive(file, root["voxel"], "voxel");
+  // Coarser than this, the grid cannot tell a limb from the wall it touches.
+  if (s.bake.voxel > 0.5f) throw Error(yaml::where(file, root["voxel"], "voxel"), "'voxel' must be at most 0.5 m, found " + root["voxel"].Scalar());
   if (root["padding"]) s.bake.padding = float(yaml::number(file, root["padding"], "padding"));
+  if (s.bake.padding < 0) throw Error(yaml::where(file, root["padding"], "padding"), "'padding' must be >= 0, found " + root["padding"].Scalar());
   if (root["sign"]) {
     std::string m = yaml::string(file, root["sign"], "sign");
     if (m == "ray_parity") s.bake.sign = SignMethod::kRayParity;
@@ -144,14 +156,15 @@ static Scene parse_scene_impl(const std::string& text, const fs::path& path, boo
       auto sz = vec3(file, yaml::require(file, b, "size"), "size");
       for (float v : sz)
         if (!(v > 0)) throw Error(yaml::where(file, b["size"], "size"), "box sizes must be > 0");
-      m = make_box(sz[0], sz[1], sz[2], b["subdivisions"] ? std::max(1, yaml::integer(file, b["subdivisions"], "subdivisions")) : 1);
+      m = make_box(sz[0], sz[1], sz[2], b["subdivisions"] ? resolution(file, b["subdivisions"], "subdivisions", 1, kMaxSubdivisions) : 1);
       so.source = "box";
     }
     if (o["sphere"]) {
       ++kinds;
       YAML::Node b = o["sphere"];
       yaml::check_keys(file, b, {"radius", "segments"}, "sphere");
-      m = make_sphere(positive(file, yaml::require(file, b, "radius"), "radius"), b["segments"] ? yaml::integer(file, b["segments"], "segments") : 24);
+      m = make_sphere(positive(file, yaml::require(file, b, "radius"), "radius"),
+                      b["segments"] ? resolution(file, b["segments"], "segments", 3, kMaxSegments) : 24);
       so.source = "sphere";
     }
     if (o["cylinder"]) {
@@ -159,7 +172,7 @@ static Scene parse_scene_impl(const std::string& text, const fs::path& path, boo
       YAML::Node b = o["cylinder"];
       yaml::check_keys(file, b, {"radius", "height", "segments"}, "cylinder");
       m = make_cylinder(positive(file, yaml::require(file, b, "radius"), "radius"), positive(file, yaml::require(file, b, "height"), "height"),
-                        b["segments"] ? yaml::integer(file, b["segments"], "segments") : 24);
+                        b["segments"] ? resolution(file, b["segments"], "segments", 3, kMaxSegments) : 24);
       so.source = "cylinder";
     }
     if (o["plane"]) {
@@ -167,7 +180,8 @@ static Scene parse_scene_impl(const std::string& text, const fs::path& path, boo
       YAML::Node b = o["plane"];
       yaml::check_keys(file, b, {"size", "subdivisions"}, "plane");
       auto sz = yaml::numbers(file, yaml::require(file, b, "size"), "size", 2);
-      m = make_plane(float(sz[0]), float(sz[1]), b["subdivisions"] ? std::max(1, yaml::integer(file, b["subdivisions"], "subdivisions")) : 1);
+      if (!(sz[0] > 0 && sz[1] > 0)) throw Error(yaml::where(file, b["size"], "size"), "plane sizes must be > 0");
+      m = make_plane(float(sz[0]), float(sz[1]), b["subdivisions"] ? resolution(file, b["subdivisions"], "subdivisions", 1, kMaxSubdivisions) : 1);
       so.source = "plane";
     }
     if (kinds != 1)
@@ -175,10 +189,19 @@ static Scene parse_scene_impl(const std::string& text, const fs::path& path, boo
     // Transform: units and up axis first (mesh files), then scale, rotate, translate.
     std::array<float, 3> sc{1, 1, 1};
     if (o["scale"]) {
-      if (o["scale"].IsSequence()) sc = vec3(file, o["scale"], "scale");
-      else sc[0] = sc[1] = sc[2] = positive(file, o["scale"], "scale");
+      if (o["scale"].IsSequence()) {
+        sc = vec3(file, o["scale"], "scale");
+        // A negative component mirrors (the winding is turned back in transformed()); a zero one
+        // flattens the object into a sheet that is no obstacle.
+        for (float v : sc)
+          if (v == 0) throw Error(yaml::where(file, o["scale"], "scale"), "scale components must not be 0 (negative mirrors)");
+      } else {
+        sc[0] = sc[1] = sc[2] = positive(file, o["scale"], "scale");
+      }
     }
     std::array<float, 3> rot{0, 0, 0};
+    if (o["rotate_y"] && o["rotate"])
+      throw Error(yaml::where(file, o["rotate"], "rotate"), "give 'rotate_y' or 'rotate', not both");
     if (o["rotate_y"]) rot[1] = float(yaml::number(file, o["rotate_y"], "rotate_y"));
     if (o["rotate"]) rot = vec3(file, o["rotate"], "rotate");
     std::array<float, 3> tr{0, 0, 0};
