@@ -125,13 +125,16 @@ TEST(Bvh, MalformedFilesNameFileAndLine) {
 }
 
 TEST(Bvh, ByteOrderMarkAndKeywordCaseAreThoseOfOtherExporters) {
-  // A Windows tool's UTF-8 mark, "End site", lower-case keywords and channel names: the same clip.
+  // A Windows tool's UTF-8 mark, "End site", lower-case keywords and channel names, "Frames:2":
+// the same clip.
   std::string odd = "\xEF\xBB\xBF" + std::string(kTwoJoint);
   for (const char* kw : {"HIERARCHY", "ROOT", "JOINT", "OFFSET", "CHANNELS", "MOTION", "Frames", "Frame Time"}) {
     for (size_t at = odd.find(kw); at != std::string::npos; at = odd.find(kw, at + 1))
       for (size_t i = 0; i < std::string(kw).size(); ++i) odd[at + i] = char(std::tolower(static_cast<unsigned char>(odd[at + i])));
   }
   odd.replace(odd.find("End Site"), 8, "End site");
+  odd.replace(odd.find("frames: 2"), 9, "frames:2");                   // the count glued on
+  odd.replace(odd.find("frame time: 0.05"), 16, "frame time :0.05");   // a space before the colon
   odd.replace(odd.find("Xrotation Yrotation Zrotation"), 9, "XROTATION");
   ASSERT_EQ(odd.find("HIERARCHY"), std::string::npos);
   BvhClip a = parse_bvh(kTwoJoint, "a.bvh"), b = parse_bvh(odd, "b.bvh");

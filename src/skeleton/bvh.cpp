@@ -83,6 +83,16 @@ class Lexer {
     p_ = end;
     return first;
   }
+  // "Frames:" and "Time:" as exporters write them: "Frames: 10", "Frames:10", "Frames : 10".
+  void expect_label(const char* word, const char* expected) {
+    skip();
+    const size_t n = std::char_traits<char>::length(word);
+    if (s_.size() - p_ < n || !same_word(s_.substr(p_, n), word)) fail(next(expected), std::string("expected ") + expected);
+    p_ += n;
+    while (p_ < s_.size() && (s_[p_] == ' ' || s_[p_] == '\t')) ++p_;
+    if (p_ >= s_.size() || s_[p_] != ':') fail(next(expected), std::string("expected ") + expected);
+    ++p_;
+  }
   void expect(const std::string& word) {
     Token t = next(("'" + word + "'").c_str());
     if (!same_word(t.text, word.c_str())) fail(t, "expected '" + word + "'");
@@ -208,9 +218,7 @@ BvhClip parse_bvh(const std::string& text, const std::string& name, const BvhLim
     if (same_word(k.text, "MOTION")) break;
     if (!same_word(k.text, "ROOT")) lx.fail(k, "expected 'MOTION'");
   }
-  Token f = lx.next("'Frames:'");
-  if (same_word(f.text, "Frames")) lx.expect(":");
-  else if (!same_word(f.text, "Frames:")) lx.fail(f, "expected 'Frames:'");
+  lx.expect_label("Frames", "'Frames:'");
   double frames = lx.number("a frame count");
   if (frames < 0 || frames != std::floor(frames)) throw Error({name, lx.line()}, "frame count must be a non-negative integer");
   if (frames > double(lim.max_frames))
@@ -222,9 +230,7 @@ BvhClip parse_bvh(const std::string& text, const std::string& name, const BvhLim
   }
   Token ft = lx.next("'Frame Time:'");
   if (!same_word(ft.text, "Frame")) lx.fail(ft, "expected 'Frame Time:'");
-  Token ft2 = lx.next("'Time:'");
-  if (same_word(ft2.text, "Time")) lx.expect(":");
-  else if (!same_word(ft2.text, "Time:")) lx.fail(ft2, "expected 'Time:'");
+  lx.expect_label("Time", "'Time:'");
   clip.frame_time = lx.number("a frame time in seconds");
   if (!(clip.frame_time > 0) || clip.frame_time > 10) {
     char shown[64];
