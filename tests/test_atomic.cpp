@@ -31,3 +31,18 @@ TEST(AtomicFile, MissingFileErrorNamesPath) {
     EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml"), std::string::npos);
   }
 }
+
+// "" or "dir/" names no file: refused before anything is written, where the rename used to fail
+// with "No such file or directory", and the motion export used to write hidden .npy/.bvh/.json.
+TEST(AtomicFile, APathThatNamesNoFileIsRefusedAndWritesNothing) {
+  auto dir = test::temp_dir("atomic_nofile");
+  for (const std::filesystem::path& p : {std::filesystem::path(), dir / ""}) {
+    try {
+      write_text_atomically(p, "x");
+      FAIL() << "wrote " << p;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("names no file"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+}

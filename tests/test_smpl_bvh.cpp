@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "maskctl/core/error.hpp"
+
 #include "maskctl/features/humanml3d.hpp"
 #include "maskctl/skeleton/bvh.hpp"
 #include "maskctl/skeleton/bvh_to_smpl.hpp"
@@ -59,4 +61,8 @@ TEST(SmplBvh, ExportWritesAllThreeFiles) {
   EXPECT_EQ(test::max_abs_diff(n, p), 0.0);
   EXPECT_NO_THROW(read_bvh(paths.bvh));
   EXPECT_TRUE(std::filesystem::exists(paths.json));
+  // A stem that names a folder would write the hidden files .npy, .bvh and .json in it.
+  auto empty = test::temp_dir("export_folder");
+  EXPECT_THROW(export_motion(empty / "", p), Error);
+  EXPECT_TRUE(std::filesystem::is_empty(empty));
 }

@@ -25,6 +25,7 @@ void fsync_path(const fs::path& p, bool directory) {
 
 void write_file_atomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
   static std::atomic<unsigned> counter{0};
+  if (!path.has_filename()) throw Error({path.string()}, "output path names no file (a folder or nothing given)");
   fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
   if (!fs::exists(dir)) {
     std::error_code ec;

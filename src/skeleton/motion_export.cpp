@@ -79,6 +79,8 @@ nlohmann::json skeleton_fit_json(const SkeletonFitResult& f) {
 
 ExportPaths export_motion(const std::filesystem::path& stem, const JointPositions& joints, const nlohmann::json& extra,
                           const SkeletonFitResult* fit) {
+  // "" or "out/" would write the hidden files .npy, .bvh and .json.
+  if (!stem.has_filename()) throw Error({stem.string()}, "output stem names no file: a stem such as out/walk expected (it writes out/walk.npy, .bvh, .json)");
   ExportPaths p{stem, stem, stem};
   p.npy += ".npy";
   p.bvh += ".bvh";
