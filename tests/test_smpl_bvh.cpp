@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include "maskctl/core/error.hpp"
-
 #include "maskctl/features/humanml3d.hpp"
 #include "maskctl/skeleton/bvh.hpp"
 #include "maskctl/skeleton/bvh_to_smpl.hpp"
