@@ -203,7 +203,32 @@ TEST(TrainTransformer, InitStartsFromTheCheckpointsWeightsWithTheNewDropout) {
   bad.init = dir / "missing.ckpt";
   EXPECT_NE(bad.Validate().find("--init"), std::string::npos);
   bad.init = dir / "tok" / "tokenizer.ckpt";  // another stage's checkpoint is an error, not garbage
-  EXPECT_THROW(bad.Run(), Error);
+  try {
+    bad.Run();
+    FAIL() << "a tokenizer checkpoint started a residual transformer";
+  } catch (const Error& e) {
+    // Said by its kind, not by the first field the other kind lacks.
+    EXPECT_NE(std::string(e.what()).find("holds a 'tokenizer' model, a 'residual' model was expected"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TrainTransformer, ShapeSettingsAreRefusedBeforeAnyDivisionByThem) {
+  TrainTransformerJob j;
+  j.opt.data = "unused";
+  j.opt.out = "unused";
+  j.tokenizer = "tokenizer.ckpt";
+  ASSERT_EQ(j.Validate(), "");
+  TrainTransformerJob z = j;
+  z.cfg.heads = 0;  // d_model % 0 was a SIGFPE
+  EXPECT_NE(z.Validate().find("--heads must be in 1..64"), std::string::npos) << z.Validate();
+  z = j;
+  z.cfg.ff = 0;
+  EXPECT_NE(z.Validate().find("--ff"), std::string::npos);
+  z = j;
+  z.cond_drop = 2;
+  EXPECT_NE(z.Validate().find("--cond-drop must be in [0, 1]"), std::string::npos);
+  z.cond_drop = -1;  // the default: chosen per kind
+  EXPECT_EQ(z.Validate(), "");
 }
 
 TEST(TrainTransformer, ItRecordsItsTokenizersCodesAndAFolderWithAnotherTokenizerIsRefused) {

@@ -16,6 +16,9 @@ Normaliser Normaliser::from_vectors(const std::vector<float>& m, const std::vect
 }
 
 Normaliser Normaliser::from_dataset_dir(const std::filesystem::path& dir) {
+  if (!std::filesystem::is_directory(dir)) throw Error({dir.string()}, "dataset folder not found (maskctl data build --out DIR writes one)");
+  if (!std::filesystem::exists(dir / "mean.npy"))
+    throw Error({dir.string()}, "not a dataset folder: it has no mean.npy (maskctl data build --out DIR writes one)");
   NpyArray m = read_npy(dir / "mean.npy"), s = read_npy(dir / "std.npy");
   if (m.size() != 263 || s.size() != 263) throw Error({(dir / "mean.npy").string()}, "263 values expected");
   std::vector<float> sd = s.data;

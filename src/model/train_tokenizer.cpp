@@ -31,7 +31,10 @@ std::string TrainTokenizerJob::Validate() const {
   if (code_noise > 0 && !decoder_only) return "--code-noise needs --decoder-only (the encoder's own codes are what it corrupts)";
   if (decoder_only && init.empty()) return "--decoder-only needs --init (the tokenizer whose codes stay)";
   if (!init.empty() && !std::filesystem::exists(init)) return "--init: no such checkpoint: " + init.string();
-  if (cfg.quantizers < 1 || cfg.codes < 2 || cfg.width < 4 || cfg.code_dim < 2) return "tokenizer configuration out of range";
+  if (cfg.quantizers < 1 || cfg.quantizers > 64) return "--quantizers must be in 1..64";
+  if (cfg.codes < 2 || cfg.codes > 65536) return "--codes must be in 2..65536";
+  if (cfg.width < 4 || cfg.width > 4096) return "--width must be in 4..4096";
+  if (cfg.code_dim < 2 || cfg.code_dim > 4096) return "--code-dim must be in 2..4096";
   return "";
 }
 

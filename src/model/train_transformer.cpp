@@ -18,11 +18,15 @@ std::string TrainTransformerJob::Validate() const {
   std::string e = opt.Validate();
   if (!e.empty()) return e;
   if (tokenizer.empty()) return "--tokenizer checkpoint is required";
+  if (cfg.heads < 1 || cfg.heads > 64) return "--heads must be in 1..64";  // before the modulo: 0 heads was a SIGFPE
+  if (cfg.d_model < 1 || cfg.d_model > 4096) return "--d-model must be in 1..4096";
   if (cfg.d_model % cfg.heads) return "--d-model must be a multiple of --heads";
+  if (cfg.ff < 1 || cfg.ff > 65536) return "--ff must be in 1..65536";
   if (cfg.layers < 1 || cfg.layers > 64) return "--layers must be in 1..64";
   if (!(cfg.dropout >= 0 && cfg.dropout < 1)) return "--dropout must be in [0, 1)";
   if (!init.empty() && !std::filesystem::exists(init)) return "--init: no such checkpoint: " + init.string();
   if (!(label_smoothing >= 0 && label_smoothing < 1)) return "--label-smoothing must be in [0, 1)";
+  if (cond_drop != -1 && !(cond_drop >= 0 && cond_drop <= 1)) return "--cond-drop must be in [0, 1]";
   return "";
 }
 

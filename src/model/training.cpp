@@ -17,6 +17,7 @@ std::string TrainOptions::Validate() const {
   if (save_every < 1) return "--save-every must be >= 1";
   if (eval_every < 1) return "--eval-every must be >= 1";
   if (log_every < 1) return "--log-every must be >= 1";
+  if (!(max_minutes >= 0)) return "--max-minutes must be >= 0 (0: no limit)";
   return "";
 }
 
