@@ -53,6 +53,14 @@ void save_checkpoint(const std::filesystem::path& path, const std::string& kind,
   write_file_atomically(path, [&](std::ostream& o) { o.write(b.data(), std::streamsize(b.size())); });
 }
 
+void require_checkpoint_kind(const std::string& name, const nlohmann::json& meta, const std::string& kind) {
+  if (!meta.is_object() || !meta.contains("kind") || !meta["kind"].is_string())
+    throw Error({name, 0, 0, "kind"}, "checkpoint metadata has no model kind");
+  const std::string found = meta["kind"];
+  auto a = [](const std::string& k) { return std::string(!k.empty() && std::string("aeiou").find(k[0]) != std::string::npos ? "an '" : "a '") + k + "'"; };
+  if (!kind.empty() && found != kind) throw Error({name, 0, 0, "kind"}, "checkpoint holds " + a(found) + " model, " + a(kind) + " model was expected");
+}
+
 LoadedCheckpoint parse_checkpoint(const std::string& b, const std::string& name, const std::string& kind,
                                   const nlohmann::json* expected, torch::nn::Module* module,
                                   torch::optim::Optimizer* optimizer) {
@@ -81,11 +89,7 @@ LoadedCheckpoint parse_checkpoint(const std::string& b, const std::string& name,
     throw Error({name}, std::string("checkpoint metadata is not JSON: ") + e.what());
   }
   std::string params = section("parameters"), opt = section("optimizer state");
-  if (!out.meta.is_object() || !out.meta.contains("kind") || !out.meta["kind"].is_string())
-    throw Error({name, 0, 0, "kind"}, "checkpoint metadata has no model kind");
-  std::string found = out.meta["kind"];
-  if (!kind.empty() && found != kind)
-    throw Error({name, 0, 0, "kind"}, "checkpoint holds a '" + found + "' model, a '" + kind + "' model was expected");
+  require_checkpoint_kind(name, out.meta, kind);
   if (expected && (!out.meta.contains("config") || out.meta["config"] != *expected))
     throw Error({name, 0, 0, "config"}, "checkpoint configuration " + (out.meta.contains("config") ? out.meta["config"].dump() : "null") +
                                             " does not match the expected " + expected->dump());

@@ -33,8 +33,7 @@ static Loaded load_module(const std::filesystem::path& p, const char* kind, Fini
   nlohmann::json meta = read_checkpoint_meta(p);
   // The kind first: a t2m checkpoint given as the tokenizer lacks the tokenizer's fields, and
   // "configuration is incomplete: key 'input_dim' not found" would not say that.
-  if (meta.is_object() && meta.contains("kind") && meta["kind"].is_string() && meta["kind"].get<std::string>() != kind)
-    throw Error({p.string(), 0, 0, "kind"}, "checkpoint holds a '" + meta["kind"].get<std::string>() + "' model, a '" + kind + "' model was expected");
+  require_checkpoint_kind(p.string(), meta, kind);
   return guarded(p, [&] {
     Loaded t;
     nlohmann::json cfg = config_of(p, meta);

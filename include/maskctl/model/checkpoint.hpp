@@ -26,6 +26,8 @@ struct LoadedCheckpoint {
 
 // Reads meta only (checks magic, version and checksum).
 nlohmann::json read_checkpoint_meta(const std::filesystem::path& path, const CheckpointLimits& lim = {});
+// Refuses metadata without a model kind, or of another kind than `kind` ("" takes any), naming both.
+void require_checkpoint_kind(const std::string& name, const nlohmann::json& meta, const std::string& kind);
 
 // Loads into `module` (whose shapes must match); `expected_config` must equal meta["config"].
 LoadedCheckpoint load_checkpoint(const std::filesystem::path& path, const std::string& kind,
