@@ -231,7 +231,9 @@ std::vector<WordNet::Candidate> WordNet::related(const std::string& word) const 
   const int most = totals.empty() ? 0 : *std::max_element(totals.begin(), totals.end());
   for (size_t i = 0; i < bases.size(); ++i) {
     const Base& b = bases[i];
-    if (most >= 10 * kMinEvidence && totals[i] < kMinorPartOfSpeech * most) continue;
+    // Only where the share itself is evidence (the word tagged often enough that its 10% is).
+    const double minor = kMinorPartOfSpeech * most;
+    if (minor >= kMinEvidence && totals[i] < minor) continue;
     const std::vector<long> offsets = files_->senses(b.lemma, b.pos);
     if (offsets.empty()) continue;
     // Sense by sense (WordNet orders them by frequency): its synonyms, the lemmas its derivational
