@@ -467,4 +467,22 @@ TEST(Goals, ABareMeshBecomesASceneWithAFloorUnderItAndTheArrival) {
   EXPECT_THROW(compile_goal_request(r), Error);
   r.scene.clear();
   EXPECT_THROW(compile_goal_request(r), Error);  // --avoid without a scene
+  // A goal spec's own `scene:` may name a mesh too, read in metres, Y up (it was refused as
+  // "expected a mapping for scene" at the mesh's line 1): the same crate written that way.
+  std::string metres;
+  for (float x : X)
+    for (float y : Y)
+      for (float z : Z) metres += "v " + std::to_string(x / 100) + " " + std::to_string(z / 100) + " " + std::to_string(-y / 100) + "\n";
+  metres += obj.substr(obj.find("f "));
+  write_text_atomically(dir / "crate_m.obj", metres);
+  write_text_atomically(dir / "spec.yaml", "length: 40\nscene: crate_m.obj\ngoals:\n  - type: obstacle\n");
+  CompiledGoals from_spec = compile_goals(dir / "spec.yaml");
+  ASSERT_NE(from_spec.scene(), nullptr);
+  ASSERT_EQ(from_spec.scene()->scene.objects.size(), 2u);
+  EXPECT_EQ(from_spec.scene()->scene.objects[0].name, "floor");
+  scene::Box3 m = scene::bounds(from_spec.scene()->scene.objects[1].mesh);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(m.min[c], b.min[c], 1e-5) << c;
+    EXPECT_NEAR(m.max[c], b.max[c], 1e-5) << c;
+  }
 }

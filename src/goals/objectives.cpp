@@ -17,8 +17,17 @@ CompiledGoals::CompiledGoals(GoalSpec spec, std::shared_ptr<const scene::BakedSc
 CompiledGoals compile_goals(const std::filesystem::path& path, int length, int threads, GoalLossOptions loss) {
   GoalSpec s = read_goal_spec(path, length);
   std::shared_ptr<const scene::BakedScene> baked;
-  if (!s.scene.empty()) baked = scene::bake_scene(scene::read_scene(s.scene, false), threads, false);
+  // A spec's scene may be a bare mesh, read as --scene reads one with its defaults (metres, Y up,
+  // a floor under it).
+  if (!s.scene.empty()) baked = scene::bake_scene(scene::read_scene_or_mesh(s.scene, "m", "y", {{0, 0}}, false), threads, false);
   return CompiledGoals(std::move(s), baked, loss);
+}
+
+// The motion starts at the origin; a floor made for a bare mesh also covers the arrival.
+static std::vector<std::array<double, 2>> cover_of(const GoalRequest& r) {
+  std::vector<std::array<double, 2>> cover{{0, 0}};
+  if (r.quick.arrive) cover.push_back(r.quick.arrive_xz);
+  return cover;
 }
 
 // Goals query the obstacles' SDF only and never report self-intersections: both are skipped
@@ -34,13 +43,10 @@ CompiledGoals compile_goal_request(const GoalRequest& r) {
   add_quick_goals(s, r.quick);
   std::shared_ptr<const scene::BakedScene> baked;
   if (!r.scene.empty()) {
-    // The motion starts at the origin; a floor made for a bare mesh also covers the arrival.
-    std::vector<std::array<double, 2>> cover{{0, 0}};
-    if (r.quick.arrive) cover.push_back(r.quick.arrive_xz);
-    baked = scene::bake_scene(scene::read_scene_or_mesh(r.scene, r.units, r.up_axis, cover, false), r.threads, false);
+    baked = scene::bake_scene(scene::read_scene_or_mesh(r.scene, r.units, r.up_axis, cover_of(r), false), r.threads, false);
     s.scene = r.scene;
   } else if (!s.scene.empty()) {
-    baked = scene::bake_scene(scene::read_scene(s.scene, false), r.threads, false);
+    baked = scene::bake_scene(scene::read_scene_or_mesh(s.scene, "m", "y", cover_of(r), false), r.threads, false);
   }
   if (s.needs_scene() && !baked) throw Error("goals: --avoid and obstacle goals need a scene (--scene FILE or the spec's 'scene')");
   if (s.goals.empty()) throw Error("goals: nothing to optimise (give --goals, --avoid or --arrive)");
