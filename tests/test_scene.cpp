@@ -197,6 +197,20 @@ TEST(MeshIo, FormsOtherToolsWriteReadAsTheSameBox) {
   EXPECT_NE(e.find("0..2"), std::string::npos) << e;
   e = error_of("ends.off", "OFF\n3 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n");
   EXPECT_NE(e.find("after 1 of 2 faces"), std::string::npos) << e;
+  // PLY: a face past the vertices and a body shorter than its header were dropped or read as
+  // garbage faces (OpenMesh reads on past the end); both are refused.
+  const std::string ply_head = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                               "element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n";
+  e = error_of("past.ply", ply_head + "3 0 1 2\n3 0 1 7\n");
+  EXPECT_NE(e.find("1 face names vertices outside 0..2"), std::string::npos) << e;
+  e = error_of("short.ply", ply_head + "3 0 1 2\n");
+  EXPECT_NE(e.find("declares 5 rows"), std::string::npos) << e;
+  EXPECT_NE(e.find("4 lines follow"), std::string::npos) << e;
+  std::string bin = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n"
+                    "element face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  bin += std::string(3 * 12, '\0');  // the vertices, and no face: 13 bytes short
+  e = error_of("short_bin.ply", bin);
+  EXPECT_NE(e.find("need at least 49 bytes but 36 follow"), std::string::npos) << e;
 }
 
 // Unsigned area of triangles (m^2): a triangulation that strays outside its polygon covers more.

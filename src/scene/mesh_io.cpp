@@ -144,8 +144,21 @@ static std::optional<std::string> check_header_counts(const fs::path& path, cons
     auto is_type = [&](const std::string& t) { return std::find(types.begin(), types.end(), t) != types.end(); };
     std::string line;
     int ln = 0;
-    bool have_element = false, ended = false;
+    bool have_element = false, ended = false, ascii = false;
     auto bad = [&](const std::string& what) { throw Error({path.string(), ln}, "PLY header: " + what + ", found '" + line + "'"); };
+    // Each element's row count and its smallest row (bytes in a binary file): the body must hold
+    // them, or OpenMesh reads past the end and makes faces of what it finds.
+    struct Element {
+      unsigned long long rows, min_row_bytes;
+    };
+    std::vector<Element> elements;
+    auto type_size = [](const std::string& t) -> unsigned long long {
+      if (t == "char" || t == "uchar" || t == "int8" || t == "uint8") return 1;
+      if (t == "short" || t == "ushort" || t == "int16" || t == "uint16") return 2;
+      if (t == "double" || t == "float64") return 8;
+      return 4;
+    };
+    std::string element_name;
     while (std::getline(in, line)) {
       ++ln;
       if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -163,6 +176,7 @@ static std::optional<std::string> check_header_counts(const fs::path& path, cons
         std::string extra;
         if (w != "format" || (f != "ascii" && f != "binary_little_endian" && f != "binary_big_endian") || v != "1.0" || (ls >> extra))
           bad("'format ascii|binary_little_endian|binary_big_endian 1.0' expected");
+        ascii = f == "ascii";
         continue;
       }
       if (w == "end_header") {
@@ -177,20 +191,41 @@ static std::optional<std::string> check_header_counts(const fs::path& path, cons
         unsigned long long limit = kind == "vertex" ? lim.max_vertices : lim.max_faces;
         if (n > limit || n > size) refuse(std::string("PLY ") + kind, n, std::min<unsigned long long>(limit, size));
         have_element = true;
+        elements.push_back({n, 0});
+        element_name = kind;
       } else if (w == "property") {
         if (!have_element) bad("'property' before any 'element'");
         std::string t, a, b, name, extra;
         if (!(ls >> t)) bad("'property TYPE NAME' expected");
         if (t == "list") {
           if (!(ls >> a >> b >> name) || !is_type(a) || !is_type(b) || (ls >> extra)) bad("'property list COUNT_TYPE ITEM_TYPE NAME' expected");
+          elements.back().min_row_bytes += type_size(a) + (element_name == "face" ? 3 * type_size(b) : 0);
         } else if (!is_type(t) || !(ls >> name) || (ls >> extra)) {
           bad("'property TYPE NAME' expected");
+        } else {
+          elements.back().min_row_bytes += type_size(t);
         }
       } else {
         bad("'element', 'property', 'comment' or 'end_header' expected");
       }
     }
     if (!ended) throw Error({path.string(), ln}, "PLY header has no 'end_header'");
+    unsigned long long rows = 0, bytes = 0;
+    for (const auto& e : elements) rows += e.rows, bytes += e.rows * e.min_row_bytes;
+    if (ascii) {
+      unsigned long long lines = 0;
+      while (std::getline(in, line))
+        if (line.find_first_not_of(" \t\r") != std::string::npos) ++lines;
+      if (lines < rows)
+        throw Error({path.string()}, "PLY header declares " + std::to_string(rows) + " rows (vertices, faces, ...) but " +
+                                         std::to_string(lines) + " lines follow it (truncated?)");
+    } else {
+      const auto at = in.tellg();
+      const unsigned long long body = at < 0 ? 0 : size - (unsigned long long)at;
+      if (body < bytes)
+        throw Error({path.string()}, "PLY header's elements need at least " + std::to_string(bytes) + " bytes but " + std::to_string(body) +
+                                         " follow it (truncated?)");
+    }
   } else if (ext == ".stl") {
     char head[80];
     uint32_t n = 0;
@@ -232,7 +267,10 @@ class SoupImporter final : public OpenMesh::IO::BaseImporter {
   FH add_face(const VHandles& corners) override {
     if (corners.size() < 3) return FH();
     for (const VH& v : corners)
-      if (!v.is_valid() || size_t(v.idx()) >= out_.vertices.size()) return FH();
+      if (!v.is_valid() || size_t(v.idx()) >= out_.vertices.size()) {
+        ++out_of_range_;
+        return FH();
+      }
     std::vector<uint32_t> c;
     for (const VH& v : corners) c.push_back(uint32_t(v.idx()));
     for (const auto& t : triangulate_polygon(out_.vertices, c)) out_.faces.push_back(t);
@@ -280,9 +318,13 @@ class SoupImporter final : public OpenMesh::IO::BaseImporter {
   void set_status(FH, const OpenMesh::Attributes::StatusInfo&) override {}
   void add_texture_information(int, std::string) override {}
 
+  // Faces whose corners are not vertices of the file: refused after the read, not dropped.
+  size_t out_of_range() const { return out_of_range_; }
+
  private:
   TriangleMesh& out_;
   size_t polygons_ = 0;
+  size_t out_of_range_ = 0;
 };
 
 }  // namespace
@@ -310,6 +352,10 @@ TriangleMesh read_mesh(const fs::path& path, const MeshLimits& lim) {
     }
     std::cerr.rdbuf(old);
     if (!ok) throw Error({path.string()}, "cannot parse mesh (malformed " + ext.substr(1) + " file)");
+    if (soup.out_of_range() > 0)
+      throw Error({path.string()}, (soup.out_of_range() == 1 ? std::string("1 face names") : std::to_string(soup.out_of_range()) + " faces name") +
+                                       " vertices outside 0.." +
+                                       std::to_string(out.vertices.empty() ? 0 : out.vertices.size() - 1) + " (the file's vertices)");
   }
   if (out.vertices.size() > lim.max_vertices) throw Error({path.string()}, "too many vertices");
   if (out.faces.size() > lim.max_faces) throw Error({path.string()}, "too many triangles");
