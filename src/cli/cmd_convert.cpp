@@ -18,7 +18,7 @@ void add_convert(CLI::App& app, Globals& g) {
   c->add_option("input", o->in, "input .bvh file")->required();
   c->add_option("--out", o->out, "output .npy file")->required();
   c->add_option("--map", o->map, "retarget map YAML (default: the built-in map the joint names pick: maskctl's SMPL-22 export, Bandai Namco, Mixamo, CMU, Biovision/MotionBuilder, SMPL; docs/retarget.md)");
-  c->add_option("--fps", o->fps, "output frame rate")->capture_default_str();
+  c->add_option("--fps", o->fps, "output frame rate")->capture_default_str()->check(frame_rate());
   c->callback([o, &g] {
     BvhClip clip = read_bvh(o->in);
     RetargetMap map = o->map.empty() ? builtin_map_for(clip.skeleton, o->in) : read_retarget_map(o->map);

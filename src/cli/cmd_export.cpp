@@ -15,7 +15,7 @@ void add_export(CLI::App& app, Globals& g) {
   auto* c = app.add_subcommand("export", "joints .npy [T,22,3] -> STEM.npy and STEM.bvh of one fixed-skeleton fit (SMPL-like, cm) and STEM.json");
   c->add_option("--motion", o->motion, "joints .npy [T,22,3]")->required();
   c->add_option("--out", o->out, "output stem (STEM.npy, STEM.bvh, STEM.json)")->required();
-  c->add_option("--fps", o->fps, "frame rate of the motion")->capture_default_str();
+  c->add_option("--fps", o->fps, "frame rate of the motion")->capture_default_str()->check(frame_rate());
   c->add_flag("--raw-joints", o->raw, "keep the joints as they are (no skeleton fit); the BVH then differs where bones change length");
   c->callback([o, &g] {
     JointPositions j = read_joints_npy(o->motion, o->fps);

@@ -31,6 +31,19 @@ inline CLI::Validator positive_finite() {
       "POSITIVE");
 }
 
+// A frame rate: finite, above 0 and at most 1000 (a 1e9 fps resample asks for a vector past max_size).
+inline CLI::Validator frame_rate() {
+  return CLI::Validator(
+      [](std::string& s) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(s.c_str(), &end);
+        if (end == s.c_str() || *end != '\0' || !std::isfinite(v) || !(v > 0) || v > 1000)
+          return "a frame rate in (0, 1000] expected, found '" + s + "'";
+        return "";
+      },
+      "FPS");
+}
+
 // An integer of at least `least` (a seed: 0; a length: 1), said plainly (CLI11's ranges print 1.8e308).
 inline CLI::Validator integer_at_least(unsigned least) {
   return CLI::Validator(

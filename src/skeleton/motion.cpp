@@ -2,10 +2,15 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+
+#include "maskctl/core/error.hpp"
 
 namespace maskctl {
 
 JointPositions resample(const JointPositions& in, float fps) {
+  if (!(fps > 0 && fps <= 1000) || !(in.fps > 0 && in.fps <= 1000))
+    throw Error("resample: frame rates in (0, 1000] expected, found " + std::to_string(in.fps) + " -> " + std::to_string(fps));
   if (in.frames == 0 || std::abs(in.fps - fps) < 1e-4f * fps) {
     JointPositions out = in;
     out.fps = fps;
