@@ -68,7 +68,7 @@ std::vector<Case> cases() {
   bvh("value too large for single precision", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 1e300 0\n}\n", {"clip.bvh:4", "out of range", "an OFFSET coordinate"});
   bvh("negative frame count", kBvhHead + "MOTION\nFrames: -3\nFrame Time: 0.0333\n", {"clip.bvh:12", "non-negative integer"});
   bvh("frame count over the limit", kBvhHead + "MOTION\nFrames: 99999999999\nFrame Time: 0.0333\n", {"clip.bvh:12", "exceeds the limit"});
-  bvh("zero frame time", kBvhHead + "MOTION\nFrames: 1\nFrame Time: 0\n0 0 0 0 0 0\n", {"clip.bvh", "frame time must be in (0, 10]"});
+  bvh("zero frame time", kBvhHead + "MOTION\nFrames: 1\nFrame Time: 0\n0 0 0 0 0 0\n", {"clip.bvh", "frame time must be in [0.001, 10]"});
   bvh("truncated motion data", kBvhHead + "MOTION\nFrames: 2\nFrame Time: 0.0333\n0 0 0 0 0 0\n1 2 3\n", {"clip.bvh:13", "cannot fit", "truncated"});
   bvh("missing closing brace", "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 0\n", {"clip.bvh", "end of file"});
   c.push_back({"BVH", "file not found", [] { read_bvh("/nonexistent/clip.bvh"); }, {"/nonexistent/clip.bvh"}});

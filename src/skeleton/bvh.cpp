@@ -232,10 +232,11 @@ BvhClip parse_bvh(const std::string& text, const std::string& name, const BvhLim
   if (!same_word(ft.text, "Frame")) lx.fail(ft, "expected 'Frame Time:'");
   lx.expect_label("Time", "'Time:'");
   clip.frame_time = lx.number("a frame time in seconds");
-  if (!(clip.frame_time > 0) || clip.frame_time > 10) {
+  // 1000 fps (a high-speed capture) to 0.1 fps: beyond them a clip is corrupt, not a rate.
+  if (!(clip.frame_time >= 0.001) || clip.frame_time > 10) {
     char shown[64];
     std::snprintf(shown, sizeof shown, "%g", clip.frame_time);
-    throw Error({name, lx.line()}, std::string("frame time must be in (0, 10] seconds, found ") + shown);
+    throw Error({name, lx.line()}, std::string("frame time must be in [0.001, 10] seconds, found ") + shown);
   }
   int nch = clip.skeleton.channel_count();
   // Each value takes at least 2 bytes ("0 "): a larger claim than the file can hold is refused
