@@ -227,6 +227,7 @@ std::vector<WordNet::Candidate> WordNet::related(const std::string& word) const 
   // A part of speech the word is seldom used in is dropped: "down" is an adverb 122 times in the
   // counts and a verb ("to down a drink") 5, and as that verb it would read as "takes".
   std::vector<int> totals;
+  totals.reserve(bases.size());
   for (const Base& b : bases) totals.push_back(files_->total_count(b.lemma, b.pos));
   const int most = totals.empty() ? 0 : *std::max_element(totals.begin(), totals.end());
   for (size_t i = 0; i < bases.size(); ++i) {
