@@ -145,6 +145,12 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   if(NOT LAST_ERR MATCHES "--views")
     message(FATAL_ERROR "a bad --views does not name the option: ${LAST_ERR}")
   endif()
+  # --width 0 or -5 was taken as "the default"; a frame past the motion was drawn as its last.
+  run(2 ${MASKCTL} render --motion ${OUT}/scene.npy --width -5 --out ${OUT}/x.png)
+  run(2 ${MASKCTL} render --motion ${OUT}/scene.npy --frames 1,99999 --out ${OUT}/x.png)
+  if(NOT LAST_ERR MATCHES "frame 99999 is past the motion")
+    message(FATAL_ERROR "render --frames past the motion: ${LAST_ERR}")
+  endif()
   # A bare mesh and a prompt, no YAML, drawn by generate itself: the picture is a PNG.
   run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks forward" --length 60 --seed 1
       --scene ${SRC}/scenes/meshes/obstacle_course_boxes.obj --avoid --arrive 3,0 --picture

@@ -183,9 +183,13 @@ TEST(PoseStrip, BadRequestsAreRefusedAndWriteNothing) {
   bad_frames.frames = {-1};
   EXPECT_THROW(render_pose_strip(bad_frames, dir / "a.png"), Error);
   EXPECT_FALSE(std::filesystem::exists(dir / "a.png"));
-  // A frame past the end shows the last one.
+  // A frame past a shorter row's end shows that row's last one; past every row's end it is refused
+  // (it was drawn as the last frame, labelled as the last frame, without a word).
   PoseStrip past;
   past.rows = {{&m, "x", PoseView::kSide}};
   past.frames = {2, 99};
-  EXPECT_EQ(strip_frames(past, m.frames), (std::vector<int>{2, 4}));
+  EXPECT_EQ(strip_frames(past, 3), (std::vector<int>{2, 2}));
+  EXPECT_NE(past.Validate().find("frame 99 is past the motion's 5 frames (0..4)"), std::string::npos) << past.Validate();
+  EXPECT_THROW(render_pose_strip(past, dir / "a.png"), Error);
+  EXPECT_FALSE(std::filesystem::exists(dir / "a.png"));
 }

@@ -53,7 +53,8 @@ void add_render(CLI::App& app, Globals& g) {
   c->add_option("--route-json", o->json, "the motion's JSON with a planned route (default: the .json beside the .npy, if any)");
   c->add_option("--out", o->out, "PNG to write")->required();
   c->add_option("--title", o->title, "title (default: the motion's file name)");
-  c->add_option("--width", o->width, "pixels (default 1400, or 1600 for a pose strip)");
+  // Given or not, not a magic value: 0 and -5 were taken as "the default".
+  auto* width = c->add_option("--width", o->width, "pixels (default 1400, or 1600 for a pose strip)");
   c->add_option("--height", o->height, "pixels")->capture_default_str();
   c->add_option("--poses", o->poses, "draw a strip of this many stick figures at evenly spaced frames instead (bones off their median "
                                       "length in red; a person judges bodies on it)")
@@ -65,7 +66,7 @@ void add_render(CLI::App& app, Globals& g) {
   c->add_option("--stretch", o->stretch, "the strip draws bones more than this fraction off their median length in red")
       ->check(positive_finite())
       ->capture_default_str();
-  c->callback([o, &g] {
+  c->callback([o, &g, width] {
     JointPositions m = read_motion_input(o->motion);
     const std::string title = o->title.empty() ? std::filesystem::path(o->motion).filename().string() : o->title;
     if (o->poses > 0 || !o->frames.empty()) {
@@ -76,7 +77,7 @@ void add_render(CLI::App& app, Globals& g) {
       if (o->poses > 0) s.poses = o->poses;
       s.stretch_tolerance = o->stretch;
       s.title = title;
-      if (o->width > 0) s.width = o->width;
+      if (width->count() > 0) s.width = o->width;
       const auto r = render::render_pose_strip(s, o->out);
       if (!g.quiet)
         std::cout << o->out << ": " << r.frames.front().size() << " poses of " << m.frames << " frames, " << r.stretched_bones
@@ -92,7 +93,7 @@ void add_render(CLI::App& app, Globals& g) {
     std::filesystem::path json = o->json.empty() ? std::filesystem::path(o->motion).replace_extension(".json") : std::filesystem::path(o->json);
     p.route = route_from_json(json, m.frames);
     p.title = title;
-    if (o->width > 0) p.width = o->width;
+    if (width->count() > 0) p.width = o->width;
     p.height = o->height;
     const int bad = render::render_motion_picture(p, o->out);
     if (!g.quiet)

@@ -53,8 +53,13 @@ std::string PoseStrip::Validate() const {
     if (!r.motion || r.motion->frames < 1 || r.motion->joints != smpl22::kJoints) return "every row needs a motion of [T, 22, 3]";
   if (frames.empty() && (poses < 1 || poses > 64)) return "poses must be 1..64";
   if (frames.size() > 64) return "at most 64 frames";
-  for (int f : frames)
+  int longest = 0;
+  for (const auto& r : rows) longest = std::max(longest, r.motion->frames);
+  for (int f : frames) {
     if (f < 0) return "frames must not be negative";
+    // A shorter row draws its last frame there; past every row it was drawn as the last frame.
+    if (f >= longest) return "frame " + std::to_string(f) + " is past the motion's " + std::to_string(longest) + " frames (0.." + std::to_string(longest - 1) + ")";
+  }
   if (!(stretch_tolerance > 0)) return "the stretch tolerance must be above 0";
   if (width < 300 || width > 8000 || row_height < 120 || row_height > 2000) return "picture size must be 300..8000 wide, rows 120..2000 high";
   if (strip_height(*this) > 8000) return "too many rows for an 8000-pixel picture";
