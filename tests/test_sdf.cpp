@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #ifdef MASKCTL_TEST_TORCH
 #include "maskctl/goals/scene_fields.hpp"
 #endif
+#include "maskctl/core/error.hpp"
 #include "maskctl/scene/bake.hpp"
 #include "maskctl/scene/embree_scene.hpp"
 #include "maskctl/scene/mesh_check.hpp"
@@ -40,6 +42,17 @@ TEST(Sdf, ExactQueriesMatchCgalAabbTree) {
     worst = std::max(worst, std::abs(d - r));
   }
   EXPECT_LE(worst, 1e-5);
+}
+
+// Embree asserts (aborts the process) on a NaN query; every query refuses one instead.
+TEST(Sdf, ANonFiniteQueryIsAnErrorNotAnAbort) {
+  EmbreeScene es(make_sphere(0.5f, 8));
+  const float nan = std::numeric_limits<float>::quiet_NaN(), inf = std::numeric_limits<float>::infinity();
+  EXPECT_THROW(es.closest({nan, 0, 0}), Error);
+  EXPECT_THROW(es.ray({0, inf, 0}, {0, 1, 0}), Error);
+  EXPECT_THROW(es.ray({0, 0, 0}, {0, nan, 0}), Error);
+  EXPECT_THROW(es.inside_parity({0, 0, nan}), Error);
+  EXPECT_NEAR(es.closest({1, 0, 0}).distance, 0.5, 0.05);  // a finite one still answers
 }
 
 TEST(Sdf, InsideTestsAgreeWithCgalSideOfTriangleMesh) {

@@ -68,6 +68,8 @@ void add_scene(CLI::App& app, Globals& g) {
   d->callback([o, &g] {
     NpyArray p = read_npy(o->points);
     if (p.shape.size() != 2 || p.shape[1] != 3) throw Error({o->points}, "points [N,3] expected");
+    for (size_t i = 0; i < p.data.size(); ++i)
+      if (!std::isfinite(p.data[i])) throw Error({o->points}, "point " + std::to_string(i / 3) + " has a non-finite coordinate");
     auto baked = scene::bake_scene(o->scene.read(), g.threads);
     std::vector<float> out(size_t(p.shape[0]));
     int64_t outside = 0;

@@ -93,7 +93,14 @@ EmbreeScene::~EmbreeScene() {
   if (impl_->device) rtcReleaseDevice(impl_->device);
 }
 
+// Embree asserts (aborts) on a ray or query that is not finite: refused here, for every caller.
+static void require_finite(const V3& a, const char* what) {
+  if (!std::isfinite(a[0]) || !std::isfinite(a[1]) || !std::isfinite(a[2]))
+    throw Error(std::string("scene query: ") + what + " is not finite");
+}
+
 ClosestPoint EmbreeScene::closest(const V3& p, float max_radius) const {
+  require_finite(p, "the point");
   RTCPointQuery q;
   q.x = p[0], q.y = p[1], q.z = p[2], q.time = 0;
   q.radius = max_radius > 0 ? max_radius : std::numeric_limits<float>::infinity();
@@ -105,6 +112,8 @@ ClosestPoint EmbreeScene::closest(const V3& p, float max_radius) const {
 }
 
 float EmbreeScene::ray(const V3& o, const V3& d, float tmax) const {
+  require_finite(o, "the ray's origin");
+  require_finite(d, "the ray's direction");
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   RTCRayHit rh{};
