@@ -15,7 +15,7 @@ endfunction()
 
 maskctl_test(test_base
   test_npy.cpp test_bvh.cpp test_retarget.cpp test_features.cpp test_captions.cpp
-  test_dataset.cpp test_smpl_bvh.cpp test_skeleton_fit.cpp test_foot_lock.cpp test_self_collision.cpp test_rig_maps.cpp test_atomic.cpp test_metrics.cpp test_text_motion_metrics.cpp test_parallel_for.cpp test_util.cpp)
+  test_dataset.cpp test_smpl_bvh.cpp test_skeleton_fit.cpp test_foot_lock.cpp test_self_collision.cpp test_rig_maps.cpp test_atomic.cpp test_yaml_util.cpp test_metrics.cpp test_text_motion_metrics.cpp test_parallel_for.cpp test_util.cpp)
 
 if(MASKCTL_WITH_TORCH)
   maskctl_test(test_torch test_recover.cpp test_conv1d.cpp test_model.cpp test_evaluator.cpp test_control.cpp test_body_prior.cpp test_logits_regularizer.cpp test_joint_refinement.cpp test_evaluation.cpp tiny_model.cpp test_util.cpp test_wordnet.cpp)

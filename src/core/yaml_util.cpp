@@ -18,18 +18,20 @@ Where where(const std::string& file, const YAML::Node& node, const std::string& 
 }
 
 // yaml-cpp keeps both entries of a key given twice and returns the first, so a goal with two
-// 'type' lines is silently the first type. Every map in the document is checked; a map reached
-// again through an alias is checked once (an alias bomb must not make this exponential).
+// 'type' lines is silently the first type. Every map in the document is checked; a collection
+// reached again through an alias is walked once (an alias bomb of nested lists or maps must not
+// make this exponential).
 static void refuse_duplicate_keys(const std::string& file, const YAML::Node& root) {
   std::vector<YAML::Node> todo{root};
-  std::set<int> seen_maps;  // by the position of the map in the text
+  std::set<int> walked;  // collections, by their position in the text
   while (!todo.empty()) {
     YAML::Node n = todo.back();
     todo.pop_back();
+    if (!n.IsSequence() && !n.IsMap()) continue;
+    if (n.Mark().pos >= 0 && !walked.insert(n.Mark().pos).second) continue;
     if (n.IsSequence()) {
       for (const auto& child : n) todo.push_back(child);
-    } else if (n.IsMap()) {
-      if (!seen_maps.insert(n.Mark().pos).second) continue;
+    } else {
       std::set<std::string> keys;
       for (auto it = n.begin(); it != n.end(); ++it) {
         if (it->first.IsScalar() && !keys.insert(it->first.Scalar()).second)
