@@ -18,6 +18,7 @@
 #include "maskctl/core/error.hpp"
 #include "maskctl/core/file_extension.hpp"
 #include "maskctl/scene/polygon_triangulation.hpp"
+#include "mesh_count_limit.hpp"
 #include "off_reader.hpp"
 
 namespace maskctl::scene {
@@ -56,10 +57,8 @@ static bool is_upper_case_ascii_stl(const std::string& head) {
 static std::optional<std::string> check_header_counts(const fs::path& path, const std::string& ext, const MeshLimits& lim) {
   auto size = fs::file_size(path);
   std::ifstream in(path, std::ios::binary);
-  auto refuse = [&](const std::string& what, unsigned long long n, unsigned long long limit) {
-    throw Error({path.string()}, what + " count " + std::to_string(n) + " exceeds " + std::to_string(limit) +
-                                     " (the file size or the limit; raise MeshLimits if this mesh is real)");
-  };
+  auto refuse = [&](const std::string& what, unsigned long long n, unsigned long long limit) { refuse_mesh_count({path.string()}, what, n, limit); };
+
   if (ext == ".obj") {
     // OpenMesh's OBJ reader asserts (aborts) on a face corner without a vertex index ("f /1 2 3")
     // and indexes out of range on index 0 or a reference past the vertices: every face corner

@@ -9,6 +9,7 @@
 
 #include "maskctl/core/error.hpp"
 #include "maskctl/scene/polygon_triangulation.hpp"
+#include "mesh_count_limit.hpp"
 
 namespace maskctl::scene {
 namespace {
@@ -108,12 +109,11 @@ TriangleMesh read_off(const std::filesystem::path& path, const std::string& text
       (counts.size() == 3 && !parse_count(counts[2], ne)))
     in.fail("header: vertex, face and (optional) edge counts, non-negative integers, expected");
   // Each vertex line holds at least 6 bytes ("0 0 0\n"), each face line 8.
-  auto refuse = [&](const char* what, unsigned long long n, unsigned long long limit) {
-    throw Error({path.string(), in.line()}, std::string(what) + " count " + std::to_string(n) + " exceeds " + std::to_string(limit) +
-                                                " (the file size or the limit; raise MeshLimits if this mesh is real)");
-  };
-  if (nv > lim.max_vertices || nv * 6 > text.size()) refuse("vertex", nv, std::min<unsigned long long>(lim.max_vertices, text.size() / 6));
-  if (nf > lim.max_faces || nf * 8 > text.size()) refuse("face", nf, std::min<unsigned long long>(lim.max_faces, text.size() / 8));
+  const Where header{path.string(), in.line()};
+  if (nv > lim.max_vertices || nv * 6 > text.size())
+    refuse_mesh_count(header, "vertex", nv, std::min<unsigned long long>(lim.max_vertices, text.size() / 6));
+  if (nf > lim.max_faces || nf * 8 > text.size())
+    refuse_mesh_count(header, "face", nf, std::min<unsigned long long>(lim.max_faces, text.size() / 8));
 
   TriangleMesh out;
   out.vertices.reserve(size_t(nv));

@@ -29,7 +29,7 @@ JointPositions read_joints_npy(const std::filesystem::path& path, float fps) {
     if (std::abs(a.data[i]) > 1e4f) {
       char shown[160];
       std::snprintf(shown, sizeof shown, "joint coordinate %g (frame %zu, joint %zu) is more than 10 km from the origin: metres expected",
-                    double(a.data[i]), i / 66, i / 3 % 22);
+                    double(a.data[i]), i / (3 * size_t(smpl22::kJoints)), i / 3 % size_t(smpl22::kJoints));
       throw Error({path.string()}, shown);
     }
   }
