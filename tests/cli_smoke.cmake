@@ -71,6 +71,11 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
       message(FATAL_ERROR "generate ${bad} does not name ${opt}: ${LAST_ERR}")
     endif()
   endforeach()
+  file(READ ${OUT}/gen.json gen_json)
+  string(JSON follows GET "${gen_json}" follows_text)
+  if(NOT follows STREQUAL "ON")
+    message(FATAL_ERROR "a prompt of known words: follows_text=${follows}")
+  endif()
   # A prompt of no word the model knows is said to follow no text, in the warning and the JSON;
   # "sits" is no word of the captions and has no reading (WordNet's would be "shows").
   run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "!!! sits" --length 20 --seed 1 --out ${OUT}/no_text)

@@ -65,6 +65,35 @@ TEST(WordNet, ARareSenseOrPartOfSpeechGivesNoReading) {
   }
 }
 
+// After an article a word is a noun or an adjective: "ducks under a beam" is the timber, and as
+// the verb ("beams", smiles) it would read as one of the captions' verbs.
+TEST(WordNet, AfterAnArticleAWordIsNotReadAsAVerb) {
+  if (!wordnet()) GTEST_SKIP() << "WordNet is not installed (Debian: wordnet-base)";
+  EXPECT_EQ(data::parts_of_speech_after("a"), "na");
+  EXPECT_EQ(data::parts_of_speech_after("the"), "na");
+  EXPECT_EQ(data::parts_of_speech_after("that"), data::WordNet::kAnyPartOfSpeech);  // "a person that strolls"
+  EXPECT_EQ(data::parts_of_speech_after(""), data::WordNet::kAnyPartOfSpeech);
+  std::set<std::string> with_verbs = kKnown;
+  for (const char* w : {"shows", "smiles", "glows", "air"}) with_verbs.insert(w);
+  auto known = [&](const std::string& w) { return with_verbs.count(w) > 0; };
+  auto as_verb = data::map_to_known(*wordnet(), "beams", known, "v");
+  ASSERT_TRUE(as_verb);  // the verb does map: the test below is not vacuous
+  auto after_article = data::map_to_known(*wordnet(), "beam", known, data::parts_of_speech_after("a"));
+  if (after_article) {
+    // "air" is the verb "beam" (to broadcast) reached by a derivation pointer: a noun's verb.
+    for (const char* verb : {"shows", "smiles", "glows", "air"}) EXPECT_NE(after_article->known, verb) << after_article->how;
+  }
+  // A verb the captions know keeps its reading after a subject.
+  auto stroll = data::map_to_known(*wordnet(), "strolls", known, data::parts_of_speech_after("person"));
+  ASSERT_TRUE(stroll);
+  EXPECT_EQ(stroll->known, "walks");
+  const model::Vocabulary v({"a", "person", "walks", "under", "shows", "air"});
+  std::vector<std::string> unknown;
+  std::vector<data::WordMapping> mapped;
+  v.encode("a person walks under a beam", &unknown, &mapped, wordnet());
+  for (const auto& m : mapped) EXPECT_TRUE(m.known != "shows" && m.known != "air") << m.word << " read as " << m.known;
+}
+
 TEST(WordNet, MorphyFindsBaseFormsFromRulesAndExceptions) {
   if (!wordnet()) GTEST_SKIP() << "WordNet is not installed (Debian: wordnet-base)";
   auto has = [](const std::vector<data::WordNet::Base>& b, const std::string& lemma, char pos) {

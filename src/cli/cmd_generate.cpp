@@ -212,10 +212,7 @@ void add_generate(CLI::App& app, Globals& g) {
       for (const auto& w : m.mapped_words)
         std::cerr << "maskctl: '" << w.word << "' is not in the captions' words: read as '" << w.known << "' (WordNet " << w.how << ")\n";
       for (const auto& w : m.unknown_words) std::cerr << "maskctl: warning: unknown word '" << w << "' in prompt '" << m.prompt << "' (ignored)\n";
-      // Every word dropped (or none there: "!!!"): the model saw only padding, so the motion is
-      // what it makes of no text at all.
-      const bool follows_text = data::tokenize_words(m.prompt).size() > m.unknown_words.size();
-      if (!follows_text)
+      if (!m.follows_text)
         std::cerr << "maskctl: warning: prompt '" << m.prompt << "' has no word the model knows: the motion follows no text\n";
       std::string stem = all.size() == 1 ? o->out : o->out + "_" + std::to_string(i);
       nlohmann::json meta{{"prompt", m.prompt}, {"seed", o->gen.seed}, {"tokens", m.tokens}, {"cfg", o->gen.cfg}};
@@ -223,7 +220,7 @@ void add_generate(CLI::App& app, Globals& g) {
       for (const auto& w : m.mapped_words) mapped.push_back({{"word", w.word}, {"read_as", w.known}, {"how", w.how}});
       meta["mapped_words"] = mapped;
       meta["unknown_words"] = m.unknown_words;
-      meta["follows_text"] = follows_text;
+      meta["follows_text"] = m.follows_text;
       if (!reports.empty()) meta["control"] = reports[i].to_json();
 #ifdef MASKCTL_HAVE_GEOMETRY
       if (i < plans.size()) meta["control"]["route"] = control::route_json(plans[i]);

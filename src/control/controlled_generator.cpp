@@ -203,6 +203,7 @@ std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<mo
     out[i].motion.tokens = int(N);
     out[i].motion.unknown_words = prompts.unknown_words[i];
     out[i].motion.mapped_words = prompts.mapped_words[i];
+    out[i].motion.follows_text = prompts.follows_text[i] != 0;
   }
   const torch::Tensor pad = torch::zeros({B, N}, torch::kBool);
   const int k = model::top_k_count(opt.topk_ratio, K);

@@ -215,7 +215,7 @@ std::vector<WordNet::Base> WordNet::base_forms(const std::string& word) const {
   return out;
 }
 
-std::vector<WordNet::Candidate> WordNet::related(const std::string& word) const {
+std::vector<WordNet::Candidate> WordNet::related(const std::string& word, std::string_view parts) const {
   std::vector<Candidate> out;
   // The word itself is a candidate too: its other inflections may be known ("kick" -> "kicks").
   std::set<std::string> seen;
@@ -224,6 +224,7 @@ std::vector<WordNet::Candidate> WordNet::related(const std::string& word) const 
       if (l.find('_') == std::string::npos && seen.insert(l).second) out.push_back({l, how, removed});
   };
   std::vector<Base> bases = base_forms(word);
+  std::erase_if(bases, [&](const Base& b) { return parts.find(b.pos) == std::string_view::npos; });
   // A part of speech the word is seldom used in is dropped: "down" is an adverb 122 times in the
   // counts and a verb ("to down a drink") 5, and as that verb it would read as "takes".
   std::vector<int> totals;
@@ -247,7 +248,8 @@ std::vector<WordNet::Candidate> WordNet::related(const std::string& word) const 
       const Synset sense = files_->synset(b.pos, offsets[k]);
       offer(sense, "synonym", b.removed);
       for (const auto& [sym, to] : sense.pointers)
-        if (sym == "+" || sym == "\\") offer(files_->synset(to.second, to.first), "derivation", b.removed);
+        if ((sym == "+" || sym == "\\") && parts.find(to.second == 's' ? 'a' : to.second) != std::string_view::npos)
+          offer(files_->synset(to.second, to.first), "derivation", b.removed);  // a noun's verb is no noun
       if (!files_->common_sense(b.lemma, b.pos, k + 1)) continue;
       std::vector<Synset> level{sense};
       for (int depth = 0; depth < 2; ++depth) {
@@ -263,8 +265,16 @@ std::vector<WordNet::Candidate> WordNet::related(const std::string& word) const 
   return out;
 }
 
-std::optional<WordMapping> map_to_known(const WordNet& wordnet, const std::string& word, const std::function<bool(const std::string&)>& known) {
-  for (const auto& c : wordnet.related(word)) {
+std::string_view parts_of_speech_after(const std::string& previous) {
+  // Determiners that are never a pronoun standing alone ("that", "her", "this" can be, and a verb
+  // may follow them: "a person that strolls").
+  static const std::set<std::string, std::less<>> kDeterminers = {"a", "an", "the", "his", "their", "its", "my", "your", "our", "every", "each", "another"};
+  return kDeterminers.count(previous) ? std::string_view("na") : WordNet::kAnyPartOfSpeech;
+}
+
+std::optional<WordMapping> map_to_known(const WordNet& wordnet, const std::string& word, const std::function<bool(const std::string&)>& known,
+                                        std::string_view parts) {
+  for (const auto& c : wordnet.related(word, parts)) {
     // The word's own inflection first ("strolls" -> "walk" + "s"), then the lemma's other
     // regular forms (the captions say "sprints", a user "sprinting"), then the lemma itself.
     std::vector<std::string> forms;

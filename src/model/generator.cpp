@@ -62,6 +62,7 @@ std::vector<GeneratedMotion> Generator::generate(const std::vector<GenerateReque
     out[i].prompt = reqs[i].prompt;
     out[i].unknown_words = prompts.unknown_words[i];
     out[i].mapped_words = prompts.mapped_words[i];
+    out[i].follows_text = prompts.follows_text[i] != 0;
   }
   // Lengths in tokens: given (frames / kFramesPerToken) or the length head's most likely value.
   std::vector<int64_t> n(static_cast<size_t>(B));

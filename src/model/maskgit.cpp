@@ -16,7 +16,10 @@ EncodedPrompts encode_prompts(LoadedMaskTransformer& masked, const std::vector<G
   std::vector<std::vector<int64_t>> words;
   p.unknown_words.resize(reqs.size());
   p.mapped_words.resize(reqs.size());
-  for (size_t i = 0; i < reqs.size(); ++i) words.push_back(masked.vocab.encode(reqs[i].prompt, &p.unknown_words[i], &p.mapped_words[i]));
+  for (size_t i = 0; i < reqs.size(); ++i) {
+    words.push_back(masked.vocab.encode(reqs[i].prompt, &p.unknown_words[i], &p.mapped_words[i]));
+    p.follows_text.push_back(std::any_of(words.back().begin(), words.back().end(), [](int64_t id) { return id != Vocabulary::kUnknown; }));
+  }
   p.words = pad_words(words);
   const int64_t B = int64_t(reqs.size());
   torch::Tensor keep = torch::zeros({B}, torch::kBool), dropall = torch::ones({B}, torch::kBool);

@@ -11,11 +11,14 @@ Vocabulary::Vocabulary(std::vector<std::string> words) : words_(std::move(words)
 std::vector<int64_t> Vocabulary::encode(const std::string& caption, std::vector<std::string>* unknown, std::vector<data::WordMapping>* mapped,
                                         const data::WordNet* wordnet, bool use_wordnet) const {
   std::vector<int64_t> ids;
-  for (const auto& w : data::tokenize_words(caption)) {
+  const std::vector<std::string> words = data::tokenize_words(caption);
+  for (size_t i = 0; i < words.size(); ++i) {
+    const std::string& w = words[i];
     auto it = index_.find(w);
     if (it == index_.end() && use_wordnet && !wordnet) wordnet = data::WordNet::shared();
     if (it == index_.end() && wordnet)
-      if (auto m = data::map_to_known(*wordnet, w, [&](const std::string& k) { return index_.count(k) > 0; })) {
+      if (auto m = data::map_to_known(*wordnet, w, [&](const std::string& k) { return index_.count(k) > 0; },
+                                      data::parts_of_speech_after(i > 0 ? words[i - 1] : std::string()))) {
         ids.push_back(index_.at(m->known));
         if (mapped) mapped->push_back(*m);
         continue;

@@ -27,6 +27,14 @@ int Skeleton::find(const std::string& name) const {
 
 namespace {
 
+// A double as printf shows it: std::to_string has no %g, and a count read as a double may be
+// past long long's range, so it cannot be cast first.
+std::string printed(double v, const char* format) {
+  char text[64];
+  std::snprintf(text, sizeof text, format, v);
+  return text;
+}
+
 // Keywords are matched without case, as Blender's importer matches them: some exporters write
 // "End site" or "hierarchy".
 bool same_word(const std::string& a, const char* b) {
@@ -120,9 +128,7 @@ class Lexer {
     const int ln = line_;
     const double v = number(what);
     if (std::abs(v) > kLargestBvhValue) {
-      char shown[64];
-      std::snprintf(shown, sizeof shown, "%g", v);
-      throw Error({name_, ln}, std::string(shown) + " is out of range (|value| <= 1e7 expected), expected " + what);
+      throw Error({name_, ln}, printed(v, "%g") + " is out of range (|value| <= 1e7 expected), expected " + what);
     }
     return v;
   }
@@ -178,9 +184,7 @@ void parse_joint(Lexer& lx, Skeleton& sk, int parent, std::string name, bool end
       if (!sk.joints[size_t(self)].channels.empty()) lx.fail(t, "second CHANNELS line for one joint");
       double n = lx.number("a channel count");
       if (!(n >= 0 && n <= 6 && n == std::floor(n))) {
-        char shown[64];
-        std::snprintf(shown, sizeof shown, "%.10g", n);
-        throw Error({lx.name(), t.line}, std::string("channel count must be an integer in 0..6, found ") + shown);
+        throw Error({lx.name(), t.line}, "channel count must be an integer in 0..6, found " + printed(n, "%.10g"));
       }
       for (int c = 0; c < int(n); ++c) {
         Token ct = lx.next("a channel name");
@@ -222,21 +226,14 @@ BvhClip parse_bvh(const std::string& text, const std::string& name, const BvhLim
   double frames = lx.number("a frame count");
   if (frames < 0 || frames != std::floor(frames)) throw Error({name, lx.line()}, "frame count must be a non-negative integer");
   if (frames > double(lim.max_frames))
-  {
-    // Printed from the double: a count beyond long long's range must not be cast to it.
-    char shown[64];
-    std::snprintf(shown, sizeof shown, "%.0f", frames);
-    throw Error({name, lx.line()}, std::string("Frames: ") + shown + " exceeds the limit of " + std::to_string(lim.max_frames));
-  }
+    throw Error({name, lx.line()}, "Frames: " + printed(frames, "%.0f") + " exceeds the limit of " + std::to_string(lim.max_frames));
   Token ft = lx.next("'Frame Time:'");
   if (!same_word(ft.text, "Frame")) lx.fail(ft, "expected 'Frame Time:'");
   lx.expect_label("Time", "'Time:'");
   clip.frame_time = lx.number("a frame time in seconds");
   // 1000 fps (a high-speed capture) to 0.1 fps: beyond them a clip is corrupt, not a rate.
   if (!(clip.frame_time >= 0.001) || clip.frame_time > 10) {
-    char shown[64];
-    std::snprintf(shown, sizeof shown, "%g", clip.frame_time);
-    throw Error({name, lx.line()}, std::string("frame time must be in [0.001, 10] seconds, found ") + shown);
+    throw Error({name, lx.line()}, "frame time must be in [0.001, 10] seconds, found " + printed(clip.frame_time, "%g"));
   }
   int nch = clip.skeleton.channel_count();
   // Each value takes at least 2 bytes ("0 "): a larger claim than the file can hold is refused

@@ -19,6 +19,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace maskctl::data {
@@ -42,8 +43,10 @@ class WordNet {
     std::string lemma, how;  // how: "base form", "synonym", "derivation" or "hypernym"
     std::string removed;     // the suffix the word's base form lost, to put back on the lemma
   };
-  // Candidates for `word`, in the order to try (see above), without duplicates.
-  std::vector<Candidate> related(const std::string& word) const;
+  // Candidates for `word`, in the order to try (see above), without duplicates, from the parts of
+  // speech in `parts` ("vnar": all; "na" after an article, where a verb cannot stand).
+  std::vector<Candidate> related(const std::string& word, std::string_view parts = kAnyPartOfSpeech) const;
+  static constexpr std::string_view kAnyPartOfSpeech = "vnar";
 
  private:
   struct Files;
@@ -55,6 +58,12 @@ struct WordMapping {
 };
 
 // The first candidate of `word` that `known` accepts, or nullopt.
-std::optional<WordMapping> map_to_known(const WordNet& wordnet, const std::string& word, const std::function<bool(const std::string&)>& known);
+std::optional<WordMapping> map_to_known(const WordNet& wordnet, const std::string& word, const std::function<bool(const std::string&)>& known,
+                                        std::string_view parts = WordNet::kAnyPartOfSpeech);
+
+// The parts of speech a word can be after `previous` (the word before it, "" at the start): after
+// an article or a possessive only a noun or an adjective ("ducks under a beam" is the timber, not
+// "beams" the smile), otherwise any.
+std::string_view parts_of_speech_after(const std::string& previous);
 
 }  // namespace maskctl::data

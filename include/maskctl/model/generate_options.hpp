@@ -59,6 +59,9 @@ struct GeneratedMotion {
   torch::Tensor codes;       // [tokens, Q]
   std::vector<std::string> unknown_words;
   std::vector<data::WordMapping> mapped_words;  // unknown words read as known ones (WordNet)
+  // False when every word was dropped (or there were none: "!!!"): the model saw only padding,
+  // so the motion is what it makes of no text at all.
+  bool follows_text = true;
 };
 
 // Sets raw_joints from joints and, when options.fit_skeleton, fits: joints become the fit's.

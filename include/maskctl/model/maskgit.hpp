@@ -19,6 +19,7 @@ struct EncodedPrompts {
   torch::Tensor text_c, text_u;  // [B, d] the text feature, and the same with the text dropped (CFG)
   std::vector<std::vector<std::string>> unknown_words;  // per prompt, the words the vocabulary lacks
   std::vector<std::vector<data::WordMapping>> mapped_words;  // per prompt, unknown words WordNet mapped
+  std::vector<char> follows_text;  // per prompt, whether any word reached the model (not only padding)
 };
 EncodedPrompts encode_prompts(LoadedMaskTransformer& masked, const std::vector<GenerateRequest>& reqs);
 
