@@ -64,7 +64,7 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks forward" --length 80 --seed 3 --out ${OUT}/gen)
   # Numbers that are no length, seed or guidance scale: refused, naming the option (NaN once
   # meant "the model chooses" for --seconds and reached torch's sampler for --cfg).
-  foreach(bad "--seconds;nan" "--seconds;0" "--seed;-1" "--length;0")
+  foreach(bad "--seconds;nan" "--seconds;0" "--seed;-1" "--length;0" "--route-duck-cost;nan" "--route-duck-cost;-1")
     list(GET bad 0 opt)
     run(105 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks" ${bad} --out ${OUT}/bad)
     if(NOT LAST_ERR MATCHES "${opt}")

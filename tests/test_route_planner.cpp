@@ -206,3 +206,44 @@ TEST(RegionLoop, KeepsAPathThatStaysInAndSaysWhyWhenThereIsNoLoop) {
   EXPECT_FALSE(tight.found);
   EXPECT_NE(tight.why.find("no loop"), std::string::npos) << tight.why;
 }
+
+namespace {
+
+// A floor and a beam across the way at z = 2 (underside at 1.2 m, 0.3 m deep), `width` long,
+// centred on x = 0, on two posts at its ends that the legs cannot pass.
+std::shared_ptr<const scene::BakedScene> beam_scene(double width) {
+  const std::string w = std::to_string(width), post_x = std::to_string(width / 2 + 0.1);
+  const std::string y = "voxel: 0.04\nobjects:\n  - name: floor\n    plane: {size: [12, 12]}\n"
+                        "  - name: beam\n    box: {size: [" + w + ", 0.2, 0.3]}\n    translate: [0, 1.3, 2.0]\n"
+                        "  - name: post\n    box: {size: [0.2, 1.4, 0.3]}\n    translate: [" + post_x + ", 0.7, 2.0]\n"
+                        "  - name: post\n    box: {size: [0.2, 1.4, 0.3]}\n    translate: [-" + post_x + ", 0.7, 2.0]\n";
+  auto dir = test::temp_dir("route_beam");
+  return scene::bake_scene(scene::parse_scene(y, dir / "s.yaml"), 1);
+}
+
+}  // namespace
+
+// Ducking costs duck_cost extra per metre ducked; the strip where the head band is blocked under
+// a 0.3 m deep beam is at most 0.3 + 2 x 0.6 x body radius = 0.56 m deep, so ducking costs at most
+// 1.7 m at the default 3. Round the post of a 3 m beam is 2 x hypot(1.7 + 0.45, 2) - 4, about
+// 1.9 m further: the route ducks. Round a 0.4 m beam's post is a few tens of centimetres: it walks
+// round. At 30 ducking costs several metres more than the detour round the 3 m beam.
+TEST(RoutePlanner, DucksUnderABeamAcrossTheWayAndWalksRoundAShortOne) {
+  const RouteOptions opt;
+  ASSERT_DOUBLE_EQ(opt.duck_cost, 3.0);  // the hand computation above
+  RoutePlan wide = plan_route(*beam_scene(3.0), {0, 0}, {{99, {0, 4}}}, 120, {}, opt);
+  ASSERT_TRUE(wide.found) << wide.why;
+  EXPECT_GT(wide.ducking_cells, 0);
+  EXPECT_LT(wide.length, 4.3);  // straight under it
+  RoutePlan narrow = plan_route(*beam_scene(0.4), {0, 0}, {{99, {0, 4}}}, 120, {}, opt);
+  ASSERT_TRUE(narrow.found) << narrow.why;
+  EXPECT_EQ(narrow.ducking_cells, 0);
+  EXPECT_GT(narrow.length, 4.05);
+  // The old cost sent the body round the 3 m beam's post.
+  RouteOptions old = opt;
+  old.duck_cost = 30;
+  RoutePlan round = plan_route(*beam_scene(3.0), {0, 0}, {{99, {0, 4}}}, 120, {}, old);
+  ASSERT_TRUE(round.found) << round.why;
+  EXPECT_EQ(round.ducking_cells, 0);
+  EXPECT_GT(round.length, 5.0);
+}

@@ -104,7 +104,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   add_body_options(c, o->job.body);
   c->add_flag("--foot-lock", o->job.foot_lock, "lock planted feet in every fit of both sides from the start (by default only the controlled output tries it, last, keeping it where the goals and a plausible body hold)");
   c->add_option("--route-weight", o->job.route_weight, "weight of following the planned route")->capture_default_str();
-  add_route_timing_option(c, o->job.route.timing);
+  add_route_options(c, o->job.route);
   c->add_option("--loop-weight", o->job.loop_weight, "the route's weight where it is a loop in a region with no scene (HSI-3)")->capture_default_str();
   c->add_option("--evaluator", o->evaluator, "text-motion evaluator for FID and MM-Dist (default: the model folder's evaluator.ckpt, if any)");
   c->add_flag("--no-quality", o->no_quality, "skip the evaluator's FID and MM-Dist");

@@ -126,7 +126,7 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_flag("--no-body-prior", o->no_body_prior, "optimise the goals alone, without the bone-length and acceleration priors");
   c->add_flag("--no-plan", o->no_plan, "do not plan a pelvis route (round the scene, or a loop in a region with no scene) before optimising");
   c->add_option("--route-weight", o->route_weight, "weight of following the planned route")->capture_default_str();
-  add_route_timing_option(c, o->route.timing);
+  add_route_options(c, o->route);
   c->add_option("--loop-weight", o->loop_weight, "the route's weight where it is a loop in a region with no scene")->capture_default_str();
   c->add_option("--route-band", o->route_band, "metres the pelvis may stray from the route for free")->capture_default_str();
   add_body_options(c, o->body);

@@ -4,6 +4,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <string>
 
 #include "maskctl/skeleton/motion.hpp"
@@ -19,30 +20,23 @@ JointPositions read_motion_input(const std::string& path);
 // Prints joints_plausibility_warnings for a user's joints file.
 void warn_if_implausible(const std::string& path, const JointPositions& joints);
 
-// A number above 0 that is not infinite or NaN (CLI::PositiveNumber lets NaN through).
-inline CLI::Validator positive_finite() {
+// A finite number above `lo` (or at least it, when `lo_inclusive`) and at most `hi`: CLI11's
+// PositiveNumber and Range let NaN through. `expected` names it in the error.
+inline CLI::Validator finite_number(double lo, bool lo_inclusive, double hi, const std::string& expected, const std::string& name) {
   return CLI::Validator(
-      [](std::string& s) -> std::string {
+      [=](std::string& s) -> std::string {
         char* end = nullptr;
         const double v = std::strtod(s.c_str(), &end);
-        if (end == s.c_str() || *end != '\0' || !std::isfinite(v) || !(v > 0)) return "a finite number above 0 expected, found '" + s + "'";
+        const bool above = lo_inclusive ? v >= lo : v > lo;
+        if (end == s.c_str() || *end != '\0' || !std::isfinite(v) || !above || v > hi) return expected + " expected, found '" + s + "'";
         return "";
       },
-      "POSITIVE");
+      name);
 }
-
+inline CLI::Validator positive_finite() { return finite_number(0, false, HUGE_VAL, "a finite number above 0", "POSITIVE"); }
+inline CLI::Validator nonnegative_finite() { return finite_number(0, true, HUGE_VAL, "a finite number of at least 0", "NONNEGATIVE"); }
 // A frame rate: finite, above 0 and at most 1000 (a 1e9 fps resample asks for a vector past max_size).
-inline CLI::Validator frame_rate() {
-  return CLI::Validator(
-      [](std::string& s) -> std::string {
-        char* end = nullptr;
-        const double v = std::strtod(s.c_str(), &end);
-        if (end == s.c_str() || *end != '\0' || !std::isfinite(v) || !(v > 0) || v > 1000)
-          return "a frame rate in (0, 1000] expected, found '" + s + "'";
-        return "";
-      },
-      "FPS");
-}
+inline CLI::Validator frame_rate() { return finite_number(0, false, 1000, "a frame rate in (0, 1000]", "FPS"); }
 
 // An integer of at least `least` (a seed: 0; a length: 1), said plainly (CLI11's ranges print 1.8e308).
 inline CLI::Validator integer_at_least(unsigned least) {

@@ -2,6 +2,8 @@
 
 #include <map>
 
+#include "commands.hpp"
+
 namespace maskctl::cli {
 
 void add_schedule_options(CLI::App* c, ScheduleOptions& s) {
@@ -91,9 +93,14 @@ control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptio
   return sched;
 }
 
-void add_route_timing_option(CLI::App* c, goals::RouteTiming& timing) {
+void add_route_options(CLI::App* c, goals::RouteOptions& route) {
   static const std::map<std::string, goals::RouteTiming> names{{"even", goals::RouteTiming::kEven}, {"own-pace", goals::RouteTiming::kOwnPace}};
-  c->add_option("--route-timing", timing,
+  c->add_option("--route-duck-cost", route.duck_cost,
+                "extra cost of a metre of a planned route where the head must duck, in metres walked (0: ducking is free; "
+                "large: walk round whatever is in the way at head height)")
+      ->check(nonnegative_finite())
+      ->capture_default_str();
+  c->add_option("--route-timing", route.timing,
                 "how a planned route is timed: even (constant speed to each stop) or own-pace (the prompt's own walking pace; "
                 "the body arrives early and holds at the last stop)")
       ->transform(CLI::CheckedTransformer(names, CLI::ignore_case))

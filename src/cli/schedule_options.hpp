@@ -24,7 +24,7 @@ struct ScheduleOptions {
 void add_schedule_options(CLI::App* c, ScheduleOptions& s);
 // The named schedule with every override flag that was given applied.
 control::ControlSchedule resolve_schedule(const CLI::App* c, const ScheduleOptions& s);
-// --route-timing even|own-pace, on `generate` and `eval hsi`.
-void add_route_timing_option(CLI::App* c, goals::RouteTiming& timing);
+// --route-timing even|own-pace and --route-duck-cost, on `generate` and `eval hsi`.
+void add_route_options(CLI::App* c, goals::RouteOptions& route);
 
 }  // namespace maskctl::cli

@@ -30,7 +30,10 @@ struct RouteOptions {
   double body_radius = 0.22;     // m, the narrowest the body gets around the pelvis (shoulders + capsule)
   double comfort_radius = 0.45;  // m, clearance below this costs extra (keeps the route off walls)
   double crowding_cost = 2.0;    // extra cost per metre at zero comfort margin
-  double duck_cost = 30.0;       // extra cost per metre where the head band is blocked: duck only where no detour exists
+  // Extra cost per metre where the head band is blocked: a metre ducked costs four walked (a
+  // crouched gait is slower and harder), so the body walks round a short obstacle and ducks under
+  // one across its way. At 30 it walked 2.4 m round the end of a 3 m beam it was asked to duck under.
+  double duck_cost = 3.0;
   std::array<double, 2> hard_band{0.3, 0.95};  // m above the floor: legs and pelvis, must be clear
   std::array<double, 2> duck_band{1.05, 1.55}; // m above the floor: head and shoulders, may duck
   double padding = 1.0;          // m around the start, the stops and the scene
