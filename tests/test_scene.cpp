@@ -253,6 +253,39 @@ TEST(MeshIo, AConcaveNGonIsTriangulatedInsideItself) {
   EXPECT_NEAR(area(m.vertices, m.faces), 3.0, 1e-6);
 }
 
+// The polygons a fuzzed OBJ reached CGAL's triangulate_faces with: it hung on the first (an edge
+// through another corner) and crashed on crossing edges. Each is now triangles of its own corners.
+TEST(MeshIo, APolygonThatTouchesItselfOrRepeatsACornerIsTriangulatedInsideItself) {
+  // Corners 1-2-3 and 3-4-0 are two triangles meeting at corner 3, which edge 0-1 runs through.
+  const std::vector<std::array<float, 3>> touch = {{2, 0, 2}, {0, 0, 0}, {2, 0, 0}, {1, 0, 1}, {0, 0, 1}};
+  auto tris = triangulate_polygon(touch, {0, 1, 2, 3, 4});
+  ASSERT_EQ(tris.size(), 2u);
+  EXPECT_NEAR(std::abs(area(touch, tris)), 1.0 + 0.5, 1e-6);  // by hand: 2*1/2 + (1*1)/2
+  // An L with a corner given twice (consecutive, then as a second vertex at the same place):
+  // the same 4 triangles of area 3 as without the repeat, none in the notch.
+  std::vector<std::array<float, 3>> l = {{2, 0, 0}, {2, 0, 1}, {1, 0, 1}, {1, 0, 2}, {0, 0, 2}, {0, 0, 0}, {0, 0, 2}};
+  for (const std::vector<uint32_t>& c : {std::vector<uint32_t>{0, 5, 5, 4, 3, 2, 1}, std::vector<uint32_t>{0, 5, 4, 6, 3, 2, 1}}) {
+    tris = triangulate_polygon(l, c);
+    ASSERT_EQ(tris.size(), 4u);
+    EXPECT_NEAR(area(l, tris), 3.0, 1e-6);
+    for (const auto& f : tris) {
+      EXPECT_NE(f[0], f[1]);
+      EXPECT_NE(f[1], f[2]);
+      EXPECT_NE(f[0], f[2]);
+    }
+  }
+  // Crossing edges (a bow tie with a cap) have no inside CGAL can mark: fanned, corners only.
+  const std::vector<std::array<float, 3>> cross = {{0, 0, 0}, {2, 0, 2}, {2, 0, 0}, {0, 0, 2}, {1, 0, 3}};
+  tris = triangulate_polygon(cross, {0, 1, 2, 3, 4});
+  EXPECT_EQ(tris.size(), 3u);
+  for (const auto& f : tris)
+    for (uint32_t k : f) EXPECT_LT(k, cross.size());
+  // Through a file, as the fuzzer gave it.
+  auto dir = test::temp_dir("touch");
+  write_text_atomically(dir / "touch.obj", "v 2 0 2\nv 0 0 0\nv 2 0 0\nv 1 0 1\nv 0 0 1\nf 1 2 3 4 5\n");
+  EXPECT_EQ(read_mesh(dir / "touch.obj").faces.size(), 2u);
+}
+
 TEST(MeshIo, BadFilesAreClearErrors) {
   auto dir = test::temp_dir("meshbad");
   write_text_atomically(dir / "a.off", "OFF\n999999999 1 0\n0 0 0\n");
