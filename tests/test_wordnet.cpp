@@ -128,3 +128,40 @@ TEST(WordNet, TheVocabularyReadsAMappedWordAsItsKnownOneAndReportsIt) {
 }
 
 TEST(WordNet, AMissingFolderIsNoWordNet) { EXPECT_FALSE(data::WordNet::open("/nonexistent/wordnet")); }
+
+TEST(WordNet, ALightVerbIsDroppedForItsNounAndANumberIsNoFigure) {
+  if (!wordnet()) GTEST_SKIP() << "WordNet is not installed (Debian: wordnet-base)";
+  std::set<std::string> words = kKnown;
+  for (const char* w : {"takes", "does", "figure", "says", "bow", "dance", "on", "leg"}) words.insert(w);
+  auto known = [&](const std::string& w) { return words.count(w) > 0; };
+  // "gives a bow", "made a turn" (morphy's exception list: make): the noun carries the meaning.
+  for (const char* w : {"gives", "made", "takes"}) {
+    auto m = data::map_light_verb(*wordnet(), w, "a");
+    ASSERT_TRUE(m) << w;
+    EXPECT_EQ(m->known, "");
+    EXPECT_EQ(m->how, "light verb");
+  }
+  // Not before an article, and not a verb that means something itself.
+  EXPECT_FALSE(data::map_light_verb(*wordnet(), "gives", "up"));
+  EXPECT_FALSE(data::map_light_verb(*wordnet(), "kicks", "a"));
+  // Without it, "gives" read as its hypernym "says": a talking motion.
+  ASSERT_TRUE(data::map_to_known(*wordnet(), "gives", known));
+  const model::Vocabulary v({"a", "person", "takes", "bow", "says", "figure", "on", "leg", "moves"});
+  std::vector<std::string> unknown;
+  std::vector<data::WordMapping> mapped;
+  const auto ids = v.encode("a person gives a bow", &unknown, &mapped, wordnet());
+  ASSERT_EQ(mapped.size(), 1u);
+  EXPECT_EQ(mapped[0].word, "gives");
+  EXPECT_EQ(mapped[0].known, "");
+  EXPECT_TRUE(unknown.empty());
+  EXPECT_EQ(ids, v.encode("a person a bow"));
+  // A known light verb stays: the captions' own "takes a bow".
+  mapped.clear();
+  EXPECT_EQ(v.encode("a person takes a bow", nullptr, &mapped, wordnet()).size(), 5u);
+  EXPECT_TRUE(mapped.empty());
+  // "one" is a number (noun.quantity); its hypernym "figure" is a subject in the captions.
+  for (const char* number : {"one", "two"}) {
+    auto m = data::map_to_known(*wordnet(), number, known);
+    EXPECT_TRUE(!m || m->known != "figure") << number << " read as " << m->known << " (" << m->how << ")";
+  }
+}

@@ -210,7 +210,10 @@ void add_generate(CLI::App& app, Globals& g) {
     for (size_t i = 0; i < motions.size(); ++i) {
       const auto& m = motions[i];
       for (const auto& w : m.mapped_words)
-        std::cerr << "maskctl: '" << w.word << "' is not in the captions' words: read as '" << w.known << "' (WordNet " << w.how << ")\n";
+        if (w.known.empty())
+          std::cerr << "maskctl: '" << w.word << "' is a " << w.how << " before its noun: dropped, the noun says what is done\n";
+        else
+          std::cerr << "maskctl: '" << w.word << "' is not in the captions' words: read as '" << w.known << "' (WordNet " << w.how << ")\n";
       for (const auto& w : m.unknown_words) std::cerr << "maskctl: warning: unknown word '" << w << "' in prompt '" << m.prompt << "' (ignored)\n";
       if (!m.follows_text)
         std::cerr << "maskctl: warning: prompt '" << m.prompt << "' has no word the model knows: the motion follows no text\n";

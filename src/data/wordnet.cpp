@@ -25,6 +25,8 @@ constexpr double kDominantShare = 0.2;
 constexpr double kMinorPartOfSpeech = 0.1;
 // Fewer tags than this (on a lemma's most frequent sense) say nothing about which sense is meant.
 constexpr int kMinEvidence = 5;
+// lexnames: the lexicographer file of numbers and units.
+constexpr int kNounQuantity = 23;
 const char* pos_name(char p) { return p == 'n' ? "noun" : p == 'v' ? "verb" : p == 'a' ? "adj" : "adv"; }
 
 // A sorted WordNet text file (index.*, *.exc): binary search on the first field of its lines.
@@ -79,6 +81,7 @@ std::vector<std::string> fields(const std::string& line) {
 }
 
 struct Synset {
+  int lexicographer_file = -1;  // 23: noun.quantity (numbers, units)
   std::vector<std::string> lemmas;
   std::vector<std::pair<std::string, std::pair<long, char>>> pointers;  // symbol, (offset, pos)
 };
@@ -146,6 +149,7 @@ struct WordNet::Files {
     const std::vector<std::string> v = fields(line.substr(0, bar));
     Synset s;
     if (v.size() < 4) return s;
+    s.lexicographer_file = std::atoi(v[1].c_str());
     const int words = int(std::strtol(v[3].c_str(), nullptr, 16));
     size_t i = 4;
     for (int w = 0; w < words && i + 1 < v.size(); ++w, i += 2) {
@@ -251,6 +255,9 @@ std::vector<WordNet::Candidate> WordNet::related(const std::string& word, std::s
         if ((sym == "+" || sym == "\\") && parts.find(to.second == 's' ? 'a' : to.second) != std::string_view::npos)
           offer(files_->synset(to.second, to.first), "derivation", b.removed);  // a noun's verb is no noun
       if (!files_->common_sense(b.lemma, b.pos, k + 1)) continue;
+      // A number's hypernym is "digit" or "figure", a kind of number, which the captions use for
+      // something else ("a figure walks"): "on one leg" would gain a subject.
+      if (b.pos == 'n' && sense.lexicographer_file == kNounQuantity) continue;
       std::vector<Synset> level{sense};
       for (int depth = 0; depth < 2; ++depth) {
         std::vector<Synset> next;
@@ -272,9 +279,11 @@ std::string_view parts_of_speech_after(const std::string& previous) {
   return kDeterminers.count(previous) ? std::string_view("na") : WordNet::kAnyPartOfSpeech;
 }
 
-std::optional<WordMapping> map_to_known(const WordNet& wordnet, const std::string& word, const std::function<bool(const std::string&)>& known,
-                                        std::string_view parts) {
-  for (const auto& c : wordnet.related(word, parts)) {
+namespace {
+
+std::optional<WordMapping> first_known(const std::vector<WordNet::Candidate>& candidates, const std::string& word,
+                                       const std::function<bool(const std::string&)>& known) {
+  for (const auto& c : candidates) {
     // The word's own inflection first ("strolls" -> "walk" + "s"), then the lemma's other
     // regular forms (the captions say "sprints", a user "sprinting"), then the lemma itself.
     std::vector<std::string> forms;
@@ -291,6 +300,22 @@ std::optional<WordMapping> map_to_known(const WordNet& wordnet, const std::strin
     for (const auto& f : forms)
       if (known(f)) return WordMapping{word, f, c.how};
   }
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<WordMapping> map_to_known(const WordNet& wordnet, const std::string& word, const std::function<bool(const std::string&)>& known,
+                                        std::string_view parts) {
+  return first_known(wordnet.related(word, parts), word, known);
+}
+
+std::optional<WordMapping> map_light_verb(const WordNet& wordnet, const std::string& word, const std::string& next) {
+  static const std::set<std::string, std::less<>> kArticles = {"a", "an", "another", "some"};
+  static const std::set<std::string, std::less<>> kLightVerbs = {"take", "do", "perform", "make", "give", "have", "execute"};
+  if (!kArticles.count(next)) return std::nullopt;
+  for (const auto& b : wordnet.base_forms(word))
+    if (b.pos == 'v' && kLightVerbs.count(b.lemma)) return WordMapping{word, "", "light verb"};
   return std::nullopt;
 }
 

@@ -16,10 +16,11 @@ std::vector<int64_t> Vocabulary::encode(const std::string& caption, std::vector<
     const std::string& w = words[i];
     auto it = index_.find(w);
     if (it == index_.end() && use_wordnet && !wordnet) wordnet = data::WordNet::shared();
+    const auto known = [&](const std::string& k) { return index_.count(k) > 0; };
     if (it == index_.end() && wordnet)
-      if (auto m = data::map_to_known(*wordnet, w, [&](const std::string& k) { return index_.count(k) > 0; },
-                                      data::parts_of_speech_after(i > 0 ? words[i - 1] : std::string()))) {
-        ids.push_back(index_.at(m->known));
+      if (auto m = i + 1 < words.size() ? data::map_light_verb(*wordnet, w, words[i + 1]) : std::nullopt;
+          m || (m = data::map_to_known(*wordnet, w, known, data::parts_of_speech_after(i > 0 ? words[i - 1] : std::string())))) {
+        if (!m->known.empty()) ids.push_back(index_.at(m->known));
         if (mapped) mapped->push_back(*m);
         continue;
       }

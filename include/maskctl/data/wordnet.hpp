@@ -40,7 +40,7 @@ class WordNet {
   };
   std::vector<Base> base_forms(const std::string& word) const;
   struct Candidate {
-    std::string lemma, how;  // how: "base form", "synonym", "derivation" or "hypernym"
+    std::string lemma, how;  // how: "base form", "synonym", "derivation", "hypernym" (or "light verb")
     std::string removed;     // the suffix the word's base form lost, to put back on the lemma
   };
   // Candidates for `word`, in the order to try (see above), without duplicates, from the parts of
@@ -54,12 +54,18 @@ class WordNet {
 };
 
 struct WordMapping {
-  std::string word, known, how;
+  std::string word, known, how;  // known empty: the word is dropped (see map_light_verb)
 };
 
 // The first candidate of `word` that `known` accepts, or nullopt.
 std::optional<WordMapping> map_to_known(const WordNet& wordnet, const std::string& word, const std::function<bool(const std::string&)>& known,
                                         std::string_view parts = WordNet::kAnyPartOfSpeech);
+
+// A light verb before its noun ("gives a bow", "makes a turn"): the noun says what is done, and
+// any light verb the captions know would add its own captions' motion ("takes" is a walk's, in
+// "takes a few steps"), so it is dropped: a mapping with `known` empty. nullopt when `word` is no
+// light verb (by its base forms) or `next` is no article.
+std::optional<WordMapping> map_light_verb(const WordNet& wordnet, const std::string& word, const std::string& next);
 
 // The parts of speech a word can be after `previous` (the word before it, "" at the start): after
 // an article or a possessive only a noun or an adjective ("ducks under a beam" is the timber, not
