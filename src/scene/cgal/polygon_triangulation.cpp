@@ -91,8 +91,9 @@ std::vector<std::array<uint32_t, 3>> triangulate_polygon(const std::vector<std::
     vh.reserve(corners.size());
     for (uint32_t c : corners) {
       // A corner at a position already inserted merges with it and keeps the first one's index.
+      const auto before = cdt.number_of_vertices();
       auto h = cdt.insert(K::Point_3(vertices[c][0], vertices[c][1], vertices[c][2]));
-      if (std::find(vh.begin(), vh.end(), h) == vh.end()) h->info() = c;
+      if (cdt.number_of_vertices() > before) h->info() = c;
       vh.push_back(h);
     }
     for (size_t i = 0; i < vh.size(); ++i) {
