@@ -253,6 +253,8 @@ TEST(GoalSpec, ErrorsCarryLineColumnAndSuggestions) {
   EXPECT_NE(e.find("bad.yaml:4"), std::string::npos) << e;
   e = spec_error("length: 10\ngoals:\n  - type: waypoint\n    frame: 30\n    position: [0, 0, 0]\n");
   EXPECT_NE(e.find("outside the motion"), std::string::npos) << e;
+  e = spec_error("length: 30\ngoals:\n  - type: waypoint\n    time: 5\n    position: [0, 0, 0]\n");
+  EXPECT_NE(e.find("time 5 s is outside the motion's 1.45 s"), std::string::npos) << e;  // frame 29 at 20 fps
   e = spec_error("length: 10\ngoals:\n  - type: head_height\n    op: '<='\n    value: .nan\n    frames: [0]\n");
   EXPECT_NE(e.find("finite"), std::string::npos) << e;
   e = spec_error("length: 10\ngoals:\n  - type: obstacle\n");

@@ -133,6 +133,7 @@ TEST(JointsPlausibility, UnitsAndUpAxisOfAUsersJointsAreSaid) {
   auto scaled = [&](float k) { return transformed(m, [k](float* p) { p[0] *= k, p[1] *= k, p[2] *= k; }); };
   EXPECT_TRUE(joints_plausibility_warnings(scaled(1.8f)).empty());  // a tall body is still metres
   EXPECT_TRUE(says(joints_plausibility_warnings(scaled(100.f)), "centimetres"));
+  EXPECT_TRUE(says(joints_plausibility_warnings(scaled(100.f)), "pelvis to head is 47 in the file's units (median), a body's is about 0.47 m"));
   EXPECT_TRUE(says(joints_plausibility_warnings(scaled(1000.f)), "millimetres"));
   EXPECT_TRUE(says(joints_plausibility_warnings(scaled(1.f / 0.0254f)), "inches"));
   auto w = joints_plausibility_warnings(transformed(m, [](float* p) { std::swap(p[1], p[2]), p[1] = -p[1]; }));  // (x, y, z) -> (x, -z, y)
@@ -151,7 +152,7 @@ TEST(JointsPlausibility, CoordinatesBeyondTenKilometresAreRefusedByTheReader) {
     read_joints_npy(dir / "far.npy");
     FAIL() << "read";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("frame 1, joint 20"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("coordinate 1e+30 (frame 1, joint 20)"), std::string::npos) << e.what();
   }
   m.at(1, smpl22::kLeftWrist)[1] = 9e3f;  // 9 km: far, but a coordinate
   write_npy(dir / "near.npy", {3, 22, 3}, m.xyz.data());

@@ -225,3 +225,17 @@ TEST(Sdf, HeightMapsFromRays) {
   EXPECT_GT(c.lookup(0.0f, 1.0f, nullptr, nullptr), 1e3f);  // no beam there
   EXPECT_NEAR(f.lookup(0.3f, 0.7f, nullptr, nullptr), 0.0f, 1e-5);
 }
+
+// Two 1 m boxes 2 km apart at a 1 cm voxel: 2001.6 x 1.6 x 1.6 m with the 0.3 m padding, about 5e9
+// voxels, past the 2^31 limit. The error says the extent so that a user sees the stray object.
+TEST(Sdf, AGridTooLargeToBakeIsRefusedWithTheScenesExtent) {
+  TriangleMesh a = make_box(1, 1, 1), b = moved(make_box(1, 1, 1), 2000, 0, 0);
+  BakeOptions opt;
+  opt.voxel = 0.01f;
+  try {
+    sdf_grid_frame({{&a, true}, {&b, true}}, opt);
+    FAIL() << "baked";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is too large: the scene spans 2002 x 1.6 x 1.6 m"), std::string::npos) << e.what();
+  }
+}

@@ -6,12 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <set>
 #include <sstream>
 
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/npy.hpp"
+#include "maskctl/core/printed.hpp"
 #include "maskctl/core/yaml_util.hpp"
 #include "maskctl/goals/physical_limits.hpp"
 #include "maskctl/goals/simple_polygon.hpp"
@@ -104,9 +104,8 @@ int second_value(const Ctx& c, const YAML::Node& n, const std::string& key) {
   double s = yaml::number(c.file, n, key);
   int f = int(std::lround(s * kMotionFps));
   if (f < 0 || f >= c.length) {
-    char shown[32];
-    std::snprintf(shown, sizeof shown, "%.2f", double(c.length - 1) / kMotionFps);
-    throw Error(yaml::where(c.file, n, key), "time " + n.Scalar() + " s is outside the motion's " + shown + " s");
+    throw Error(yaml::where(c.file, n, key),
+                "time " + n.Scalar() + " s is outside the motion's " + printed(double(c.length - 1) / kMotionFps, "%.2f") + " s");
   }
   return f;
 }

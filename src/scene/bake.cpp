@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <thread>
 
 #include "maskctl/core/parallel_for.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/core/printed.hpp"
 #include "maskctl/scene/embree_scene.hpp"
 #include "maskctl/scene/mesh_check.hpp"
 #include "maskctl/scene/winding_number.hpp"
@@ -88,9 +88,8 @@ SignedDistanceGrid sdf_grid_frame(const std::vector<SdfObject>& objects, const B
     total *= size_t(g.dims[c]);
   }
   if (total > size_t(1) << 31) {
-    char extent[160];
-    std::snprintf(extent, sizeof extent, "%.4g x %.4g x %.4g m", double(box.max[0] - box.min[0]), double(box.max[1] - box.min[1]),
-                  double(box.max[2] - box.min[2]));
+    const std::string extent = printed(double(box.max[0] - box.min[0]), "%.4g") + " x " + printed(double(box.max[1] - box.min[1]), "%.4g") +
+                               " x " + printed(double(box.max[2] - box.min[2]), "%.4g") + " m";
     throw Error("SDF bake: grid of " + std::to_string(total) + " voxels is too large: the scene spans " + extent +
                 " with padding (an object far from the others, or in other units?); use a larger voxel or 'bounds'");
   }

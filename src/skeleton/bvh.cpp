@@ -2,7 +2,6 @@
 
 #include <cctype>
 #include <cmath>
-#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <iomanip>
@@ -10,6 +9,7 @@
 
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/core/printed.hpp"
 
 namespace maskctl {
 
@@ -26,14 +26,6 @@ int Skeleton::find(const std::string& name) const {
 }
 
 namespace {
-
-// A double as printf shows it: std::to_string has no %g, and a count read as a double may be
-// past long long's range, so it cannot be cast first.
-std::string printed(double v, const char* format) {
-  char text[64];
-  std::snprintf(text, sizeof text, format, v);
-  return text;
-}
 
 // Keywords are matched without case, as Blender's importer matches them: some exporters write
 // "End site" or "hierarchy".

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstdio>
 
+#include "maskctl/core/printed.hpp"
 #include "maskctl/skeleton/smpl22.hpp"
 
 namespace maskctl {
@@ -13,11 +13,6 @@ namespace {
 // Pelvis to head of the data's bodies (the capture's median is 0.47 m).
 constexpr double kPelvisToHead = 0.47;
 
-std::string format(const char* fmt, double a, double b = 0) {
-  char s[256];
-  std::snprintf(s, sizeof s, fmt, a, b);
-  return s;
-}
 }  // namespace
 
 std::vector<std::string> joints_plausibility_warnings(const JointPositions& j) {
@@ -41,7 +36,8 @@ std::vector<std::string> joints_plausibility_warnings(const JointPositions& j) {
   }
   const double ratio = median / kPelvisToHead;
   if (ratio > 2 || ratio < 0.5) {
-    std::string w = format("pelvis to head is %.3g in the file's units (median), a body's is about %.2f m: ", median, kPelvisToHead);
+    std::string w = "pelvis to head is " + printed(median, "%.3g") + " in the file's units (median), a body's is about " +
+                    printed(kPelvisToHead, "%.2f") + " m: ";
     // 0.47 m is 18.5 in, 47 cm, 470 mm.
     if (ratio > 25 && ratio <= 60) w += "the joints look like inches (metres expected: multiply by 0.0254)";
     else if (ratio > 60 && ratio <= 300) w += "the joints look like centimetres (metres expected: divide by 100)";

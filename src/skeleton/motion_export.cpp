@@ -1,10 +1,10 @@
 #include "maskctl/skeleton/motion_export.hpp"
 
 #include <cmath>
-#include <cstdio>
 
 #include "maskctl/core/atomic_file.hpp"
 #include "maskctl/core/error.hpp"
+#include "maskctl/core/printed.hpp"
 #include "maskctl/core/npy.hpp"
 #include "maskctl/core/json_text.hpp"
 #include "maskctl/skeleton/bvh.hpp"
@@ -27,10 +27,9 @@ JointPositions read_joints_npy(const std::filesystem::path& path, float fps) {
     if (!std::isfinite(a.data[i])) throw Error({path.string()}, "joints array holds a non-finite value");
     // Beyond 10 km no motion is meant (and the skeleton fit's solver fails on it).
     if (std::abs(a.data[i]) > 1e4f) {
-      char shown[160];
-      std::snprintf(shown, sizeof shown, "joint coordinate %g (frame %zu, joint %zu) is more than 10 km from the origin: metres expected",
-                    double(a.data[i]), i / (3 * size_t(smpl22::kJoints)), i / 3 % size_t(smpl22::kJoints));
-      throw Error({path.string()}, shown);
+      throw Error({path.string()}, "joint coordinate " + printed(double(a.data[i]), "%g") + " (frame " +
+                                       std::to_string(i / (3 * size_t(smpl22::kJoints))) + ", joint " +
+                                       std::to_string(i / 3 % size_t(smpl22::kJoints)) + ") is more than 10 km from the origin: metres expected");
     }
   }
   JointPositions p;
