@@ -76,6 +76,11 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   if(NOT follows STREQUAL "ON")
     message(FATAL_ERROR "a prompt of known words: follows_text=${follows}")
   endif()
+  # Guidance chosen per use (model/generate_options.hpp): 3 for text alone, 4 under goals (below).
+  string(JSON gen_cfg GET "${gen_json}" cfg)
+  if(NOT gen_cfg EQUAL 3)
+    message(FATAL_ERROR "plain generation's guidance scale: ${gen_cfg}, 3 expected")
+  endif()
   # A prompt of no word the model knows is said to follow no text, in the warning and the JSON;
   # "sits" is no word of the captions and has no reading (WordNet's would be "shows").
   run(0 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "!!! sits" --length 20 --seed 1 --out ${OUT}/no_text)
@@ -123,6 +128,10 @@ if(EXISTS ${SRC}/models/default/t2m.ckpt)
   string(JSON goal GET "${cj}" control objectives 0 name)
   if(passes LESS 1 OR passes GREATER 30 OR NOT goal STREQUAL "joint targets")  # 20 + 2 fit rounds x 5
     message(FATAL_ERROR "control report wrong: ${cj}")
+  endif()
+  string(JSON ctl_cfg GET "${cj}" cfg)
+  if(NOT ctl_cfg EQUAL 4)
+    message(FATAL_ERROR "controlled generation's guidance scale: ${ctl_cfg}, 4 expected")
   endif()
   run(2 ${MASKCTL} -q generate --model ${SRC}/models/default --prompt "a person walks" --length 40 --waypoint pelvis:40:0,0,0 --out ${OUT}/bad_ctl)
   if(NOT LAST_ERR MATCHES "past the motion")

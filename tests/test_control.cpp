@@ -192,6 +192,32 @@ struct TinyControl {
   }
 };
 
+// Controlled generation left without a guidance scale guides at 4 (generate_options.hpp), the
+// scale chosen under goals, not plain generation's 3: over seeds the unset motion is the 4's bit
+// for bit, and for some seed the 3's differs (in the soft decode's floats, the tiny model's drawn
+// codes being the same).
+TEST(ControlledGenerator, AnUnsetGuidanceScaleIsTheUnderGoalsOne) {
+  TinyControl tc(0);
+  tc.opt.fit_skeleton = false;
+  std::vector<model::GenerateRequest> reqs{{"a person walks forward", 32}, {"a person runs", 32}};
+  ControlSchedule s;
+  s.final_iterations = 0;
+  auto joints = [&](std::optional<double> cfg, uint64_t seed) {
+    tc.opt.cfg = cfg, tc.opt.seed = seed;
+    auto m = tc.cg.generate(reqs, tc.opt, s, {});
+    std::vector<float> xyz = m[0].motion.joints.xyz;
+    xyz.insert(xyz.end(), m[1].motion.joints.xyz.begin(), m[1].motion.joints.xyz.end());
+    return xyz;
+  };
+  bool three_differs = false;
+  for (uint64_t seed = 0; seed < 12; ++seed) {
+    const auto unset = joints(std::nullopt, seed);
+    EXPECT_EQ(unset, joints(model::kCfgUnderGoals, seed)) << "seed " << seed;
+    three_differs = three_differs || unset != joints(model::kCfgTextAlone, seed);
+  }
+  EXPECT_TRUE(three_differs);
+}
+
 TEST(ControlledGenerator, FinalStageDrivesOneWaypointWithinToleranceAndStopsEarly) {
   TinyControl tc(3);
   std::vector<model::GenerateRequest> reqs{{"a person walks forward", 30}};

@@ -4,6 +4,8 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <fstream>
 
 #include "maskctl/core/error.hpp"
@@ -359,6 +361,27 @@ TEST(Generator, SameSeedIsBitIdenticalAndAnotherSeedDiffers) {
   auto c = g.generate(req, o);
   EXPECT_FALSE(torch::equal(a[0].codes, c[0].codes));
   EXPECT_NE(a[0].joints.xyz, c[0].joints.xyz);
+}
+
+// CFG chosen per use (generate_options.hpp): left unset, the MaskGIT loop of plain generation
+// guides at 3. Its last logits are the 3's bit for bit and not the 4's (the tiny model's two passes
+// differ too little to move its drawn codes, but they do differ).
+TEST(Generator, AnUnsetGuidanceScaleIsTheTextAloneOne) {
+  Generator g = tiny_generator();
+  GenerateOptions o;
+  ASSERT_FALSE(o.cfg.has_value());
+  std::vector<GenerateRequest> req{{"a person walks forward", 40}, {"a person runs", 24}};
+  EncodedPrompts p = encode_prompts(g.masked, req);
+  auto logits = [&](std::optional<double> cfg) {
+    o.cfg = cfg;
+    at::Generator rng = at::detail::createCPUGenerator(3);
+    return unmask_tokens(g.masked.model, p, {10, 6}, o, rng).logits;
+  };
+  const torch::Tensor unset = logits(std::nullopt);
+  EXPECT_TRUE(torch::equal(unset, logits(3.0)));
+  EXPECT_FALSE(torch::equal(unset, logits(4.0)));
+  o.cfg = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(g.generate(req, o), Error);
 }
 
 TEST(Generator, ResidualLayersCutDecodesOnlyTheFirstLayersAndAllEqualsTheDefault) {

@@ -100,6 +100,7 @@ void add_eval_hsi(CLI::App* e, Globals& g, const std::string& cmd) {
   c->add_flag("--quick", o->quick, "4 samples per task (a quick look; CI runs 1 with --samples 1)");
   c->add_option("--seed", o->job.seed, "first seed (sample i uses seed + i)")->check(integer_at_least(0))->capture_default_str();
   add_workers_option(c, o->workers, "samples");
+  c->add_option("--cfg", o->job.cfg, "classifier-free guidance scale")->capture_default_str();
   c->add_option("--tasks", o->job.tasks, "hsi1, hsi2, hsi2_literal, hsi3, scenes (comma-separated; default all)")->delimiter(',');
   add_body_options(c, o->job.body);
   c->add_flag("--foot-lock", o->job.foot_lock, "lock planted feet in every fit of both sides from the start (by default only the controlled output tries it, last, keeping it where the goals and a plausible body hold)");

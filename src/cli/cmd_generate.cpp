@@ -82,6 +82,7 @@ void add_generate(CLI::App& app, Globals& g) {
       return !goals.empty() || !goal_request.scene.empty() || goal_request.quick.avoid || goal_request.quick.physical || !arrive.empty();
     }
     bool controlled() const { return !waypoints.empty() || scene_goals(); }
+    double cfg = 0;  // given: gen.cfg; not: the use's (GenerateOptions::cfg)
   };
   auto o = std::make_shared<Opts>();
   auto* c = app.add_subcommand("generate", "text -> motion: writes OUT.npy [T,22,3], OUT.bvh and OUT.json per sample");
@@ -93,7 +94,7 @@ void add_generate(CLI::App& app, Globals& g) {
   c->add_option("--seconds", o->seconds, "length in seconds (alternative to --length)")->check(positive_finite())->excludes(len);
   c->add_option("--seed", o->gen.seed, "random seed")->check(integer_at_least(0))->capture_default_str();
   c->add_option("--num-samples", o->samples, "samples per prompt")->capture_default_str();
-  c->add_option("--cfg", o->gen.cfg, "classifier-free guidance scale")->capture_default_str();
+  c->add_option("--cfg", o->cfg, "classifier-free guidance scale; default 3 for text alone, 4 under goals (each chosen on val: models/default/README.md)");
   c->add_option("--cfg-residual", o->gen.cfg_residual, "CFG scale of the residual layers")->capture_default_str();
   c->add_option("--temperature", o->gen.temperature, "sampling temperature")->capture_default_str();
   c->add_option("--topk-ratio", o->gen.topk_ratio, "top-k filter ratio (0.9 keeps 10% of codes)")->capture_default_str();
@@ -152,6 +153,7 @@ void add_generate(CLI::App& app, Globals& g) {
     if (o->samples < 1 || o->samples > 1024) throw Error("--num-samples must be in 1..1024");
     o->gen.fit_skeleton = !o->raw_joints;
     o->gen.fit.foot_lock.enabled = o->foot_lock == "on" || (o->foot_lock == "auto" && !o->controlled());
+    if (c->count("--cfg") > 0) o->gen.cfg = o->cfg;
     o->gen.fit.threads = g.threads;
     std::string info = model::configure_runtime(g.threads);
     if (!g.quiet) std::cerr << info << "\n";
@@ -218,7 +220,7 @@ void add_generate(CLI::App& app, Globals& g) {
       if (!m.follows_text)
         std::cerr << "maskctl: warning: prompt '" << m.prompt << "' has no word the model knows: the motion follows no text\n";
       std::string stem = all.size() == 1 ? o->out : o->out + "_" + std::to_string(i);
-      nlohmann::json meta{{"prompt", m.prompt}, {"seed", o->gen.seed}, {"tokens", m.tokens}, {"cfg", o->gen.cfg}};
+      nlohmann::json meta{{"prompt", m.prompt}, {"seed", o->gen.seed}, {"tokens", m.tokens}, {"cfg", o->gen.cfg_or(o->controlled() ? model::kCfgUnderGoals : model::kCfgTextAlone)}};
       nlohmann::json mapped = nlohmann::json::array();
       for (const auto& w : m.mapped_words) mapped.push_back({{"word", w.word}, {"read_as", w.known}, {"how", w.how}});
       meta["mapped_words"] = mapped;

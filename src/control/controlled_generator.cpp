@@ -173,8 +173,10 @@ struct RoundScore {
 
 }  // namespace
 
-std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<model::GenerateRequest>& reqs, const model::GenerateOptions& opt,
+std::vector<ControlledMotion> ControlledGenerator::generate(const std::vector<model::GenerateRequest>& reqs, const model::GenerateOptions& asked,
                                                             const ControlSchedule& schedule, const std::vector<JointObjective>& objectives) {
+  model::GenerateOptions opt = asked;
+  opt.cfg = opt.cfg_or(model::kCfgUnderGoals);
   if (auto why = schedule.Validate(); !why.empty()) throw Error("control schedule: " + why);
   if (auto why = opt.Validate(); !why.empty()) throw Error("generate: " + why);
   if (reqs.empty()) return {};

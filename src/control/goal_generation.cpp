@@ -11,9 +11,11 @@
 namespace maskctl::control {
 
 GoalGeneration generate_under_goals(model::Generator& generator, const std::vector<model::GenerateRequest>& reqs,
-                                    const model::GenerateOptions& opt, const ControlSchedule& schedule, ObjectiveRequest request,
+                                    const model::GenerateOptions& asked, const ControlSchedule& schedule, ObjectiveRequest request,
                                     bool plan, const goals::RouteOptions& route, const std::vector<model::GeneratedMotion>* plain) {
   if (reqs.empty()) return {};
+  model::GenerateOptions opt = asked;  // the plain motion at the controlled one's guidance
+  opt.cfg = opt.cfg_or(model::kCfgUnderGoals);
   GoalGeneration out;  // generate_under_request sets the request's frames and batch
   const bool routed = plan && request.goals && needs_route(request.goals->spec());
   if (plain) out.plain = *plain;

@@ -69,7 +69,7 @@ nlohmann::json GenerationQuality::to_json() const {
           {"fit_residual_max_bound_raw_mean_m", fit_bound_raw_max_mean}, {"fit_residual_max_bound_any_lengths_mean_m", fit_bound_any_lengths_mean},
           {"fit_max_within_3cm", fit_within_3cm}, {"fit_bound_within_3cm", fit_bound_within_3cm}, {"fid_k_raw", fid_k_raw}, {"fid_g_raw", fid_g_raw},
           {"foot_skate_raw", foot_skate_raw},      {"self_penetration_ground_truth_m", self_penetration_gt},
-          {"self_penetration_generated_m", self_penetration_gen}, {"residual_layers", options.residual_layers},
+          {"self_penetration_generated_m", self_penetration_gen}, {"residual_layers", options.residual_layers}, {"cfg", options.cfg},
           {"foot_lock", options.foot_lock}, {"foot_lock_shift_max_mean_m", foot_lock_shift_mean}, {"seconds", seconds},
           {"step_width_ground_truth_m", step_width_gt}, {"step_width_generated_m", step_width_gen},
           {"crossed_legs_ground_truth", crossed_gt}, {"crossed_legs_generated", crossed_gen}, {"pictures", pictures}};
@@ -81,7 +81,8 @@ std::string GenerationQuality::to_markdown(const std::string& command, const std
   o << "# Unconstrained generation vs ground truth (" << options.clips.split << " split)\n\nCommand: `" << command << "`\n\nMachine: " << machine
     << "\n\nThis project's model on this project's data (Bandai Namco Research Motion); FID_k / FID_g use the\n"
     << "hand-crafted kinetic and geometric features of src/eval/motion_metrics.cpp, not a learned evaluator,\n"
-    << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most " << model::kMaxFrames << " frames)."
+    << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most " << model::kMaxFrames << " frames), "
+    << "guidance scale " << std::setprecision(2) << options.cfg << std::setprecision(4) << "."
     << (options.residual_layers >= 0 ? " Residual layers drawn: " + std::to_string(options.residual_layers) + "." : "") << "\n\n"
     << "| metric | ground truth | generated |\n| --- | --- | --- |\n"
     << "| samples | " << samples << " | " << samples << " |\n"

@@ -41,6 +41,7 @@ nlohmann::json TextMotion::to_json() const {
   if (has_generated) {
     j["generated"] = generated.to_json();
     j["generation_ms_per_sample"] = generation_ms_per_sample;
+    j["cfg"] = options.cfg;
     j["top3_ratio_generated_to_ground_truth"] = generated.top3.mean / ground_truth.top3.mean;
   }
   return j;
@@ -98,7 +99,8 @@ std::string TextMotion::to_markdown(const std::string& command, const std::strin
   row("Diversity", ground_truth.diversity, generated.diversity);
   if (has_generated)
     o << "\nGenerated top-3 / ground-truth top-3: " << generated.top3.mean / ground_truth.top3.mean << " (target >= 0.9).\n"
-      << "Generation: " << std::setprecision(1) << generation_ms_per_sample << " ms per sample (batch " << options.gen_batch << ").\n";
+      << "Generation: " << std::setprecision(1) << generation_ms_per_sample << " ms per sample (batch " << options.gen_batch
+      << ", guidance scale " << options.cfg << ").\n";
   return o.str();
 }
 

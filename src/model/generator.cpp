@@ -39,7 +39,7 @@ std::string Generator::check_frames(int frames) const {
 
 std::string GenerateOptions::Validate() const {
   if (steps < 1 || steps > 1000) return "--steps must be in 1..1000, found " + std::to_string(steps);
-  if (!std::isfinite(cfg) || !std::isfinite(cfg_residual)) return "--cfg must be a finite number";
+  if ((cfg && !std::isfinite(*cfg)) || !std::isfinite(cfg_residual)) return "--cfg must be a finite number";
   if (!(temperature > 0) || !std::isfinite(temperature)) return "--temperature must be a finite number above 0";
   if (!(topk_ratio >= 0 && topk_ratio < 1)) return "--topk-ratio must be in [0, 1)";
   if (residual_layers < -1) return "--residual-layers must be -1 (all) or >= 0";

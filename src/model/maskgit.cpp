@@ -49,8 +49,8 @@ UnmaskedTokens unmask_tokens(MaskTransformer& m, const EncodedPrompts& prompts, 
     torch::Tensor is_mask = (rank < n_mask.unsqueeze(1)) & ~u.pad;
     u.ids = torch::where(is_mask, torch::full_like(u.ids, c.mask_id()), u.ids);
     torch::Tensor emb = hooks.embed ? hooks.embed(u.ids, is_mask) : m->embed(u.ids);
-    u.logits = hooks.forward ? guided_logits_with(hooks.forward, emb, prompts.text_c, prompts.text_u, u.pad, opt.cfg)
-                             : guided_logits_embedded(m, emb, prompts.text_c, prompts.text_u, u.pad, opt.cfg);
+    u.logits = hooks.forward ? guided_logits_with(hooks.forward, emb, prompts.text_c, prompts.text_u, u.pad, opt.cfg_or(kCfgTextAlone))
+                             : guided_logits_embedded(m, emb, prompts.text_c, prompts.text_u, u.pad, opt.cfg_or(kCfgTextAlone));
     if (hooks.logits) hooks.logits(u.logits);
     torch::Tensor pred = sample_tokens(top_k_filter(u.logits, k), opt.temperature, gen);
     u.ids = torch::where(is_mask, pred, u.ids);

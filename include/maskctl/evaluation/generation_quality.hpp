@@ -19,7 +19,7 @@ struct GenerationQualityOptions {
   ClipSampler clips{.count = 256};  // count 0 = all of the split
   int batch = 16;
   uint64_t seed = 1;
-  double cfg = 4.0;
+  double cfg = model::kCfgTextAlone;
   int residual_layers = -1;  // model::GenerateOptions::residual_layers (-1 all)
   bool foot_lock = true;     // the fit locks planted feet (skeleton/foot_lock.hpp)
   KneeEdit foot_lock_knee = FootLockOptions{}.knee;

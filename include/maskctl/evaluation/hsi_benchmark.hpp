@@ -47,7 +47,7 @@ struct HsiOptions {
   // so without an offset the val and test runs of it would be the same motions:
   // split_seed_offset gives each split its own seeds (test keeps 0).
   uint64_t seed_offset = 0;
-  double cfg = 4.0;
+  double cfg = model::kCfgUnderGoals;
   // Every skeleton fit locks planted feet (skeleton/foot_lock.hpp) on both sides. Off by default,
   // as in controlled `generate`: on the val split it raised the low ceiling's failures from 0 to
   // 50% of 8 (the lock's edit grows the fit residual of skating controlled feet past the rule).

@@ -30,7 +30,7 @@ struct JointControlOptions {
   control::ControlSchedule schedule = control::ControlSchedule::fast();
   double tolerance = 0.01;      // early stop once every target is this close (metres)
   uint64_t seed = 1;
-  double cfg = 4.0;
+  double cfg = model::kCfgUnderGoals;
   // Also optimise the physical goals (goals/goal_spec.hpp QuickGoals::physical: feet that do not
   // skate, no self-collision); needs the geometry build.
   bool physical = false;

@@ -21,7 +21,7 @@ namespace maskctl::evaluation {
 struct RegularizerSteeringOptions {
   std::string split = "val";
   std::vector<double> mask_ratios{1.0, 0.9, 0.7, 0.5, 0.3, 0.0};
-  double cfg = 4.0;
+  double cfg = model::kCfgUnderGoals;
   int batches = 4;  // of `batch` clips, drawn as training draws them
   int batch = 64;
   uint64_t seed = 12345;

@@ -25,7 +25,7 @@ struct TextMotionOptions {
   int gen_batch = 32;               // prompts per generation call
   int diversity_pairs = 300;
   uint64_t seed = 1;
-  double cfg = 4.0;
+  double cfg = model::kCfgTextAlone;
   bool progress = true;
   std::string Validate() const;
 };

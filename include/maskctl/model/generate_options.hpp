@@ -15,9 +15,20 @@
 
 namespace maskctl::model {
 
+// Classifier-free guidance scale, chosen on val for each use (models/default/README.md, "CFG per
+// use"): text alone at 3 (over 3 seeds FID_k, foot skating, the learnt FID and MM-Dist all better
+// than at METHOD.md's 4, R-precision the same); under goals at 4 (at 3 the low ceiling failed
+// 3 of 16 against 1, and bodies under scene goals went deeper into themselves). GenerateOptions::cfg
+// left unset takes the one of its use.
+inline constexpr double kCfgTextAlone = 3.0;
+inline constexpr double kCfgUnderGoals = 4.0;
+
 struct GenerateOptions {
   int steps = 10;
-  double cfg = 4.0;
+  // Unset: kCfgTextAlone in Generator::generate, kCfgUnderGoals in controlled generation (and in
+  // the plain motion it is held to: control/goal_generation.hpp).
+  std::optional<double> cfg;
+  double cfg_or(double use_default) const { return cfg.value_or(use_default); }
   double cfg_residual = 5.0;
   double temperature = 1.0;
   // Residual layers drawn and decoded (issue 18's measurement): -1 all Q-1, 0 the layer-0 codes
