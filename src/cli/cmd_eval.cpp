@@ -178,6 +178,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   gc->add_option("--batch", gj->options.batch, "prompts per generation batch")->capture_default_str();
   gc->add_option("--seed", gj->options.seed, "random seed")->check(integer_at_least(0))->capture_default_str();
   gc->add_option("--cfg", gj->options.cfg, "classifier-free guidance scale")->capture_default_str();
+  gc->add_option("--cfg-residual", gj->options.cfg_residual, "CFG scale of the residual layers")->capture_default_str();
   gc->add_option("--residual-layers", gj->options.residual_layers, "residual layers drawn and decoded (-1 = all)")->capture_default_str();
   gc->add_flag("--no-foot-lock{false}", gj->options.foot_lock, "fit outputs without locking planted feet");
   gc->add_option("--foot-lock-knee", gj->options.foot_lock_knee, "where the foot lock puts a locked leg's knee: ik (two-bone, the leg's own lengths) or half (half the foot's move)")
@@ -226,6 +227,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   tc->add_option("--diversity-pairs", tj->options.diversity_pairs, "random pairs for diversity")->capture_default_str();
   tc->add_option("--seed", tj->options.seed, "random seed")->check(integer_at_least(0))->capture_default_str();
   tc->add_option("--cfg", tj->options.cfg, "classifier-free guidance scale")->capture_default_str();
+  tc->add_option("--cfg-residual", tj->options.cfg_residual, "CFG scale of the residual layers")->capture_default_str();
   add_report_options(tc, *tm_report);
   run_on_callback(tc, tj, tm_report, g, cmd, "this project's evaluator trained on this project's data; not HumanML3D numbers");
   auto cj = std::make_shared<evaluation::EvalControlJob>();

@@ -69,7 +69,7 @@ nlohmann::json GenerationQuality::to_json() const {
           {"fit_residual_max_bound_raw_mean_m", fit_bound_raw_max_mean}, {"fit_residual_max_bound_any_lengths_mean_m", fit_bound_any_lengths_mean},
           {"fit_max_within_3cm", fit_within_3cm}, {"fit_bound_within_3cm", fit_bound_within_3cm}, {"fid_k_raw", fid_k_raw}, {"fid_g_raw", fid_g_raw},
           {"foot_skate_raw", foot_skate_raw},      {"self_penetration_ground_truth_m", self_penetration_gt},
-          {"self_penetration_generated_m", self_penetration_gen}, {"residual_layers", options.residual_layers}, {"cfg", options.cfg},
+          {"self_penetration_generated_m", self_penetration_gen}, {"residual_layers", options.residual_layers}, {"cfg", options.cfg}, {"cfg_residual", options.cfg_residual},
           {"foot_lock", options.foot_lock}, {"foot_lock_shift_max_mean_m", foot_lock_shift_mean}, {"seconds", seconds},
           {"step_width_ground_truth_m", step_width_gt}, {"step_width_generated_m", step_width_gen},
           {"crossed_legs_ground_truth", crossed_gt}, {"crossed_legs_generated", crossed_gen}, {"pictures", pictures}};
@@ -82,7 +82,7 @@ std::string GenerationQuality::to_markdown(const std::string& command, const std
     << "\n\nThis project's model on this project's data (Bandai Namco Research Motion); FID_k / FID_g use the\n"
     << "hand-crafted kinetic and geometric features of src/eval/motion_metrics.cpp, not a learned evaluator,\n"
     << "and are not HumanML3D numbers. One caption per clip, at the clip's length (at most " << model::kMaxFrames << " frames), "
-    << "guidance scale " << std::setprecision(2) << options.cfg << std::setprecision(4) << "."
+    << "guidance scale " << std::setprecision(2) << options.cfg << " (residual layers " << options.cfg_residual << ")" << std::setprecision(4) << "."
     << (options.residual_layers >= 0 ? " Residual layers drawn: " + std::to_string(options.residual_layers) + "." : "") << "\n\n"
     << "| metric | ground truth | generated |\n| --- | --- | --- |\n"
     << "| samples | " << samples << " | " << samples << " |\n"
@@ -132,6 +132,7 @@ GenerationQuality evaluate_generation_quality(model::Generator& gen, const model
     model::GenerateOptions opt;
     opt.seed = options.seed + b0;
     opt.cfg = options.cfg;
+    opt.cfg_residual = options.cfg_residual;
     opt.residual_layers = options.residual_layers;
     opt.fit.foot_lock.enabled = options.foot_lock;
     opt.fit.foot_lock.knee = options.foot_lock_knee;

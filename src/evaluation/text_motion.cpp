@@ -42,6 +42,7 @@ nlohmann::json TextMotion::to_json() const {
     j["generated"] = generated.to_json();
     j["generation_ms_per_sample"] = generation_ms_per_sample;
     j["cfg"] = options.cfg;
+    j["cfg_residual"] = options.cfg_residual;
     j["top3_ratio_generated_to_ground_truth"] = generated.top3.mean / ground_truth.top3.mean;
   }
   return j;
@@ -100,7 +101,7 @@ std::string TextMotion::to_markdown(const std::string& command, const std::strin
   if (has_generated)
     o << "\nGenerated top-3 / ground-truth top-3: " << generated.top3.mean / ground_truth.top3.mean << " (target >= 0.9).\n"
       << "Generation: " << std::setprecision(1) << generation_ms_per_sample << " ms per sample (batch " << options.gen_batch
-      << ", guidance scale " << options.cfg << ").\n";
+      << ", guidance scale " << options.cfg << ", residual layers " << options.cfg_residual << ").\n";
   return o.str();
 }
 
@@ -151,6 +152,7 @@ TextMotion evaluate_text_motion(model::LoadedEvaluator& ev, model::Generator* ge
         model::GenerateOptions opt;
         opt.seed = seed * 7919 + uint64_t(rep) * 100003 + b0;
         opt.cfg = options.cfg;
+        opt.cfg_residual = options.cfg_residual;
         auto tg = std::chrono::steady_clock::now();
         auto out = generator->generate(reqs, opt);
         gen_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - tg).count();

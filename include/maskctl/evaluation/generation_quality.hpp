@@ -20,6 +20,7 @@ struct GenerationQualityOptions {
   int batch = 16;
   uint64_t seed = 1;
   double cfg = model::kCfgTextAlone;
+  double cfg_residual = model::GenerateOptions{}.cfg_residual;
   int residual_layers = -1;  // model::GenerateOptions::residual_layers (-1 all)
   bool foot_lock = true;     // the fit locks planted feet (skeleton/foot_lock.hpp)
   KneeEdit foot_lock_knee = FootLockOptions{}.knee;

@@ -26,6 +26,7 @@ struct TextMotionOptions {
   int diversity_pairs = 300;
   uint64_t seed = 1;
   double cfg = model::kCfgTextAlone;
+  double cfg_residual = model::GenerateOptions{}.cfg_residual;
   bool progress = true;
   std::string Validate() const;
 };
