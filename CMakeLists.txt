@@ -106,7 +106,7 @@ if(MASKCTL_WITH_TORCH)
     src/control/joint_targets.cpp src/control/des.cpp src/control/train_regularizer.cpp src/control/objective.cpp src/control/controlled_generator.cpp
     src/control/ceres/lbfgs.cpp src/control/body_prior.cpp src/control/body_prior_fused.cpp src/control/rigid_bones.cpp src/control/rigid_bones_fused.cpp src/control/joint_refinement.cpp src/control/objectives_for.cpp src/control/retry_failing.cpp src/control/snap_to_targets.cpp src/model/joint_error_sums.cpp
     src/goals/physical.cpp src/goals/physical_fused.cpp
-    src/evaluation/clip_sampler.cpp src/evaluation/tokenizer_reconstruction.cpp src/evaluation/regularizer_steering.cpp src/evaluation/generation_quality.cpp
+    src/evaluation/clip_sampler.cpp src/evaluation/tokenizer_reconstruction.cpp src/evaluation/regularizer_steering.cpp src/evaluation/generation_quality.cpp src/evaluation/length_prediction.cpp
     src/evaluation/text_motion.cpp src/evaluation/joint_control.cpp src/evaluation/learnt_quality.cpp)
   target_include_directories(maskctl_torch PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_compile_options(maskctl_torch PRIVATE ${MASKCTL_WARNINGS})

@@ -205,6 +205,7 @@ run(0 ${MASKCTL} train evaluator --help)
 run(0 ${MASKCTL} train control --help)
 run(2 ${MASKCTL} train control --data ${OUT}/no_such_dataset --out ${OUT}/ctl_run --tokenizer ${OUT}/none.ckpt --t2m ${OUT}/none.ckpt)
 run(0 ${MASKCTL} eval text-motion --help)
+run(0 ${MASKCTL} eval length --help)
 run(0 ${MASKCTL} eval regularizer --help)
 # A model folder without a Logits Regularizer, and a ratio outside [0, 1], are refused before anything loads.
 run(2 ${MASKCTL} -q eval regularizer --model ${OUT}/no_such_model --data ${OUT}/no_such_dataset)
@@ -219,6 +220,14 @@ if(EXISTS ${SRC}/models/default/evaluator.ckpt AND EXISTS ${SAMPLE})
   string(JSON gt3 GET "${tm}" ground_truth r_precision_top3 mean)
   if(top3 LESS 0 OR top3 GREATER 1 OR gt3 LESS 0 OR gt3 GREATER 1)
     message(FATAL_ERROR "R-precision out of [0, 1]: ${top3} ${gt3}")
+  endif()
+  # The length head's readings and the constant floor, each a share within 1 s in [0, 1].
+  run(0 ${MASKCTL} -q --threads 1 eval length --model ${SRC}/models/default --data ${OUT}/ds --split train --out ${OUT}/len)
+  file(READ ${OUT}/len.json lj)
+  string(JSON readings LENGTH "${lj}" readings)
+  string(JSON mode_within GET "${lj}" readings 0 within_1s)
+  if(NOT readings EQUAL 4 OR mode_within LESS 0 OR mode_within GREATER 1)
+    message(FATAL_ERROR "eval length report wrong: ${lj}")
   endif()
   # Joint control end to end: a pelvis keyframe must end within 5 cm, and nearer than the same
   # prompt and seed without control.

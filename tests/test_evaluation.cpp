@@ -12,6 +12,7 @@
 #include "maskctl/eval/text_motion_metrics.hpp"
 #include "maskctl/evaluation/joint_control.hpp"
 #include "maskctl/evaluation/learnt_quality.hpp"
+#include "maskctl/evaluation/length_prediction.hpp"
 #include "maskctl/evaluation/text_motion.hpp"
 #include "maskctl/evaluation/tokenizer_reconstruction.hpp"
 #include "maskctl/features/humanml3d.hpp"
@@ -384,3 +385,18 @@ TEST(LearntQuality, FindEvaluatorTakesTheNamedOneOrTheFoldersOrNone) {
 
 }  // namespace
 }  // namespace maskctl::evaluation
+
+// The length head's readings against a hand computation. Lengths 0..10 tokens; generation draws
+// among 6..10 (model::kMinPredictedTokens), so the huge logits below 6 must not count. Over 6..10
+// the probabilities are 0.35, 0.2, ~0, 0.05, 0.4: the mode is 10 tokens (40 frames), the median
+// 7 (cumulative 0.35, 0.55: 28 frames), the mean 6 + (0.2 + 0.15 + 1.6) = 7.95 -> 8 (32 frames).
+TEST(LengthPrediction, ModeMedianAndMeanOfTheHeadByHand) {
+  std::vector<double> p{0.35, 0.2, 1e-12, 0.05, 0.4};
+  torch::Tensor row = torch::full({11}, 100.0, torch::kFloat);
+  for (int k = 0; k < 5; ++k) row[6 + k] = float(std::log(p[size_t(k)]));
+  EXPECT_EQ(evaluation::predicted_frames(row, evaluation::LengthReading::kMode), 40);
+  EXPECT_EQ(evaluation::predicted_frames(row, evaluation::LengthReading::kMedian), 28);
+  EXPECT_EQ(evaluation::predicted_frames(row, evaluation::LengthReading::kMean), 32);
+  EXPECT_THROW(evaluation::predicted_frames(row, evaluation::LengthReading::kTrainMedian), Error);
+  EXPECT_THROW(evaluation::predicted_frames(torch::zeros({5}), evaluation::LengthReading::kMode), Error);
+}

@@ -17,6 +17,7 @@
 #include "maskctl/model/motion_data.hpp"
 #ifdef MASKCTL_HAVE_GEOMETRY
 #include "maskctl/evaluation/hsi_benchmark.hpp"
+#include "maskctl/evaluation/length_prediction.hpp"
 #endif
 
 namespace maskctl::cli {
@@ -194,6 +195,22 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   add_report_options(gc, *gen_report);
   run_on_callback(gc, gj, gen_report, g, cmd,
                   "this project's model and data; hand-crafted features, not a learned evaluator; not HumanML3D numbers");
+
+  auto lj = std::make_shared<evaluation::EvalLengthJob>();
+  auto len_report = std::make_shared<Report>();
+  auto* lc = e->add_subcommand("length", "the length head (what generate makes without --length) against the held-out clips' lengths: mode, median and mean of its distribution");
+  lc->add_option("--model", lj->model, "model folder (tokenizer.ckpt, t2m.ckpt, residual.ckpt)")->required();
+  lc->add_option("--data", lj->data, "built dataset folder")->required();
+  lc->add_option("--split", lj->options.clips.split, "train, val or test")->capture_default_str();
+  lc->add_option("--samples", lj->options.clips.count, "clips (0 = all)")->capture_default_str();
+  lc->add_option("--seed", lj->options.seed, "random seed of the clips drawn")->check(integer_at_least(0))->capture_default_str();
+  add_report_options(lc, *len_report);
+  lc->callback([=, &g] {
+    std::string runtime = model::configure_runtime(g.threads);
+    std::cerr << runtime << "\n";
+    auto r = lj->Run();
+    emit_report(*len_report, r.to_json(), cmd, runtime, "this project's model and data", r.to_markdown(cmd, runtime));
+  });
 
   auto rj = std::make_shared<evaluation::EvalRegularizerJob>();
   auto reg_report = std::make_shared<Report>();
