@@ -59,7 +59,10 @@ def main():
                 if "command" not in run:
                     sys.exit(f"generation_seeds: setting '{label}': a file without 'command' is no eval output")
                 commands.append(run["command"])
-        per_seed = {k: [how(g, t) for g, t in pairs] for k, _, how, _ in figures}
+        try:
+            per_seed = {k: [how(g, t) for g, t in pairs] for k, _, how, _ in figures}
+        except (KeyError, TypeError, ZeroDivisionError) as e:
+            sys.exit(f"generation_seeds: setting '{label}': a file lacks {e} (eval generate JSON, then eval text-motion JSON, expected)")
         settings.append({"label": label, "seeds": len(pairs),
                          "mean": {k: sum(v) / len(v) for k, v in per_seed.items()}, "per_seed": per_seed})
     machine = load(a.setting[0][1]).get("machine", "")
