@@ -74,7 +74,7 @@ void run_on_callback(CLI::App* c, std::shared_ptr<Job> job, std::shared_ptr<Repo
   c->callback([=, &g] {
     std::string runtime = model::configure_runtime(g.threads);
     std::cerr << runtime << "\n";
-    job->options.progress = !g.quiet;
+    if constexpr (requires { job->options.progress; }) job->options.progress = !g.quiet;  // a one-pass protocol has no bar
     if (prepare) prepare();
     auto r = job->Run();
     emit_report(*report, r.to_json(), cmd, runtime, note, r.to_markdown(cmd, runtime));
@@ -205,12 +205,7 @@ void add_eval(CLI::App& app, Globals& g, int argc, char** argv) {
   lc->add_option("--samples", lj->options.clips.count, "clips (0 = all)")->capture_default_str();
   lc->add_option("--seed", lj->options.seed, "random seed of the clips drawn")->check(integer_at_least(0))->capture_default_str();
   add_report_options(lc, *len_report);
-  lc->callback([=, &g] {
-    std::string runtime = model::configure_runtime(g.threads);
-    std::cerr << runtime << "\n";
-    auto r = lj->Run();
-    emit_report(*len_report, r.to_json(), cmd, runtime, "this project's model and data", r.to_markdown(cmd, runtime));
-  });
+  run_on_callback(lc, lj, len_report, g, cmd, "this project's model and data");
 
   auto rj = std::make_shared<evaluation::EvalRegularizerJob>();
   auto reg_report = std::make_shared<Report>();
